@@ -1,6 +1,7 @@
 """Train the paper's LSTM+text baselines (1-to-1 and 1-to-N) and score them with the protocols.
 
-    python scripts/train_baselines.py --data data/paper60 --epochs 6 --out benchmarks/results/eval
+    python scripts/train_baselines.py --data data/paper60 --eval-data data/eval60 --epochs 6 \
+        --out benchmarks/results/eval
 
 The text embedding of a prompt is the mean of its sentences' MiniLM embeddings (through the
 embedding cache), standardised like the diffusion model's; the paper used one CLIP embedding of
@@ -32,6 +33,12 @@ def main() -> None:
 
     ap = argparse.ArgumentParser()
     ap.add_argument("--data", default="data/paper60")
+    ap.add_argument(
+        "--eval-data",
+        default="data/eval60",
+        help="held-out dataset whose prompts and keyframes the protocols use (the shipped "
+        "model's evaluation set; made by `cinecam data generate --preset paper --seed 12345`)",
+    )
     ap.add_argument("--epochs", type=int, default=6)
     ap.add_argument("--replications", type=int, default=3)
     ap.add_argument("--quick", action="store_true")
@@ -40,6 +47,7 @@ def main() -> None:
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
     ds = load_dataset(args.data)
+    eval_ds = load_dataset(args.eval_data)
     enc, cache = get_encoder("minilm"), EmbeddingCache()
     vocab = sorted({s for sents in ds.sentences for s in sents})
     table = dict(zip(vocab, cache.encode(enc, vocab)))
@@ -76,7 +84,7 @@ def main() -> None:
             run_protocol(
                 p,
                 gen,
-                ds,
+                eval_ds,
                 clf,
                 np.random.default_rng(0),
                 quick=args.quick,

@@ -74,3 +74,32 @@ def test_conditioning_cat_pads_slots():
     a, b = make_cond(2, s=2), make_cond(3, s=4)
     c = Conditioning.cat([a, b])
     assert c.text.shape == (5, 4, 16) and c.text_mask[:2, 2:].sum() == 0
+
+
+def test_keyframes_in_null_keeps_keyframes_in_the_null_condition():
+    """With ``keyframes_in_null`` guidance's null branch drops the text but still sees keyframes."""
+    import dataclasses
+
+    torch.manual_seed(0)
+    m = CameraDenoiser(dataclasses.replace(CFG, keyframes_in_null=True)).eval()
+    perturb(m)
+    x, t = torch.randn(2, 20, 6), torch.tensor([100, 100])
+    a = make_cond(2)
+    other_text = Conditioning(a.text + 1.0, a.text_mask, a.keyframes, a.keyframe_mask, a.drop)
+    other_kf = Conditioning(a.text, a.text_mask, a.keyframes + 1.0, a.keyframe_mask, a.drop)
+    # the text is ignored by the null condition...
+    assert torch.allclose(m(x, t, a.null()), m(x, t, other_text.null()), atol=1e-6)
+    # ...the keyframes are not
+    assert not torch.allclose(m(x, t, a.null()), m(x, t, other_kf.null()), atol=1e-4)
+    # and with no keyframes given, the null condition is the fully unconditional one
+    none = Conditioning(a.text, a.text_mask, a.keyframes, torch.zeros_like(a.keyframe_mask), a.drop)
+    none2 = Conditioning(
+        a.text + 1.0, a.text_mask, a.keyframes + 1.0, torch.zeros_like(a.keyframe_mask), a.drop
+    )
+    assert torch.allclose(m(x, t, none.null()), m(x, t, none2.null()), atol=1e-6)
+
+
+def test_legacy_config_loads_without_the_field():
+    """Checkpoints written before ``keyframes_in_null`` existed keep their old null condition."""
+    d = {k: v for k, v in CFG.__dict__.items() if k != "keyframes_in_null"}
+    assert DenoiserConfig(**d).keyframes_in_null is False

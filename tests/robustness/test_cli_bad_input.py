@@ -211,6 +211,10 @@ def test_blend_refuses(scratch, tiny_run, capsys, argv, expect):
         (["train", "--config", "tiny", "--data", "folder", "--out", "r"], "not a cinecam dataset"),
         (["train", "--config", "tiny", "--data", "d", "--out", "exists.json"], "not a folder"),
         (["train", "--config", "tiny", "--data", "d", "--out", "r", "--steps", "0"], "--steps"),
+        (
+            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--init-from", "no.safetensors"],
+            "--init-from checkpoint not found",
+        ),
         (["data", "generate", "--sequences", "0", "--out", "newdata"], "sequences"),
         (["data", "generate", "--preset", "huge", "--out", "newdata"], "preset"),
         (["data", "generate", "--sequences", "3", "--out", "exists.json"], "exists.json"),

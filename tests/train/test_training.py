@@ -129,3 +129,29 @@ def test_torchrun_two_processes(tmp_path, tiny_dataset):
     ck = load_checkpoint(run / "checkpoint.safetensors")
     assert ck.step == 6 and ck.info["world_size"] == 2
     assert torch.isfinite(next(iter(ck.model.values()))).all()
+
+
+def test_init_from_fine_tunes_from_another_runs_weights(tmp_path, tiny_run, tiny_dataset, embedding_cache):
+    """``init_from`` starts a new run (step 0, new optimiser) from a checkpoint's EMA weights."""
+    import dataclasses
+
+    from cinecam.train.checkpoint import load_checkpoint
+
+    cfg = get_config("tiny").replace_train(steps=3, log_every=1)
+    data = prepare_data(tiny_dataset, cfg, cache=embedding_cache)
+    src = tiny_run / "checkpoint.safetensors"
+    tr = Trainer(cfg, data, tmp_path / "ft", init_from=src)
+    assert tr.step == 0
+    ema = load_checkpoint(src).ema
+    for k, v in tr.model.state_dict().items():
+        assert torch.equal(v, ema[k].to(v.dtype)), k
+    tr.run()
+    ck = load_checkpoint(tmp_path / "ft" / "checkpoint.safetensors")
+    assert ck.step == 3 and ck.info["init_from"]["path"] == str(src)
+    # the first fine-tuning losses start where the source run ended, not from scratch
+    first = losses(tmp_path / "ft")[0]["loss"]
+    assert first < losses(tiny_run)[0]["loss"]
+    # a checkpoint of another shape is refused in one line
+    wide = dataclasses.replace(cfg, denoiser=dataclasses.replace(cfg.denoiser, width=48))
+    with pytest.raises(InputError, match="another model shape"):
+        Trainer(wide, data, tmp_path / "ft2", init_from=src)

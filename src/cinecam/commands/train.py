@@ -17,6 +17,10 @@ def register(sub) -> None:
     p.add_argument("--data", required=True, help="dataset folder from `cinecam data generate`")
     p.add_argument("--out", required=True, help="run folder (checkpoint, loss log, samples)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out")
+    p.add_argument(
+        "--init-from",
+        help="start from this checkpoint's weights (fine-tuning; step and optimiser start afresh)",
+    )
     p.add_argument("--steps", type=int, help="override the config's total steps")
     p.add_argument("--batch-size", type=int, help="override the batch size")
     p.add_argument("--lr", type=float, help="override the peak learning rate")
@@ -71,9 +75,14 @@ def run(args: argparse.Namespace) -> int:
 
         saved = RunConfig.from_dict(read_metadata(out / CHECKPOINT_NAME)["config"])
         cfg = saved.replace_train(**changes) if changes else saved
+    init = None
+    if args.init_from and not (args.resume and (out / CHECKPOINT_NAME).exists()):
+        init = Path(args.init_from)
+        if not init.is_file():
+            raise InputError(f"{init}: --init-from checkpoint not found")
     data = prepare_data(args.data, cfg)
     out.mkdir(parents=True, exist_ok=True)
-    trainer = Trainer(cfg, data, out, resume=args.resume, log=lambda m: None)
+    trainer = Trainer(cfg, data, out, resume=args.resume, log=lambda m: None, init_from=init)
     bar = None
     if not args.quiet and trainer.rank == 0:
         bar = tqdm(total=cfg.train.steps, initial=trainer.step, file=sys.stderr, desc="train")

@@ -38,6 +38,10 @@ class DenoiserConfig:
         text_dim: size of one sentence embedding (384 MiniLM, 512 CLIP).
         max_sentences: sentence tokens per prompt.
         dropout: attention / feed-forward dropout.
+        keyframes_in_null: the null condition drops the text only and keeps the keyframes, so
+            classifier-free guidance strengthens the prompt *given* the keyframes rather than
+            prompt and keyframes together (the lever for keyframes that conflict with the
+            prompt). ``False`` (the first shipped models) drops both.
     """
 
     frames: int = 300
@@ -50,6 +54,7 @@ class DenoiserConfig:
     text_dim: int = 384
     max_sentences: int = 8
     dropout: float = 0.0
+    keyframes_in_null: bool = False
 
     def __post_init__(self):
         if self.frames <= 0 or self.patch <= 0 or self.frames % self.patch:
@@ -148,7 +153,9 @@ class CameraDenoiser(nn.Module):
                 f"model takes ({cfg.frames}, {cfg.channels}) sequences, got ({frames}, {ch})"
             )
         keep = ~cond.drop  # (B,)
-        kf_mask = cond.keyframe_mask & keep[:, None]  # (B, 2)
+        kf_mask = cond.keyframe_mask  # (B, 2)
+        if not cfg.keyframes_in_null:
+            kf_mask = kf_mask & keep[:, None]
 
         # 1. frame tokens: x_t, the keyframe values at their frames, and a presence channel
         known = x_t.new_zeros(b, frames, ch)

@@ -104,7 +104,9 @@ def _configs() -> dict[str, RunConfig]:
         # tests: seconds on a CPU
         "tiny": RunConfig(
             name="tiny",
-            denoiser=DenoiserConfig(frames=60, patch=6, width=32, layers=2, heads=2, ff_mult=2),
+            denoiser=DenoiserConfig(
+                frames=60, patch=6, width=32, layers=2, heads=2, ff_mult=2, keyframes_in_null=True
+            ),
             train=TrainConfig(
                 steps=60,
                 batch_size=16,
@@ -118,21 +120,27 @@ def _configs() -> dict[str, RunConfig]:
         # the shipped 300-frame generation model, sized by measurement for a 2-core CPU
         "cpu": RunConfig(
             name="cpu",
-            denoiser=DenoiserConfig(frames=300, patch=10, width=160, layers=4, heads=4),
+            denoiser=DenoiserConfig(
+                frames=300, patch=10, width=160, layers=4, heads=4, keyframes_in_null=True
+            ),
             diffusion=COSINE_X0,
             train=TrainConfig(batch_size=128),
         ),
         # the 60-frame model the paper evaluates
         "cpu60": RunConfig(
             name="cpu60",
-            denoiser=DenoiserConfig(frames=60, patch=4, width=160, layers=4, heads=4),
+            denoiser=DenoiserConfig(
+                frames=60, patch=4, width=160, layers=4, heads=4, keyframes_in_null=True
+            ),
             diffusion=COSINE_X0,
             train=TrainConfig(batch_size=128),
         ),
         # the authors' released size: 4 layers, width 256, 4 heads, one token per frame
         "paper": RunConfig(
             name="paper",
-            denoiser=DenoiserConfig(frames=300, patch=1, width=256, layers=4, heads=4),
+            denoiser=DenoiserConfig(
+                frames=300, patch=1, width=256, layers=4, heads=4, keyframes_in_null=True
+            ),
             diffusion=DiffusionSettings(prediction="eps"),
             train=TrainConfig(lr=1e-4, warmup=0),
         ),

@@ -14,6 +14,7 @@ import signal
 import threading
 import time
 from collections.abc import Callable
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -128,6 +129,7 @@ class Trainer:
         out_dir: str | Path,
         resume: bool = False,
         log: Callable[[str], None] | None = None,
+        init_from: str | Path | None = None,
     ):
         self.cfg, self.data, self.out = cfg, data, Path(out_dir)
         self.log = log or (lambda msg: None)
@@ -165,8 +167,11 @@ class Trainer:
         ckpt_path = self.out / CHECKPOINT_NAME
         if resume and self.rank == 0:
             remove_stale_temps(self.out)
+        self.init_from = None
         if resume and ckpt_path.exists():
             self._restore(ckpt_path)
+        elif init_from is not None:
+            self._init_weights(Path(init_from))
         elif ckpt_path.exists() and not resume:
             raise InputError(
                 f"{self.out}: run folder has a checkpoint; pass --resume to continue it"
@@ -191,7 +196,24 @@ class Trainer:
         self.step = ck.step
         self.elapsed = float(ck.info.get("train_seconds", 0.0))
         self.ema.updates = int(ck.info.get("ema_updates", ck.step))
+        self.init_from = ck.info.get("init_from")
         self.log(f"resumed from {path} at step {self.step}")
+
+    def _init_weights(self, path: Path) -> None:
+        """Start from another run's weights (fine-tuning): step, optimiser and schedule start afresh.
+
+        The model shape must match; only ``keyframes_in_null`` may differ, since it changes what
+        the null condition sees, not the tensors.
+        """
+        ck = load_checkpoint(path)
+        mine = dataclasses.replace(self.cfg.denoiser, keyframes_in_null=False)
+        theirs = dataclasses.replace(ck.config.denoiser, keyframes_in_null=False)
+        if mine != theirs:
+            raise InputError(f"{path}: --init-from checkpoint has another model shape")
+        load_weights_into(self.model, ck.ema or ck.model, path)
+        load_weights_into(self.ema.model, ck.ema or ck.model, path)
+        self.init_from = {"path": str(path), "step": ck.step}
+        self.log(f"initialised from {path} (step {ck.step})")
 
     def save(self) -> Path | None:
         if self.rank != 0:
@@ -213,6 +235,7 @@ class Trainer:
                 "world_size": self.world,
                 "device": str(self.device),
                 "threads": torch.get_num_threads(),
+                **({"init_from": self.init_from} if self.init_from else {}),
             },
         )
         return save_checkpoint(ck, self.out / CHECKPOINT_NAME)
