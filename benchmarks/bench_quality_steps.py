@@ -62,6 +62,34 @@ def steps_generate_fn(pipe, steps: int, sampler: str = "dpmpp", batch: int = 256
     return generate
 
 
+def paired_accuracy(pipe, classifier, real, steps_list, sampler, n, seed, batch=256) -> dict:
+    """Per-sample movement correctness at each step count, on the same prompts and noise.
+
+    Returns {steps: (n,) bool}. Every step count starts from the same initial noise (one
+    generator seeded per step count), so the difference of two rows is a paired comparison whose
+    interval is much narrower than the two rows' own intervals.
+    """
+    from cinecam.eval.classifier import labels_from_meta, predict
+    from cinecam.eval.protocols import _real_arrays
+
+    local, meta, sentences, _ = _real_arrays(real)
+    idx = np.random.default_rng(seed + 1).choice(len(local), size=min(n, len(local)), replace=False)
+    labels = labels_from_meta([meta[i] for i in idx])
+    prompts = [sentences[i] for i in idx]
+    out = {}
+    for steps in steps_list:
+        gen = steps_generate_fn(pipe, steps, sampler, batch)(prompts, None, None, seed, None)
+        out[steps] = predict(classifier, gen) == labels
+    return out
+
+
+def paired_difference(correct: np.ndarray, base: np.ndarray) -> tuple[float, float]:
+    """Mean of ``correct - base`` in points and its 95% half width (normal approximation)."""
+    d = correct.astype(np.float64) - base.astype(np.float64)
+    half = 1.96 * d.std(ddof=1) / math.sqrt(len(d)) if len(d) > 1 else float("nan")
+    return 100.0 * float(d.mean()), 100.0 * half
+
+
 def _means(result: dict) -> dict:
     """{metric: mean, metric_ci: half width} of a protocol result's generated row."""
     row = result["rows"]["generated"]["metrics"]
@@ -88,6 +116,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--threads", type=int, default=None)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--paired-n",
+        type=int,
+        default=0,
+        help="also score this many prompts at every step count from the same noise and report "
+        "the paired R-Prec difference to the most-step row with its 95%% interval (0 = off)",
+    )
     parser.add_argument("--out", default=str(RESULTS_DIR / "quality_steps.json"))
     args = parser.parse_args(argv)
     if args.threads:
@@ -158,6 +193,29 @@ def main(argv: list[str] | None = None) -> int:
     base = next(r for r in rows if r["steps"] == best)["script_to_camera"]["r_precision"]
     for r in rows:
         r["r_precision_minus_most_steps"] = r["script_to_camera"]["r_precision"] - base
+    paired = None
+    if args.paired_n > 0:
+        t0 = time.perf_counter()
+        correct = paired_accuracy(
+            pipe, classifier, real, args.steps, args.sampler, args.paired_n, args.seed
+        )
+        paired = {"n": int(len(correct[best])), "rows": []}
+        for steps in args.steps:
+            diff, half = paired_difference(correct[steps], correct[best])
+            paired["rows"].append(
+                {
+                    "steps": steps,
+                    "r_precision": round(100.0 * float(correct[steps].mean()), 3),
+                    "minus_most_steps": round(diff, 3),
+                    "ci95": round(half, 3),
+                }
+            )
+            print(
+                f"paired (n={paired['n']}) steps {steps:5d}: R-Prec "
+                f"{100.0 * correct[steps].mean():.2f}, minus {best}-step {diff:+.2f} ± {half:.2f}",
+                flush=True,
+            )
+        paired["seconds"] = round(time.perf_counter() - t0, 1)
     lines = [
         f"| steps | R-Prec % | FID | KF dist | R-Prec - {best}-step |",
         "|---|---|---|---|---|",
@@ -170,6 +228,19 @@ def main(argv: list[str] | None = None) -> int:
             f"| {r['steps']} | {s['r_precision']:.2f}{ci_text} | "
             f"{s['fid']:.3g} | {k['kf_dist']:.4f} | {r['r_precision_minus_most_steps']:+.2f} |"
         )
+    if paired is not None:
+        lines += [
+            "",
+            f"Paired (same {paired['n']} prompts and noise at every step count):",
+            "",
+            f"| steps | R-Prec % | minus {best}-step (95% interval) |",
+            "|---|---|---|",
+        ]
+        lines += [
+            f"| {p['steps']} | {p['r_precision']:.2f} | {p['minus_most_steps']:+.2f} "
+            f"± {p['ci95']:.2f} |"
+            for p in paired["rows"]
+        ]
     table = "\n".join(lines)
     default = next((r for r in rows if r["steps"] == 10), rows[-1])
     result.update(
@@ -182,6 +253,7 @@ def main(argv: list[str] | None = None) -> int:
             "real": real_note,
             "sizes": {"n": args.n, "replications": args.replications},
             "rows": rows,
+            "paired": paired,
             "targets": [
                 target(
                     f"R-Prec at {default['steps']} steps vs {best} steps (points lost)",
@@ -190,7 +262,23 @@ def main(argv: list[str] | None = None) -> int:
                     "lower",
                     "points",
                 )
-            ],
+            ]
+            + (
+                [
+                    target(
+                        f"R-Prec at {default['steps']} steps vs {best} steps, paired "
+                        "(points lost)",
+                        -next(p for p in paired["rows"] if p["steps"] == default["steps"])[
+                            "minus_most_steps"
+                        ],
+                        1.0,
+                        "lower",
+                        "points",
+                    )
+                ]
+                if paired
+                else []
+            ),
             "protocol_rows": raw,
             "markdown": table,
         }

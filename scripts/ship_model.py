@@ -61,6 +61,23 @@ def main() -> None:
         "data": "cinecam data generate --preset paper --seed 0 --frames "
         + str(cfg["denoiser"]["frames"]),
     }
+    init = meta["info"].get("init_from")
+    if init:
+        # a fine-tuned run: record the stage it started from and count both stages' time
+        card["stages"] = [{"run": init["path"], "steps": init["step"]}, {"run": str(src)}]
+        try:
+            first = read_metadata(init["path"])
+            card["stages"][0]["train_seconds"] = first["info"].get("train_seconds")
+            card["stages"][0]["keyframes_in_null"] = first["config"]["denoiser"].get(
+                "keyframes_in_null", False
+            )
+            card["stages"][1]["train_seconds"] = card["train_seconds"]
+            card["train_seconds"] = round(
+                float(first["info"].get("train_seconds") or 0.0) + float(card["train_seconds"]), 2
+            )
+            card["steps"] = int(init["step"]) + int(meta["step"])
+        except (OSError, ValueError, KeyError) as e:
+            print(f"note: could not read the first stage {init['path']}: {e}")
     ASSETS.mkdir(parents=True, exist_ok=True)
     out = export_for_inference(src, ASSETS / f"{args.name}.safetensors", info=card)
     atomic_write_text(ASSETS / f"{args.name}.json", json.dumps(card, indent=2) + "\n")

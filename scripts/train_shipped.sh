@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Train cinecam's shipped models on this machine's CPU (2 cores): data, then both models at once,
 # one thread each, in the background; logs in runs/*.log. Resumable: rerun with RESUME=1.
+# cinecam-60 has a second stage (STAGE=finetune), run once runs/cpu60 has finished.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -11,6 +12,16 @@ mkdir -p data runs
 [ -f data/paper300/dataset.json ] || cinecam data generate --preset paper --out data/paper300 --seed 0 --frames 300 --workers 2 --no-progress
 [ -f data/paper60/dataset.json ] || cinecam data generate --preset paper --out data/paper60 --seed 0 --frames 60 --workers 2 --no-progress
 R=${RESUME:+--resume}
+if [ "${STAGE:-}" = finetune ]; then
+  # stage 2 of cinecam-60: fine-tune from stage 1 with both cores (keyframes kept in the
+  # guidance null condition; a new linear-decay schedule from a lower peak)
+  nohup cinecam train --config cpu60 --data data/paper60 --out runs/cpu60-ft \
+    --init-from runs/cpu60/checkpoint.safetensors --steps "${STEPSFT:-24000}" --lr 5e-4 \
+    --threads 2 --quiet $R > runs/cpu60-ft.log 2>&1 &
+  echo "fine-tuning in the background: tail -f runs/cpu60-ft/loss.jsonl"
+  exit 0
+fi
 nohup cinecam train --config cpu --data data/paper300 --out runs/cpu300 --steps "$STEPS300" --threads 1 --quiet $R > runs/cpu300.log 2>&1 &
 nohup cinecam train --config cpu60 --data data/paper60 --out runs/cpu60 --steps "$STEPS60" --threads 1 --quiet $R > runs/cpu60.log 2>&1 &
 echo "training in the background: tail -f runs/cpu300/loss.jsonl runs/cpu60/loss.jsonl"
+echo "when runs/cpu60 has finished: STAGE=finetune bash scripts/train_shipped.sh"

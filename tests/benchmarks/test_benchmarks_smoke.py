@@ -106,8 +106,13 @@ def test_bench_sampling_untrained_with_profile(tmp_path):
 def test_bench_quality_steps_smoke(tmp_path, tiny_run):
     out = tmp_path / "quality.json"
     argv = ["--model", str(tiny_run), "--steps", "2", "1", "--n", "8", "--reference-size", "16"]
+    argv += ["--paired-n", "12"]
     assert bench_quality_steps.main([*argv, "--replications", "1", "--out", str(out)]) == 0
     r = _read(out)
+    paired = {p["steps"]: p for p in r["paired"]["rows"]}
+    assert r["paired"]["n"] == 12 and paired[2]["minus_most_steps"] == 0.0
+    assert paired[1]["minus_most_steps"] == paired[1]["r_precision"] - paired[2]["r_precision"]
+    assert len(r["targets"]) == 2
     assert [row["steps"] for row in r["rows"]] == [2, 1]
     for row in r["rows"]:
         assert 0 <= row["script_to_camera"]["r_precision"] <= 100
@@ -170,3 +175,15 @@ def test_build_table_reads_result_files(tmp_path):
     table, targets = run_all.build_table(tmp_path)
     assert "| 300 | 1 |" in table and "3.20 s, peak RSS 700 MiB" in table
     assert "no: 15 shots/s (4.00x short)" in table and targets[0]["source"] == "sampling.json"
+
+
+def test_paired_difference_interval():
+    import numpy as np
+
+    a = np.array([1, 1, 0, 1] * 25, bool)
+    same = bench_quality_steps.paired_difference(a, a)
+    assert same == (0.0, 0.0)  # identical rows: no difference, no spread
+    b = a.copy()
+    b[:10] = False  # 8 of the 75 correct ones lost (a[:10] has 8 ones)
+    diff, half = bench_quality_steps.paired_difference(b, a)
+    assert abs(diff + 8.0) < 1e-9 and 0 < half < 10
