@@ -62,6 +62,8 @@ def main() -> None:
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    runs = Path("runs/baselines")
+    runs.mkdir(parents=True, exist_ok=True)
     clf = load_classifier()
     for mode in ("1-to-1", "1-to-N"):
         model = train_lstm_baseline(
@@ -72,10 +74,13 @@ def main() -> None:
             seed=0,
             epochs=args.epochs,
             mode=mode,
+            progress=lambda r, mode=mode: print(
+                f"{mode}: epoch {r['epoch']}/{r['epochs']} loss {r['loss']:.4f}", flush=True
+            ),
         )
         save_lstm_baseline(
             model,
-            Path("runs/baselines") / f"lstm-{mode}.safetensors",
+            runs / f"lstm-{mode}.safetensors",
             info={"epochs": args.epochs, "data": args.data, "mode": mode},
         )
         gen = as_generate_fn(model, embed)

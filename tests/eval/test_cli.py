@@ -42,25 +42,26 @@ def test_evaluate_a_plain_npz_with_labels(tmp_path, data, tiny_classifier, capsy
     np.savez(npz, local=data.local)
     labels = tmp_path / "labels.jsonl"
     labels.write_text("".join(json.dumps(m) + "\n" for m in data.meta))
-    for out in (tmp_path / "report.md", tmp_path / "report.json"):
-        code = main(
-            [
-                "evaluate",
-                "--trajectories",
-                str(npz),
-                "--labels",
-                str(labels),
-                "--out",
-                str(out),
-                "--classifier",
-                str(tiny_classifier),
-                "--reference-size",
-                "40",
-                "--replications",
-                "2",
-            ]
-        )
-        assert code == 0, capsys.readouterr().err
+    code = main(
+        [
+            "evaluate",
+            "--trajectories",
+            str(npz),
+            "--labels",
+            str(labels),
+            "--out",
+            str(tmp_path / "report.md"),
+            "--out",
+            str(tmp_path / "report.json"),
+            "--classifier",
+            str(tiny_classifier),
+            "--reference-size",
+            "40",
+            "--replications",
+            "2",
+        ]
+    )
+    assert code == 0, capsys.readouterr().err
     md = (tmp_path / "report.md").read_text()
     assert "FID" in md and "R Prec" in md and "Attribute accuracy" in md
     doc = json.loads((tmp_path / "report.json").read_text())

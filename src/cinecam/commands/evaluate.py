@@ -46,7 +46,13 @@ def register(subparsers) -> None:
         help="synthetic reference sequences when --data is not given; 0 = no FID (2000)",
     )
     p.add_argument("--classifier", metavar="PATH", help="classifier checkpoint (the shipped one)")
-    p.add_argument("--out", required=True, metavar="PATH", help="report file, .md or .json")
+    p.add_argument(
+        "--out",
+        required=True,
+        metavar="PATH",
+        action="append",
+        help="report file, .md or .json (repeatable: --out r.md --out r.json writes both)",
+    )
     p.add_argument("--quick", action="store_true", help="small sample sizes")
     p.add_argument(
         "--size",
@@ -180,9 +186,10 @@ def run(args: argparse.Namespace) -> int:
     from cinecam.eval.classifier import load_classifier
     from cinecam.eval.report import write_report
 
-    out = check_output_path(args.out)
-    if out.suffix.lower() not in (".md", ".json"):
-        raise InputError(f"--out {out}: report files end in .md or .json")
+    outs = [check_output_path(o) for o in args.out]
+    for out in outs:
+        if out.suffix.lower() not in (".md", ".json"):
+            raise InputError(f"--out {out}: report files end in .md or .json")
     if args.replications < 1:
         raise InputError(f"--replications must be >= 1, got {args.replications}")
     if args.threads is not None:
@@ -207,8 +214,9 @@ def run(args: argparse.Namespace) -> int:
             replications=args.replications,
             name=str(args.trajectories),
         )
-        write_report(results, out)
-        print(f"wrote {out} ({len(tset.local)} trajectories, {tset.local.shape[1]} frames)")
+        for out in outs:
+            write_report(results, out)
+            print(f"wrote {out} ({len(tset.local)} trajectories, {tset.local.shape[1]} frames)")
         return 0
 
     names = _protocol_names(args.protocol)
@@ -248,6 +256,7 @@ def run(args: argparse.Namespace) -> int:
             )
         )
         print(f"{name}: done", flush=True)
-    write_report(results, out)
-    print(f"wrote {out} ({len(results)} protocols)")
+    for out in outs:
+        write_report(results, out)
+        print(f"wrote {out} ({len(results)} protocols)")
     return 0
