@@ -22,6 +22,7 @@ def main() -> None:
     from cinecam.eval.baselines import (
         LSTMBaselineConfig,
         as_generate_fn,
+        load_lstm_baseline,
         save_lstm_baseline,
         train_lstm_baseline,
     )
@@ -42,6 +43,9 @@ def main() -> None:
     ap.add_argument("--epochs", type=int, default=6)
     ap.add_argument("--replications", type=int, default=3)
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument(
+        "--reuse", action="store_true", help="score a model already in runs/baselines/ as is"
+    )
     ap.add_argument("--out", default="benchmarks/results/eval")
     ap.add_argument("--threads", type=int, default=1)
     args = ap.parse_args()
@@ -66,23 +70,26 @@ def main() -> None:
     runs.mkdir(parents=True, exist_ok=True)
     clf = load_classifier()
     for mode in ("1-to-1", "1-to-N"):
-        model = train_lstm_baseline(
-            ds.local,
-            ds.sentences,
-            embed,
-            LSTMBaselineConfig(frames=ds.frames),
-            seed=0,
-            epochs=args.epochs,
-            mode=mode,
-            progress=lambda r, mode=mode: print(
-                f"{mode}: epoch {r['epoch']}/{r['epochs']} loss {r['loss']:.4f}", flush=True
-            ),
-        )
-        save_lstm_baseline(
-            model,
-            runs / f"lstm-{mode}.safetensors",
-            info={"epochs": args.epochs, "data": args.data, "mode": mode},
-        )
+        ckpt = runs / f"lstm-{mode}.safetensors"
+        if args.reuse and ckpt.exists():
+            model = load_lstm_baseline(ckpt)
+            print(f"{mode}: reusing {ckpt}", flush=True)
+        else:
+            model = train_lstm_baseline(
+                ds.local,
+                ds.sentences,
+                embed,
+                LSTMBaselineConfig(frames=ds.frames),
+                seed=0,
+                epochs=args.epochs,
+                mode=mode,
+                progress=lambda r, mode=mode: print(
+                    f"{mode}: epoch {r['epoch']}/{r['epochs']} loss {r['loss']:.4f}", flush=True
+                ),
+            )
+            save_lstm_baseline(
+                model, ckpt, info={"epochs": args.epochs, "data": args.data, "mode": mode}
+            )
         gen = as_generate_fn(model, embed)
         gen.name = f"LSTM+MiniLM ({mode})"
         results = [

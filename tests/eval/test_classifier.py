@@ -123,3 +123,14 @@ def test_bad_input_is_rejected(tmp_path):
         load_classifier(tmp_path / "missing.safetensors")
     with pytest.raises(InputError, match=".safetensors"):
         save_classifier(model, tmp_path / "x.pt")
+
+
+def test_predict_from_features_matches_predict():
+    from cinecam.eval.classifier import predict_from_features
+
+    model = _tiny_model(1)
+    local = generate_sequences(40, seed=3, frames=60).local
+    f = features(model, local)
+    np.testing.assert_array_equal(predict_from_features(model, f), predict(model, local))
+    with pytest.raises(InputError, match="features must have shape"):
+        predict_from_features(model, f[:, :5])

@@ -211,6 +211,21 @@ def predict(model: MovementClassifier, local, batch_size: int = 256) -> np.ndarr
     return predict_logits(model, local, batch_size).argmax(axis=1)
 
 
+@torch.no_grad()
+def predict_from_features(model: MovementClassifier, feats) -> np.ndarray:
+    """(N, width) middle features from :func:`features` -> (N,) class ids.
+
+    The same as :func:`predict` on the trajectories the features came from (the head reads the
+    features), at a small fraction of the cost: the evaluator needs both for every set.
+    """
+    f = torch.as_tensor(np.asarray(feats), dtype=torch.float32)
+    if f.ndim != 2 or f.shape[1] != model.config.width:
+        raise InputError(
+            f"features must have shape (N, {model.config.width}), got {tuple(f.shape)}"
+        )
+    return model.predictor(f).numpy().argmax(axis=1)
+
+
 def labels_from_meta(meta: list[dict], classes: tuple[str, ...] = DEFAULT_CLASSES) -> np.ndarray:
     """(N,) class ids from per-sequence metadata.
 

@@ -34,7 +34,13 @@ import numpy as np
 from cinecam.errors import InputError
 from cinecam.eval import metrics
 from cinecam.eval.attributes import attribute_accuracy
-from cinecam.eval.classifier import MovementClassifier, features, labels_from_meta, predict
+from cinecam.eval.classifier import (
+    MovementClassifier,
+    features,
+    labels_from_meta,
+    predict,
+    predict_from_features,
+)
 
 
 class GenerateFn(Protocol):
@@ -197,7 +203,8 @@ def _quality_row(ctx, gen, idx, rng, start_kf=None, end_kf=None, with_attributes
     f = features(ctx.classifier, gen)
     row = {
         "fid": metrics.frechet_distance(f, _real_reference(ctx, rng, len(idx))),
-        "r_precision": 100.0 * metrics.r_precision(predict(ctx.classifier, gen), ctx.labels[idx]),
+        "r_precision": 100.0
+        * metrics.r_precision(predict_from_features(ctx.classifier, f), ctx.labels[idx]),
         "diversity": metrics.diversity(f, rng, ctx.sizes.div_pairs),
         "jerk": metrics.jerk(gen, ctx.fps),
     }
@@ -230,7 +237,7 @@ def _real_row(ctx: _Context, rng: np.random.Generator) -> dict:
     row = {
         "fid": metrics.frechet_distance(ctx.feats[a], ctx.feats[b]),
         "r_precision": 100.0
-        * metrics.r_precision(predict(ctx.classifier, ctx.local[a]), ctx.labels[a]),
+        * metrics.r_precision(predict_from_features(ctx.classifier, ctx.feats[a]), ctx.labels[a]),
         "diversity": metrics.diversity(ctx.feats[a], rng, ctx.sizes.div_pairs),
         "jerk": metrics.jerk(ctx.local[a], ctx.fps),
     }
@@ -370,6 +377,21 @@ def _aggregate(reps: list[dict], level: float = 0.95) -> dict:
     return out
 
 
+#: (classifier, real set, its features) of the last run: the real set's features cost more
+#: than a protocol's own generated sets, and an evaluation runs several protocols on one set.
+_LAST_REAL: list = []
+
+
+def _real_features(classifier: MovementClassifier, real, local: np.ndarray) -> np.ndarray:
+    if _LAST_REAL and _LAST_REAL[0] is classifier and _LAST_REAL[1] is real:
+        feats = _LAST_REAL[2]
+        if feats.shape[0] == local.shape[0]:
+            return feats
+    feats = features(classifier, local)
+    _LAST_REAL[:] = [classifier, real, feats]
+    return feats
+
+
 def run_protocol(
     name: str,
     generate_fn: GenerateFn,
@@ -412,7 +434,7 @@ def run_protocol(
         meta=meta,
         sentences=sentences,
         labels=labels_from_meta(meta, classifier.classes),
-        feats=features(classifier, local),
+        feats=_real_features(classifier, real, local),
         classifier=classifier,
         sizes=sizes,
         fps=fps,
@@ -478,7 +500,7 @@ def score_set(
         ]
     )
     feats = features(classifier, x)
-    pred = predict(classifier, x)
+    pred = predict_from_features(classifier, feats)
     real_feats = None
     if real is not None:
         real_local = np.asarray(real.local, dtype=np.float64)
