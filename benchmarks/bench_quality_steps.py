@@ -266,8 +266,7 @@ def main(argv: list[str] | None = None) -> int:
             + (
                 [
                     target(
-                        f"R-Prec at {default['steps']} steps vs {best} steps, paired "
-                        "(points lost)",
+                        f"R-Prec at {default['steps']} steps vs {best} steps, paired (points lost)",
                         -next(p for p in paired["rows"] if p["steps"] == default["steps"])[
                             "minus_most_steps"
                         ],

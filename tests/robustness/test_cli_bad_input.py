@@ -212,7 +212,17 @@ def test_blend_refuses(scratch, tiny_run, capsys, argv, expect):
         (["train", "--config", "tiny", "--data", "d", "--out", "exists.json"], "not a folder"),
         (["train", "--config", "tiny", "--data", "d", "--out", "r", "--steps", "0"], "--steps"),
         (
-            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--init-from", "no.safetensors"],
+            [
+                "train",
+                "--config",
+                "tiny",
+                "--data",
+                "d",
+                "--out",
+                "r",
+                "--init-from",
+                "no.safetensors",
+            ],
             "--init-from checkpoint not found",
         ),
         (["data", "generate", "--sequences", "0", "--out", "newdata"], "sequences"),

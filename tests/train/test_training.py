@@ -131,7 +131,9 @@ def test_torchrun_two_processes(tmp_path, tiny_dataset):
     assert torch.isfinite(next(iter(ck.model.values()))).all()
 
 
-def test_init_from_fine_tunes_from_another_runs_weights(tmp_path, tiny_run, tiny_dataset, embedding_cache):
+def test_init_from_fine_tunes_from_another_runs_weights(
+    tmp_path, tiny_run, tiny_dataset, embedding_cache
+):
     """``init_from`` starts a new run (step 0, new optimiser) from a checkpoint's EMA weights."""
     import dataclasses
 

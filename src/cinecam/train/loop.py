@@ -8,13 +8,13 @@ step k continues the loss curve it would have followed (on the same machine and 
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import signal
 import threading
 import time
 from collections.abc import Callable
-import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 
