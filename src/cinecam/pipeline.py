@@ -42,6 +42,11 @@ SHIPPED_MODELS = {"cinecam-60": "cinecam-60.safetensors", "cinecam-300": "cineca
 #: fps (30 by default: 300 frames for a 10 s shot).
 DEFAULT_MODEL = "cinecam-60"
 KEYFRAME_MODES = ("condition", "inpaint")
+
+#: Clause tokens a prompt may fill at generation. The denoiser has no per-slot weights, and
+#: training already packs a description's every sentence (up to 9 in the paper-size data), so
+#: the config's ``max_sentences`` (8) would silently drop the last clause of a long prompt.
+MIN_CLAUSE_SLOTS = 12
 MAX_PROMPT_CHARS = 2000
 
 
@@ -187,7 +192,7 @@ class CameraPipeline:
         tokens = [self.embedder.standardise(image)[None]]  # (1, E)
         if prompt:
             tokens.append(self.embedder.embed(self.prompt_clauses(prompt)))
-        emb = torch.cat(tokens)[: self.config.denoiser.max_sentences]  # (n, E)
+        emb = torch.cat(tokens)[: self.clause_slots]  # (n, E)
         return self(prompt or "reference images", text_embeddings=emb, **kwargs)
 
     @classmethod
@@ -233,11 +238,16 @@ class CameraPipeline:
             text_encoder,
             ck.text_mean.numpy(),
             ck.text_std.numpy(),
-            ck.config.denoiser.max_sentences,
+            max(ck.config.denoiser.max_sentences, MIN_CLAUSE_SLOTS),
             cache=cache,
         )
         info = dict(ck.info, step=ck.step)
         return cls(model, ck.config, ck.normaliser, embedder, source=str(path), info=info)
+
+    @property
+    def clause_slots(self) -> int:
+        """Clause tokens per prompt: longer prompts keep their first ``clause_slots`` clauses."""
+        return max(self.config.denoiser.max_sentences, MIN_CLAUSE_SLOTS)
 
     # -- conditioning ----------------------------------------------------------------------
     def prompt_clauses(self, prompt: str | list[str]) -> list[str]:
@@ -404,7 +414,7 @@ class CameraPipeline:
         if text_embeddings is not None:  # (k, E) standardised, e.g. a reference image
             from cinecam.model.prompt import pack_tokens
 
-            slots = self.config.denoiser.max_sentences
+            slots = self.clause_slots
             tokens = pack_tokens(text_embeddings.repeat(n, 1), [len(text_embeddings)] * n, slots)
         cond = self.conditioning(
             [clauses] * n,

@@ -372,3 +372,13 @@ def test_retime_keeps_ends_and_circles():
     np.testing.assert_allclose(
         np.linalg.norm(out[:, :3], axis=1), 2.0, atol=1e-9
     )  # stays on the circle
+
+
+def test_long_prompts_keep_every_clause(pipe):
+    """A prompt longer than the config's max_sentences keeps its clauses (no per-slot weights)."""
+    clauses = [f"The camera moves, clause {i}." for i in range(10)]
+    cond = pipe.conditioning([clauses, clauses[:2]])
+    assert pipe.config.denoiser.max_sentences < 10 <= pipe.clause_slots
+    assert cond.text_mask.sum(1).tolist() == [10, 2]
+    out = pipe(clauses, num_samples=1, steps=2)
+    assert np.all(np.isfinite(out[0].local))
