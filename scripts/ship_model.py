@@ -39,6 +39,7 @@ def main() -> None:
         "--guidance", type=float, default=2.0, help="default guidance recorded in the model"
     )
     ap.add_argument("--command", default="bash scripts/train_shipped.sh")
+    ap.add_argument("--note", help="free text recorded in the card (e.g. how the run was paused)")
     args = ap.parse_args()
     src = Path(args.run) / "checkpoint.safetensors"
     meta = read_metadata(src)
@@ -61,6 +62,8 @@ def main() -> None:
         "data": "cinecam data generate --preset paper --seed 0 --frames "
         + str(cfg["denoiser"]["frames"]),
     }
+    if args.note:
+        card["note"] = args.note
     init = meta["info"].get("init_from")
     if init:
         # a fine-tuned run: record the stage it started from and count both stages' time

@@ -16,7 +16,7 @@ if [ "${STAGE:-}" = finetune ]; then
   # stage 2 of cinecam-60: fine-tune from stage 1 with both cores (keyframes kept in the
   # guidance null condition; a new linear-decay schedule from a lower peak)
   nohup cinecam train --config cpu60 --data data/paper60 --out runs/cpu60-ft \
-    --init-from runs/cpu60/checkpoint.safetensors --steps "${STEPSFT:-24000}" --lr 5e-4 \
+    --init-from runs/cpu60/checkpoint.safetensors --steps "${STEPSFT:-18000}" --lr 5e-4 \
     --threads 2 --quiet $R > runs/cpu60-ft.log 2>&1 &
   echo "fine-tuning in the background: tail -f runs/cpu60-ft/loss.jsonl"
   exit 0
