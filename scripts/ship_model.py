@@ -67,7 +67,11 @@ def main() -> None:
     init = meta["info"].get("init_from")
     if init:
         # a fine-tuned run: record the stage it started from and count both stages' time
-        card["stages"] = [{"run": init["path"], "steps": init["step"]}, {"run": str(src)}]
+        card["stages"] = [
+            {"run": init["path"], "steps": init["step"]},
+            {"run": str(src), "steps": meta["step"]},
+        ]
+        card["planned_steps"] = int(init["step"]) + int(card["planned_steps"])
         try:
             first = read_metadata(init["path"])
             card["stages"][0]["train_seconds"] = first["info"].get("train_seconds")
