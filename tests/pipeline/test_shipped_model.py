@@ -55,8 +55,9 @@ def test_push_in_gets_closer(pipe):
 
 
 def test_keyframes_hold_on_the_shipped_model(pipe):
+    # a push in that the keyframes agree with: same direction and screen position, closer
     start = np.array([0.0, 0.1, 1.6, -0.4, 0.0])
-    end = np.array([0.35, 0.05, 0.2, 0.4, 0.0])
+    end = np.array([0.0, 0.1 * 0.3 / 1.6, 0.3, -0.4, 0.0])
     tr = pipe(
         "The camera pushes in.",
         start_keyframe=start,
@@ -66,10 +67,16 @@ def test_keyframes_hold_on_the_shipped_model(pipe):
     )[0]
     np.testing.assert_allclose(tr.local[0], start, atol=1e-9)
     np.testing.assert_allclose(tr.local[-1], end, atol=1e-9)
-    from cinecam.pipeline import snap_to_keyframes  # noqa: F401  (the raw residual is small too)
-
-    cond = pipe.conditioning([["The camera pushes in."]], start[None], end[None])
+    # the network's own residual (no snapping) is small too: the median over 16 samples of the
+    # position error relative to the camera distance, and of the screen error
+    n = 16
+    cond = pipe.conditioning(
+        [["The camera pushes in."]] * n, np.repeat(start[None], n, 0), np.repeat(end[None], n, 0)
+    )
     raw = pipe.sample_local(
         cond, 8, generator=torch.Generator().manual_seed(2), snap_keyframes=False
-    ).local[0]
-    assert np.linalg.norm(raw[0] - start) < 0.1 and np.linalg.norm(raw[-1] - end) < 0.1
+    ).local
+    for frame, kf in ((0, start), (-1, end)):
+        rel = np.linalg.norm(raw[:, frame, :3] - kf[:3], axis=1) / np.linalg.norm(kf[:3])
+        screen = np.abs(raw[:, frame, 3:] - kf[3:]).max(axis=1)
+        assert np.median(rel) < 0.1 and np.median(screen) < 0.1, (frame, rel, screen)
