@@ -113,6 +113,12 @@ def main() -> int:
             time.sleep(float(rng.uniform(0.0, 0.4)))
             hit = wait_for_temp(run, pid, timeout=20.0, old=before)
         else:
+            if k == 0:
+                # on a loaded machine the first child can take longer than the random window to
+                # reach its first checkpoint; without one, "progress across kills" is untestable
+                deadline = time.monotonic() + 60.0
+                while not (run / "checkpoint.safetensors").exists() and time.monotonic() < deadline:
+                    time.sleep(0.01)
             time.sleep(float(rng.uniform(0.05, 2.0)))
             hit = False
         os.kill(pid, signal.SIGKILL)

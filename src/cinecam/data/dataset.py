@@ -15,6 +15,7 @@ from __future__ import annotations
 import json
 import os
 import zipfile
+import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -101,7 +102,14 @@ def _read_shard(path: Path, frames: int, expected: int) -> tuple[np.ndarray, np.
             local, length = z["local"], z["length"]
     except FileNotFoundError:
         raise InputError(f"{path}: shard file is missing") from None
-    except (zipfile.BadZipFile, ValueError, OSError) as exc:
+    except (
+        zipfile.BadZipFile,
+        ValueError,
+        OSError,
+        EOFError,
+        NotImplementedError,
+        zlib.error,
+    ) as exc:
         raise InputError(f"{path}: not a readable .npz file ({exc})") from None
     check(
         local.dtype == np.float32 and local.shape == (expected, frames, 5),

@@ -54,6 +54,7 @@ from __future__ import annotations
 import io
 import json
 import zipfile
+import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -472,7 +473,14 @@ def _load_npz(path: Path) -> list[Trajectory]:
     try:
         with np.load(path, allow_pickle=False) as z:
             data = {k: z[k] for k in z.files}
-    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
+    except (
+        OSError,
+        ValueError,
+        zipfile.BadZipFile,
+        EOFError,
+        NotImplementedError,
+        zlib.error,
+    ) as exc:
         raise InputError(f"{path}: not a readable NPZ file ({type(exc).__name__})") from None
     missing = [k for k in (*_NPZ_ARRAYS, "offsets", "meta") if k not in data]
     if missing:

@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import json
 import os
+import zipfile
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -40,7 +42,14 @@ def _plain_npz(path: Path) -> TrajectorySet:
                 raise InputError(f"{path}: NPZ has no array 'local' (N, F, 5)")
             local = np.asarray(z["local"])
             fps = float(z["fps"]) if "fps" in z.files else 30.0
-    except (OSError, ValueError) as exc:
+    except (
+        OSError,
+        ValueError,
+        EOFError,
+        zipfile.BadZipFile,
+        NotImplementedError,
+        zlib.error,
+    ) as exc:
         raise InputError(f"{path}: not a readable NPZ file ({type(exc).__name__})") from None
     if local.ndim != 3 or local.shape[-1] != 5 or local.dtype.kind not in "fiu":
         raise InputError(f"{path}: array 'local' must be numeric (N, F, 5), got {local.shape}")
@@ -56,7 +65,7 @@ def _is_cinecam_npz(path: Path) -> bool:
     try:
         with np.load(path, allow_pickle=False) as z:
             return "offsets" in z.files
-    except (OSError, ValueError):
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, NotImplementedError, zlib.error):
         return True  # let the cinecam reader report what is wrong
 
 
