@@ -7,6 +7,20 @@ CLI turns it into that line on stderr and exit code 2; anything else is an inter
 
 from __future__ import annotations
 
+import zipfile
+import zlib
+
+#: What ``np.load`` of a damaged .npz can raise (truncation, bad zip headers, an unsupported
+#: compression method, corrupt deflate data); every NPZ reader turns these into an InputError.
+NPZ_READ_ERRORS = (
+    OSError,
+    ValueError,
+    EOFError,
+    zipfile.BadZipFile,
+    NotImplementedError,
+    zlib.error,
+)
+
 
 class InputError(ValueError):
     """Bad user input: the message is one line and is shown as is (exit code 2)."""

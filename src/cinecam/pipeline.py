@@ -47,6 +47,12 @@ KEYFRAME_MODES = ("condition", "inpaint")
 #: training already packs a description's every sentence (up to 9 in the paper-size data), so
 #: the config's ``max_sentences`` (8) would silently drop the last clause of a long prompt.
 MIN_CLAUSE_SLOTS = 12
+
+
+def _clause_slots(denoiser_cfg) -> int:
+    return max(denoiser_cfg.max_sentences, MIN_CLAUSE_SLOTS)
+
+
 MAX_PROMPT_CHARS = 2000
 
 
@@ -238,7 +244,7 @@ class CameraPipeline:
             text_encoder,
             ck.text_mean.numpy(),
             ck.text_std.numpy(),
-            max(ck.config.denoiser.max_sentences, MIN_CLAUSE_SLOTS),
+            _clause_slots(ck.config.denoiser),
             cache=cache,
         )
         info = dict(ck.info, step=ck.step)
@@ -247,7 +253,7 @@ class CameraPipeline:
     @property
     def clause_slots(self) -> int:
         """Clause tokens per prompt: longer prompts keep their first ``clause_slots`` clauses."""
-        return max(self.config.denoiser.max_sentences, MIN_CLAUSE_SLOTS)
+        return _clause_slots(self.config.denoiser)
 
     # -- conditioning ----------------------------------------------------------------------
     def prompt_clauses(self, prompt: str | list[str]) -> list[str]:

@@ -220,6 +220,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
 
     names = _protocol_names(args.protocol)
+    sizes = _sizes(args)
     if args.labels is not None:
         raise InputError("--labels applies to --trajectories only")
     from cinecam.eval.protocols import run_protocol
@@ -251,7 +252,7 @@ def run(args: argparse.Namespace) -> int:
                 rng,
                 quick=args.quick,
                 replications=args.replications,
-                sizes=_sizes(args),
+                sizes=sizes,
                 method=str(getattr(generate_fn, "name", args.checkpoint)),
             )
         )

@@ -14,8 +14,6 @@ from __future__ import annotations
 
 import json
 import os
-import zipfile
-import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,7 +21,7 @@ from typing import TypeVar
 
 import numpy as np
 
-from cinecam.errors import InputError, check
+from cinecam.errors import NPZ_READ_ERRORS, InputError, check
 
 T = TypeVar("T")
 _FORMAT = "cinecam-synthetic"
@@ -102,14 +100,7 @@ def _read_shard(path: Path, frames: int, expected: int) -> tuple[np.ndarray, np.
             local, length = z["local"], z["length"]
     except FileNotFoundError:
         raise InputError(f"{path}: shard file is missing") from None
-    except (
-        zipfile.BadZipFile,
-        ValueError,
-        OSError,
-        EOFError,
-        NotImplementedError,
-        zlib.error,
-    ) as exc:
+    except NPZ_READ_ERRORS as exc:
         raise InputError(f"{path}: not a readable .npz file ({exc})") from None
     check(
         local.dtype == np.float32 and local.shape == (expected, frames, 5),

@@ -53,8 +53,6 @@ from __future__ import annotations
 
 import io
 import json
-import zipfile
-import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -62,7 +60,7 @@ from pathlib import Path
 import numpy as np
 
 from cinecam.atomic import atomic_path, atomic_write_text
-from cinecam.errors import InputError
+from cinecam.errors import NPZ_READ_ERRORS, InputError
 from cinecam.geometry.character import (
     CharacterTrack,
     WorldPoses,
@@ -473,14 +471,7 @@ def _load_npz(path: Path) -> list[Trajectory]:
     try:
         with np.load(path, allow_pickle=False) as z:
             data = {k: z[k] for k in z.files}
-    except (
-        OSError,
-        ValueError,
-        zipfile.BadZipFile,
-        EOFError,
-        NotImplementedError,
-        zlib.error,
-    ) as exc:
+    except NPZ_READ_ERRORS as exc:
         raise InputError(f"{path}: not a readable NPZ file ({type(exc).__name__})") from None
     missing = [k for k in (*_NPZ_ARRAYS, "offsets", "meta") if k not in data]
     if missing:

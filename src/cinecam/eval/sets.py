@@ -15,14 +15,12 @@ from __future__ import annotations
 
 import json
 import os
-import zipfile
-import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from cinecam.errors import InputError
+from cinecam.errors import NPZ_READ_ERRORS, InputError
 
 
 @dataclass(frozen=True)
@@ -42,14 +40,7 @@ def _plain_npz(path: Path) -> TrajectorySet:
                 raise InputError(f"{path}: NPZ has no array 'local' (N, F, 5)")
             local = np.asarray(z["local"])
             fps = float(z["fps"]) if "fps" in z.files else 30.0
-    except (
-        OSError,
-        ValueError,
-        EOFError,
-        zipfile.BadZipFile,
-        NotImplementedError,
-        zlib.error,
-    ) as exc:
+    except NPZ_READ_ERRORS as exc:
         raise InputError(f"{path}: not a readable NPZ file ({type(exc).__name__})") from None
     if local.ndim != 3 or local.shape[-1] != 5 or local.dtype.kind not in "fiu":
         raise InputError(f"{path}: array 'local' must be numeric (N, F, 5), got {local.shape}")
@@ -65,7 +56,7 @@ def _is_cinecam_npz(path: Path) -> bool:
     try:
         with np.load(path, allow_pickle=False) as z:
             return "offsets" in z.files
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile, NotImplementedError, zlib.error):
+    except NPZ_READ_ERRORS:
         return True  # let the cinecam reader report what is wrong
 
 
