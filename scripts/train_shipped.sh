@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Train cinecam's shipped models on this machine's CPU (2 cores): data, then both models at once,
 # one thread each, in the background; logs in runs/*.log. Resumable: rerun with RESUME=1.
-# cinecam-60 has a second stage (STAGE=finetune), run once runs/cpu60 has finished.
+# cinecam-60 has a second stage (STAGE=finetune), run once runs/cpu60 has finished, and a third
+# (STAGE=drift), run once runs/cpu60-ft has finished.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -12,6 +13,15 @@ mkdir -p data runs
 [ -f data/paper300/dataset.json ] || cinecam data generate --preset paper --out data/paper300 --seed 0 --frames 300 --workers 2 --no-progress
 [ -f data/paper60/dataset.json ] || cinecam data generate --preset paper --out data/paper60 --seed 0 --frames 60 --workers 2 --no-progress
 R=${RESUME:+--resume}
+if [ "${STAGE:-}" = drift ]; then
+  # stage 3 of cinecam-60: fine-tune stage 2 at a lower peak with the temporal-difference loss
+  # also at strides 4 and 16, against the slow drift of the static padding after a move
+  nohup cinecam train --config cpu60 --data data/paper60 --out runs/cpu60-drift \
+    --init-from runs/cpu60-ft/checkpoint.safetensors --steps "${STEPSD:-16000}" --lr 2.5e-4 \
+    --smooth-strides 1,4,16 --threads 2 --quiet $R > runs/cpu60-drift.log 2>&1 &
+  echo "fine-tuning in the background: tail -f runs/cpu60-drift/loss.jsonl"
+  exit 0
+fi
 if [ "${STAGE:-}" = finetune ]; then
   # stage 2 of cinecam-60: fine-tune from stage 1 with both cores (keyframes kept in the
   # guidance null condition; a new linear-decay schedule from a lower peak)

@@ -194,6 +194,10 @@ class CameraPipeline:
         from cinecam.text.clip import get_image_encoder
 
         enc = get_image_encoder(getattr(self.embedder.encoder, "source", None))
+        if enc.id != self.embedder.encoder.id:
+            raise InputError(
+                f"image encoder {enc.id} is not the model's text encoder {self.embedder.encoder.id}"
+            )
         image = torch.as_tensor(enc.encode_reference(images), dtype=torch.float32)  # (E,)
         tokens = [self.embedder.standardise(image)[None]]  # (1, E)
         if prompt:

@@ -212,6 +212,14 @@ def test_blend_refuses(scratch, tiny_run, capsys, argv, expect):
         (["train", "--config", "tiny", "--data", "d", "--out", "exists.json"], "not a folder"),
         (["train", "--config", "tiny", "--data", "d", "--out", "r", "--steps", "0"], "--steps"),
         (
+            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--smooth-strides", "1,0"],
+            "--smooth-strides",
+        ),
+        (
+            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--smooth-strides", "x"],
+            "--smooth-strides",
+        ),
+        (
             [
                 "train",
                 "--config",

@@ -25,12 +25,37 @@ def register(sub) -> None:
     p.add_argument("--batch-size", type=int, help="override the batch size")
     p.add_argument("--lr", type=float, help="override the peak learning rate")
     p.add_argument("--seed", type=int, help="override the run seed")
+    p.add_argument(
+        "--smooth-strides",
+        help="frame strides of the temporal-difference loss, e.g. 1,4,16 (default: the config's)",
+    )
     p.add_argument("--max-steps", type=int, help="stop after this many steps in this invocation")
     p.add_argument("--checkpoint-every", type=float, help="seconds between checkpoints")
     p.add_argument("--threads", type=int, help="torch CPU threads")
-    p.add_argument("--text-encoder", help="text encoder name (default: the config's)")
+    p.add_argument(
+        "--text-encoder", help="text encoder name, e.g. minilm or clip (default: the config's)"
+    )
+    p.add_argument(
+        "--text-encoder-path",
+        help="the encoder's weights: a local folder (e.g. a CLIP saved by save_pretrained) or, "
+        "for clip, a hub id; the model's text width follows the encoder",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
+
+
+def _strides(text: str | None) -> tuple[int, ...] | None:
+    from cinecam.errors import InputError
+
+    if text is None:
+        return None
+    try:
+        strides = tuple(int(k) for k in text.split(","))
+    except ValueError:
+        strides = ()
+    if not strides or min(strides) < 1:
+        raise InputError(f"--smooth-strides must be positive integers like 1,4,16, got {text!r}")
+    return strides
 
 
 def run(args: argparse.Namespace) -> int:
@@ -53,6 +78,7 @@ def run(args: argparse.Namespace) -> int:
             "lr": args.lr,
             "seed": args.seed,
             "checkpoint_every_s": args.checkpoint_every,
+            "smooth_strides": _strides(args.smooth_strides),
         }.items()
         if v is not None
     }
@@ -80,7 +106,17 @@ def run(args: argparse.Namespace) -> int:
         init = Path(args.init_from)
         if not init.is_file():
             raise InputError(f"{init}: --init-from checkpoint not found")
-    data = prepare_data(args.data, cfg)
+    encoder = None
+    if args.text_encoder or args.text_encoder_path:
+        from cinecam.text import get_encoder
+
+        encoder = get_encoder(cfg.text_encoder, path=args.text_encoder_path)
+        if encoder.dim != cfg.denoiser.text_dim:
+            # a named config is sized for MiniLM (384-d); CLIP's sentences are 512-d
+            cfg = dataclasses.replace(
+                cfg, denoiser=dataclasses.replace(cfg.denoiser, text_dim=encoder.dim)
+            )
+    data = prepare_data(args.data, cfg, encoder=encoder)
     out.mkdir(parents=True, exist_ok=True)
     trainer = Trainer(cfg, data, out, resume=args.resume, log=lambda m: None, init_from=init)
     bar = None

@@ -100,6 +100,7 @@ class CLIPTextEncoder:
     def __init__(self, path: str | None = None, device: str = "cpu", batch_size: int = 256):
         self.device = check_device(device)
         source, local, self.id = resolve_weights(path)
+        self.source = source  # where the weights came from: the image tower loads from here too
         import torch
         from transformers import AutoTokenizer, CLIPTextModelWithProjection
 

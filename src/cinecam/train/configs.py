@@ -37,6 +37,9 @@ class TrainConfig:
             only or both, each with equal probability).
         augmentation: "1-to-N" (random non-empty subset of sentences) or "1-to-1" (all).
         smooth_weight: weight of the temporal-difference loss on the predicted clean sequence.
+        smooth_strides: frame strides k of that loss's differences x[n + k] - x[n]; stride k > 1
+            is weighted ``smooth_weight / k``. Strides beyond 1 penalise slow drift (a static
+            padding that creeps), which first differences barely see.
         checkpoint_every_s: seconds between checkpoints.
         sample_every: steps between sample dumps (0 = never).
         log_every: steps between loss-log lines.
@@ -54,6 +57,7 @@ class TrainConfig:
     keyframe_prob: float = 0.5
     augmentation: str = "1-to-N"
     smooth_weight: float = 2.0
+    smooth_strides: tuple[int, ...] = (1,)
     checkpoint_every_s: float = 180.0
     sample_every: int = 2000
     log_every: int = 50
@@ -84,7 +88,7 @@ class RunConfig:
                     schedule=ScheduleConfig(**diff.get("schedule", {})),
                     prediction=diff.get("prediction", "x0"),
                 ),
-                train=TrainConfig(**d.get("train", {})),
+                train=_train_config(d.get("train", {})),
                 text_encoder=d.get("text_encoder", "minilm"),
             )
         except (KeyError, TypeError) as exc:
@@ -92,6 +96,13 @@ class RunConfig:
 
     def replace_train(self, **changes) -> RunConfig:
         return dataclasses.replace(self, train=dataclasses.replace(self.train, **changes))
+
+
+def _train_config(d: dict) -> TrainConfig:
+    d = dict(d)
+    if "smooth_strides" in d:  # JSON stores the tuple as a list
+        d["smooth_strides"] = tuple(int(k) for k in d["smooth_strides"])
+    return TrainConfig(**d)
 
 
 # The cosine schedule keeps more signal at few sampling steps (measured on an exact Gaussian

@@ -92,12 +92,17 @@ def prepare_data(data_dir: str | Path, cfg: RunConfig, encoder=None, cache=None)
     )
 
 
-def diffusion_loss(model, x0, cond, schedule: NoiseSchedule, prediction: str, g, smooth_weight):
+def diffusion_loss(
+    model, x0, cond, schedule: NoiseSchedule, prediction: str, g, smooth_weight, strides=(1,)
+):
     """The paper's simple loss in the chosen parameterisation, plus a smoothness term.
 
     ``|| target - f(x_t, t, c) ||^2`` and ``smooth_weight * || diff(x0_hat) - diff(x0) ||^2``
     over time (first differences of the predicted clean sequence), which removes the
-    frame-to-frame jitter an MSE on frames alone leaves in close-ups.
+    frame-to-frame jitter an MSE on frames alone leaves in close-ups. Each further stride k
+    of ``strides`` adds the same term on differences ``x[n + k] - x[n]`` with weight
+    ``smooth_weight / k``: a slow drift of the static padding is small per frame but large
+    over k frames.
     """
     b = x0.shape[0]
     t = torch.randint(0, schedule.num_train_steps, (b,), generator=g)
@@ -107,8 +112,12 @@ def diffusion_loss(model, x0, cond, schedule: NoiseSchedule, prediction: str, g,
     loss = F.mse_loss(out, training_target(x0, noise, t, schedule, prediction))
     if smooth_weight > 0:
         pred_x0 = model_predictions(out, x_t, t, schedule, prediction).pred_x0
-        dv = (pred_x0[:, 1:] - pred_x0[:, :-1]) - (x0[:, 1:] - x0[:, :-1])
-        loss = loss + smooth_weight * dv.pow(2).mean() * x0.shape[1] / 10.0
+        err = pred_x0 - x0
+        for k in strides:
+            if k >= x0.shape[1]:
+                continue
+            dv = err[:, k:] - err[:, :-k]  # = diff_k(x0_hat) - diff_k(x0)
+            loss = loss + smooth_weight / k * dv.pow(2).mean() * x0.shape[1] / 10.0
     return loss
 
 
@@ -185,6 +194,7 @@ class Trainer:
         ck = load_checkpoint(path)
         if ck.config.denoiser != self.cfg.denoiser:
             raise InputError(f"{path}: checkpoint was trained with another model config")
+        self._check_encoder(ck, path)
         load_weights_into(self.model, ck.model, path)
         load_weights_into(self.ema.model, ck.ema or ck.model, path)
         if ck.optimizer is not None:
@@ -199,6 +209,15 @@ class Trainer:
         self.init_from = ck.info.get("init_from")
         self.log(f"resumed from {path} at step {self.step}")
 
+    def _check_encoder(self, ck, path: Path) -> None:
+        """The run's text vectors must come from the encoder the checkpoint learnt them from."""
+        if ck.text_encoder_id != self.data.text_encoder_id:
+            raise InputError(
+                f"{path}: checkpoint was trained with text encoder {ck.text_encoder_id}, this run "
+                f"embeds its sentences with {self.data.text_encoder_id} (pass --text-encoder / "
+                "--text-encoder-path as before)"
+            )
+
     def _init_weights(self, path: Path) -> None:
         """Start from another run's weights (fine-tuning): step, optimiser and schedule start afresh.
 
@@ -210,6 +229,7 @@ class Trainer:
         theirs = dataclasses.replace(ck.config.denoiser, keyframes_in_null=False)
         if mine != theirs:
             raise InputError(f"{path}: --init-from checkpoint has another model shape")
+        self._check_encoder(ck, path)
         load_weights_into(self.model, ck.ema or ck.model, path)
         load_weights_into(self.ema.model, ck.ema or ck.model, path)
         self.init_from = {"path": str(path), "step": ck.step}
@@ -271,6 +291,7 @@ class Trainer:
                     self.cfg.diffusion.prediction,
                     self.g,
                     tc.smooth_weight,
+                    tc.smooth_strides,
                 )
             if not torch.isfinite(loss):
                 raise FloatingPointError(

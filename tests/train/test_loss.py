@@ -1,0 +1,79 @@
+"""The training loss: the parameterisation's MSE plus temporal differences at several strides."""
+
+import dataclasses
+import json
+
+import pytest
+import torch
+
+from cinecam.diffusion.schedules import NoiseSchedule, ScheduleConfig
+from cinecam.train.configs import RunConfig, get_config
+from cinecam.train.loop import diffusion_loss
+
+F_, C_ = 60, 6
+
+
+class Fixed(torch.nn.Module):
+    """An x0-predicting 'model' that always answers ``x0 + err``: the loss sees a known error."""
+
+    def __init__(self, x0, err):
+        super().__init__()
+        self.out = x0 + err
+
+    def forward(self, x_t, t, cond):
+        return self.out
+
+
+def _loss(err, strides, smooth_weight=2.0, x0=None):
+    x0 = torch.zeros(4, F_, C_) if x0 is None else x0
+    schedule = NoiseSchedule.from_config(ScheduleConfig(kind="cosine"))
+    g = torch.Generator().manual_seed(0)
+    return float(diffusion_loss(Fixed(x0, err), x0, None, schedule, "x0", g, smooth_weight, strides))
+
+
+def _by_hand(err, strides, w=2.0):
+    total = err.pow(2).mean()
+    for k in strides:
+        dv = err[:, k:] - err[:, :-k]
+        total = total + w / k * dv.pow(2).mean() * F_ / 10.0
+    return float(total)
+
+
+def test_each_stride_adds_its_weighted_difference_term():
+    g = torch.Generator().manual_seed(1)
+    x0 = torch.randn(4, F_, C_, generator=g)
+    err = 0.1 * torch.randn(4, F_, C_, generator=g)
+    for strides in [(1,), (1, 4), (1, 4, 16), (2,)]:
+        assert _loss(err, strides, x0=x0) == pytest.approx(_by_hand(err, strides), rel=1e-5)
+    # Stride 1 alone is the loss every earlier run was trained with.
+    assert _loss(err, (1,), x0=x0) == pytest.approx(
+        float(err.pow(2).mean() + 2.0 * (err[:, 1:] - err[:, :-1]).pow(2).mean() * 6.0), rel=1e-5
+    )
+    # A stride as long as the sequence has no differences and is skipped.
+    assert _loss(err, (1, F_), x0=x0) == pytest.approx(_by_hand(err, (1,)), rel=1e-5)
+
+
+def test_long_strides_penalise_a_slow_drift_more_than_jitter():
+    """Two errors of the same MSE: a slow creep of the held frames and frame-to-frame jitter.
+    Stride-1 differences barely see the creep; strides 4 and 16 do."""
+    n = torch.arange(F_, dtype=torch.float32)
+    drift = (n / (F_ - 1) - 0.5)[None, :, None].expand(4, F_, C_).clone()
+    jitter = torch.randn(4, F_, C_, generator=torch.Generator().manual_seed(2))
+    jitter = jitter * drift.pow(2).mean().sqrt() / jitter.pow(2).mean().sqrt()
+    assert drift.pow(2).mean() == pytest.approx(float(jitter.pow(2).mean()), rel=1e-5)
+    gain_drift = _loss(drift, (1, 4, 16)) - _loss(drift, (1,))
+    gain_jitter = _loss(jitter, (1, 4, 16)) - _loss(jitter, (1,))
+    mse = float(drift.pow(2).mean())
+    assert _loss(drift, (1,)) - mse < 0.05 * mse  # first differences barely see the creep
+    assert gain_drift > 0.3 * mse  # strides 4 and 16 see it
+    assert gain_jitter > gain_drift  # and still weigh jitter (all strides see white noise)
+
+
+def test_strides_survive_the_checkpoint_config_and_old_configs_default_to_one():
+    cfg = get_config("tiny").replace_train(smooth_strides=(1, 4, 16))
+    back = RunConfig.from_dict(json.loads(json.dumps(cfg.to_dict())))
+    assert back == cfg and back.train.smooth_strides == (1, 4, 16)
+    old = cfg.to_dict()
+    del old["train"]["smooth_strides"]
+    assert RunConfig.from_dict(old).train.smooth_strides == (1,)
+    assert dataclasses.replace(cfg.train, smooth_strides=(1,)) == get_config("tiny").train
