@@ -21,6 +21,7 @@ from benchmarks import (  # noqa: E402
     bench_quality_steps,
     bench_sampling,
     bench_training,
+    bench_velocity,
     run_all,
 )
 from benchmarks.reference_ccdm import (  # noqa: E402
@@ -187,3 +188,28 @@ def test_paired_difference_interval():
     b[:10] = False  # 8 of the 75 correct ones lost (a[:10] has 8 ones)
     diff, half = bench_quality_steps.paired_difference(b, a)
     assert abs(diff + 8.0) < 1e-9 and 0 < half < 10
+
+
+def test_bench_velocity_separates_timing_from_settling(tmp_path, tiny_run, tiny_dataset):
+    out = tmp_path / "velocity.json"
+    argv = ["--models", str(tiny_run), "--data", str(tiny_dataset), "--n", "20", "--batch", "8"]
+    assert bench_velocity.main([*argv, "--threads", "1", "--out", str(out)]) == 0
+    r = _read(out)
+    assert r["n"] == 20 and set(r["models"]) == {str(tiny_run)}
+    for row in r["real"].values():  # the data: exact lengths, exactly still after
+        assert row["accuracy"] == 100.0 and row["settle_within_tol"] in (None, 100.0)
+        assert 0.85 < row["arrival_over_length_median"] <= 1.0
+
+
+def test_velocity_settle_reads_a_creeping_padding():
+    import numpy as np
+
+    f = 60
+    s = np.minimum(np.arange(f) / 19.0, 1.0)  # 20 frames of push-in, then held
+    local = np.zeros((2, f, 5))
+    local[:, :, 2] = 2.0 - 1.5 * s
+    local[1, 20:, 2] += np.linspace(0.0, 0.05, f - 20)  # a creep of 10% of the 0.5 distance
+    settle = bench_velocity.settle_stats(local, np.array([20, 20]))
+    assert settle[0] == 0.0 and 0.05 < settle[1] < 0.1
+    arrival = bench_velocity.arrival_frame(bench_velocity.deviation(local[:1]))
+    assert 17 <= arrival[0] <= 20
