@@ -391,12 +391,16 @@ class CameraPipeline:
         track=None,
         seed: int | None = None,
         text_embeddings: torch.Tensor | None = None,
+        trim: bool = False,
     ) -> list:
         """Generate ``num_samples`` trajectories for one prompt (see the module docstring).
 
         ``frames`` (default: the model's length) shorter than the model keeps the motion and
         its hold when they fit, and otherwise retimes the motion to fit (reported in
         ``Trajectory.extra['retimed']``); longer is refused (chain shots with ``sequence``).
+        ``trim`` cuts each sample at the end of its detected motion (``motion_length``), so a
+        "fast" move gives a short shot; the dropped frame count is in ``extra['trimmed']``.
+        A shot that never moves keeps its frames.
         """
         from cinecam.data.trajectory import Trajectory
 
@@ -444,6 +448,8 @@ class CameraPipeline:
                 )
                 length = length if res.motion_length[i] > 0 else 0
             local, length, extra = fit_length(local, length, frames)
+            if trim:
+                local, extra = trim_padding(local, length, extra)
             traj = Trajectory(
                 local=local,
                 fps=fps,
@@ -532,6 +538,20 @@ def fit_length(local: np.ndarray, length: int, frames: int):
     # the motion does not fit: resample it (it plays faster) and keep its last frame
     out = retime(local[:length], frames)
     return out, frames, {"retimed": {"from_frames": length, "to_frames": frames}}
+
+
+def trim_padding(local: np.ndarray, length: int, extra: dict | None = None):
+    """Cut (T, 5) frames after their ``length`` frames of motion; (local, extra).
+
+    ``extra['trimmed']`` records the cut. A shot that never moves (length 0 or 1) or moves to
+    its end is returned whole.
+    """
+    extra = dict(extra or {})
+    t = local.shape[0]
+    if 2 <= length < t:
+        extra["trimmed"] = {"from_frames": t, "to_frames": int(length)}
+        return local[:length].copy(), extra
+    return local, extra
 
 
 def blend_tokens(a: torch.Tensor, b: torch.Tensor, w: float) -> torch.Tensor:

@@ -9,7 +9,14 @@ import pytest
 import torch
 
 from cinecam.errors import InputError
-from cinecam.pipeline import CameraPipeline, blend, blend_tokens, fit_length, motion_length
+from cinecam.pipeline import (
+    CameraPipeline,
+    blend,
+    blend_tokens,
+    fit_length,
+    motion_length,
+    trim_padding,
+)
 
 
 @pytest.fixture(scope="module")
@@ -85,6 +92,41 @@ def test_motion_length_and_fit_length():
     short, n, extra = fit_length(local[0], 20, 10)
     assert short.shape == (10, 5) and extra["retimed"]["from_frames"] == 20
     np.testing.assert_allclose(short[-1], local[0, 19])
+
+
+def test_trim_padding_cuts_after_the_motion(pipe, tmp_path, monkeypatch, embedding_cache, capsys):
+    local = np.zeros((3, 50, 5))
+    local[..., 2] = 1.0
+    local[0, :20, 2] = np.linspace(2.0, 1.0, 20)  # moves for 20 frames, then holds
+    local[2, :, 2] = np.linspace(2.0, 1.0, 50)  # moves to the end
+    lengths = motion_length(local)
+    cut, extra = trim_padding(local[0], int(lengths[0]), {"a": 1})
+    assert cut.shape == (20, 5) and extra == {"a": 1, "trimmed": {"from_frames": 50, "to_frames": 20}}
+    np.testing.assert_array_equal(cut, local[0, :20])
+    for i in (1, 2):  # static, or moving to the last frame: whole
+        whole, extra = trim_padding(local[i], int(lengths[i]))
+        assert whole.shape == (50, 5) and "trimmed" not in extra
+    # through the pipeline: each sample ends where its reported motion ends
+    g = lambda: torch.Generator().manual_seed(4)  # noqa: E731
+    full = pipe("The camera pushes in fast.", num_samples=4, steps=3, generator=g())
+    trimmed = pipe("The camera pushes in fast.", num_samples=4, steps=3, generator=g(), trim=True)
+    for a, b in zip(full, trimmed):
+        assert b.motion_length == a.motion_length
+        n = a.motion_length if 2 <= a.motion_length < a.n_frames else a.n_frames
+        assert b.n_frames == n and ("trimmed" in b.extra) == (n < a.n_frames)
+        np.testing.assert_array_equal(b.local, a.local[:n])
+        b.validate()
+    # and at the command line: the file holds the trimmed frames the summary line reports
+    from cinecam.cli import main as cli_main
+    from cinecam.data.trajectory import load_trajectories
+
+    monkeypatch.setenv("CINECAM_CACHE", str(embedding_cache.root))
+    out = tmp_path / "t.json"
+    argv = ["generate", "The camera pushes in fast.", "-o", str(out), "--trim", "--steps", "3"]
+    assert cli_main([*argv, "--model", pipe.source, "--seed", "4"]) == 0
+    (shot,) = load_trajectories(out)
+    assert f"sample 0: {shot.n_frames} frames" in capsys.readouterr().out
+    assert shot.n_frames == trimmed[0].n_frames
 
 
 def test_blend_endpoints_match_prompts(pipe):

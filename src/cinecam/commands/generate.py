@@ -63,6 +63,11 @@ def register(sub) -> None:
     length.add_argument("--seconds", type=float, help="shot length in seconds")
     length.add_argument("--frames", type=int, help="shot length in frames")
     p.add_argument(
+        "--trim",
+        action="store_true",
+        help="cut each sample where its motion ends (drop the detected static padding)",
+    )
+    p.add_argument(
         "--start-keyframe", help="x,y,z,px,py of the first frame (local, character heights)"
     )
     p.add_argument("--end-keyframe", help="x,y,z,px,py of the last frame")
@@ -291,6 +296,7 @@ def run(args: argparse.Namespace) -> int:
         character_height=args.character_height,
         seed=args.seed,
         track=track,
+        trim=args.trim,
     )
     if args.reference_image:
         trajs = pipe.from_reference_images(args.reference_image, prompt=args.prompt, **kw)
@@ -304,6 +310,8 @@ def run(args: argparse.Namespace) -> int:
     for traj in trajs[:8]:
         retimed = traj.extra.get("retimed")
         note = f" (motion retimed from {retimed['from_frames']} frames)" if retimed else ""
+        if traj.extra.get("trimmed"):
+            note += f" (static padding trimmed from {traj.extra['trimmed']['from_frames']} frames)"
         print(
             f"sample {traj.extra['sample_index']}: {traj.n_frames} frames, motion {traj.motion_length} frames{note}"
         )
