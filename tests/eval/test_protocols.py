@@ -169,6 +169,10 @@ def test_keyframe_protocols(real, classifier):
     # near-style keyframes are the sequence's own ends: met exactly at frame 0 and F - 1, the
     # neighbours differ by one step of motion
     assert _mean(near, "generated", "kf_dist") < 0.05
+    # the real row's KF dist is that floor: the real sequences against their own ends, which
+    # is what a generator returning real sequences scores too
+    floor = _mean(near, "real", "kf_dist")
+    assert 0 < floor == pytest.approx(_mean(near, "generated", "kf_dist"), rel=0.5)
     # bending a sequence to another sequence's ends still meets them at the ends
     assert _mean(far, "generated", "kf_dist") < 0.1
     assert set(same["rows"]["generated"]["metrics"]) == {"kf_dist", "r_precision"}

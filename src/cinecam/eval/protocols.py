@@ -227,8 +227,12 @@ def _script_to_camera(ctx: _Context, rng: np.random.Generator) -> dict:
     return {"generated": generated, "real": _real_row(ctx, rng)}
 
 
-def _real_row(ctx: _Context, rng: np.random.Generator) -> dict:
-    """The real-data row: one random half of the real set scored against the other half."""
+def _real_row(ctx: _Context, rng: np.random.Generator, keyframes: bool = False) -> dict:
+    """The real-data row: one random half of the real set scored against the other half.
+
+    ``keyframes`` adds the KF dist of the real sequences to their own first and last frames:
+    the floor of that metric (a moving start is not still for the first 3 frames).
+    """
     half = min(ctx.sizes.n_fid, ctx.n // 2)
     if half < 2:
         raise InputError(f"the real set has {ctx.n} sequences; the real-data row needs 4 or more")
@@ -241,6 +245,8 @@ def _real_row(ctx: _Context, rng: np.random.Generator) -> dict:
         "diversity": metrics.diversity(ctx.feats[a], rng, ctx.sizes.div_pairs),
         "jerk": metrics.jerk(ctx.local[a], ctx.fps),
     }
+    if keyframes:
+        row["kf_dist"] = metrics.kf_dist(ctx.local[a], ctx.local[a, 0], ctx.local[a, -1])
     return {
         "metrics": row,
         "attributes": attribute_accuracy(ctx.local[a], [ctx.meta[i] for i in a]),
@@ -326,7 +332,10 @@ def _prompt_detail(ctx: _Context, rng: np.random.Generator) -> dict:
 
 _RUNNERS = {
     "script_to_camera": _script_to_camera,
-    "near_style_keyframes": lambda ctx, rng: {"generated": _near_style(ctx, rng)},
+    "near_style_keyframes": lambda ctx, rng: {
+        "generated": _near_style(ctx, rng),
+        "real": _real_row(ctx, rng, keyframes=True),
+    },
     "far_to_style_keyframes": _far_to_style,
     "same_keyframes_other_text": _same_kf_other_text,
     "guidance_sweep": _guidance_sweep,
