@@ -31,7 +31,17 @@ def cpu_name() -> str:
     return platform.processor() or "unknown"
 
 
-def main() -> None:
+def _stage_settings(meta: dict) -> dict:
+    """What differs between stages: the null condition, the peak lr, the difference strides."""
+    cfg = meta["config"]
+    return {
+        "keyframes_in_null": cfg["denoiser"].get("keyframes_in_null", False),
+        "lr": cfg["train"].get("lr"),
+        "smooth_strides": cfg["train"].get("smooth_strides", [1]),
+    }
+
+
+def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("run")
     ap.add_argument("name")
@@ -40,7 +50,8 @@ def main() -> None:
     )
     ap.add_argument("--command", default="bash scripts/train_shipped.sh")
     ap.add_argument("--note", help="free text recorded in the card (e.g. how the run was paused)")
-    args = ap.parse_args()
+    ap.add_argument("--out-dir", default=str(ASSETS), help="where the model and card go")
+    args = ap.parse_args(argv)
     src = Path(args.run) / "checkpoint.safetensors"
     meta = read_metadata(src)
     cfg = meta["config"]
@@ -64,30 +75,31 @@ def main() -> None:
     }
     if args.note:
         card["note"] = args.note
-    init = meta["info"].get("init_from")
-    if init:
-        # a fine-tuned run: record the stage it started from and count both stages' time
-        card["stages"] = [
-            {"run": init["path"], "steps": init["step"]},
-            {"run": str(src), "steps": meta["step"]},
-        ]
-        card["planned_steps"] = int(init["step"]) + int(card["planned_steps"])
+    if meta["info"].get("init_from"):
+        # a fine-tuned run: record every stage back to the first, and count all stages' time
+        stages = [{"run": str(src), "steps": meta["step"], "train_seconds": card["train_seconds"]}]
+        stages[0].update(_stage_settings(meta))
+        init = meta["info"]["init_from"]
         try:
-            first = read_metadata(init["path"])
-            card["stages"][0]["train_seconds"] = first["info"].get("train_seconds")
-            card["stages"][0]["keyframes_in_null"] = first["config"]["denoiser"].get(
-                "keyframes_in_null", False
-            )
-            card["stages"][1]["train_seconds"] = card["train_seconds"]
-            card["train_seconds"] = round(
-                float(first["info"].get("train_seconds") or 0.0) + float(card["train_seconds"]), 2
-            )
-            card["steps"] = int(init["step"]) + int(meta["step"])
+            while init:
+                first = read_metadata(init["path"])
+                stage = {
+                    "run": init["path"],
+                    "steps": int(init["step"]),
+                    "train_seconds": first["info"].get("train_seconds"),
+                }
+                stages.insert(0, {**stage, **_stage_settings(first)})
+                init = first["info"].get("init_from")
         except (OSError, ValueError, KeyError) as e:
-            print(f"note: could not read the first stage {init['path']}: {e}")
-    ASSETS.mkdir(parents=True, exist_ok=True)
-    out = export_for_inference(src, ASSETS / f"{args.name}.safetensors", info=card)
-    atomic_write_text(ASSETS / f"{args.name}.json", json.dumps(card, indent=2) + "\n")
+            print(f"note: could not read an earlier stage {init['path']}: {e}")
+        card["stages"] = stages
+        card["steps"] = sum(int(st["steps"]) for st in stages)
+        card["planned_steps"] = card["steps"] - int(meta["step"]) + int(cfg["train"]["steps"])
+        card["train_seconds"] = round(sum(float(st["train_seconds"] or 0.0) for st in stages), 2)
+    folder = Path(args.out_dir)
+    folder.mkdir(parents=True, exist_ok=True)
+    out = export_for_inference(src, folder / f"{args.name}.safetensors", info=card)
+    atomic_write_text(folder / f"{args.name}.json", json.dumps(card, indent=2) + "\n")
     print(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB) and its card")
 
 

@@ -157,3 +157,35 @@ def test_init_from_fine_tunes_from_another_runs_weights(
     wide = dataclasses.replace(cfg, denoiser=dataclasses.replace(cfg.denoiser, width=48))
     with pytest.raises(InputError, match="another model shape"):
         Trainer(wide, data, tmp_path / "ft2", init_from=src)
+
+
+def test_ship_model_card_follows_every_fine_tuning_stage(
+    tmp_path, tiny_run, tiny_dataset, embedding_cache
+):
+    """scripts/ship_model.py walks a run's ``init_from`` chain: stage 1 -> 2 -> 3 in the card."""
+    import importlib.util
+    from pathlib import Path
+
+    from cinecam.pipeline import CameraPipeline
+
+    spec = importlib.util.spec_from_file_location(
+        "ship_model", Path(__file__).resolve().parents[2] / "scripts" / "ship_model.py"
+    )
+    ship = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(ship)
+    cfg = get_config("tiny").replace_train(steps=2)
+    data = prepare_data(tiny_dataset, cfg, cache=embedding_cache)
+    Trainer(cfg, data, tmp_path / "s2", init_from=tiny_run / "checkpoint.safetensors").run()
+    cfg3 = cfg.replace_train(steps=3, smooth_strides=(1, 4), lr=5e-4)
+    s2 = tmp_path / "s2" / "checkpoint.safetensors"
+    Trainer(cfg3, data, tmp_path / "s3", init_from=s2).run()
+    ship.main([str(tmp_path / "s3"), "tiny-shipped", "--out-dir", str(tmp_path / "assets")])
+    card = json.loads((tmp_path / "assets" / "tiny-shipped.json").read_text())
+    assert [st["steps"] for st in card["stages"]] == [60, 2, 3] and card["steps"] == 65
+    assert card["stages"][0]["run"] == str(tiny_run / "checkpoint.safetensors")
+    assert card["stages"][2]["smooth_strides"] == [1, 4] and card["stages"][2]["lr"] == 5e-4
+    assert card["train_seconds"] == pytest.approx(
+        sum(st["train_seconds"] for st in card["stages"]), abs=0.05
+    )
+    pipe = CameraPipeline.from_pretrained(tmp_path / "assets" / "tiny-shipped.safetensors")
+    assert pipe.info["steps"] == 65 and pipe.frames == 60
