@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Train cinecam's shipped models on this machine's CPU (2 cores): data, then both models at once,
 # one thread each, in the background; logs in runs/*.log. Resumable: rerun with RESUME=1.
-# cinecam-60 has a second stage (STAGE=finetune), run once runs/cpu60 has finished, and a third
-# (STAGE=drift), run once runs/cpu60-ft has finished.
+# cinecam-60 has a second stage (STAGE=finetune), run once runs/cpu60 has finished, a third
+# (STAGE=drift) from runs/cpu60-ft, and a fourth (STAGE=hold) from runs/cpu60-drift.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -13,6 +13,15 @@ mkdir -p data runs
 [ -f data/paper300/dataset.json ] || cinecam data generate --preset paper --out data/paper300 --seed 0 --frames 300 --workers 2 --no-progress
 [ -f data/paper60/dataset.json ] || cinecam data generate --preset paper --out data/paper60 --seed 0 --frames 60 --workers 2 --no-progress
 R=${RESUME:+--resume}
+if [ "${STAGE:-}" = hold ]; then
+  # stage 4 of cinecam-60: grow the hold-flag channel (the network marks where a move ends;
+  # the pipeline holds the pose from there) and fine-tune stage 3's EMA weights with it
+  nohup cinecam train --config cpu60 --data data/paper60 --out runs/cpu60-hold \
+    --init-from runs/cpu60-drift/checkpoint.safetensors --hold-channel --steps "${STEPSH:-20000}" \
+    --lr 3e-4 --smooth-strides 1,4,16 --threads 2 --quiet $R > runs/cpu60-hold.log 2>&1 &
+  echo "fine-tuning in the background: tail -f runs/cpu60-hold/loss.jsonl"
+  exit 0
+fi
 if [ "${STAGE:-}" = drift ]; then
   # stage 3 of cinecam-60: fine-tune stage 2 at a lower peak with the temporal-difference loss
   # also at strides 4 and 16, against the slow drift of the static padding after a move

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from cinecam.data.representation import Normaliser
+from cinecam.data.representation import N_FEATURES, Normaliser
 from cinecam.diffusion.guidance import make_guided_denoiser
 from cinecam.diffusion.loop import sample
 from cinecam.diffusion.samplers import make_sampler
@@ -298,7 +298,8 @@ class CameraPipeline:
         for j, kf in enumerate((start_keyframes, end_keyframes)):
             if kf is not None:
                 arr = np.asarray(kf, dtype=np.float64).reshape(b, 5)
-                kfs[:, j] = torch.as_tensor(self.normaliser.encode(arr), dtype=torch.float32)
+                z = torch.as_tensor(self.normaliser.encode(arr), dtype=torch.float32)
+                kfs[:, j, :N_FEATURES] = z  # a hold channel's keyframe value stays 0
                 kf_mask[:, j] = True
         return Conditioning(text, mask, kfs, kf_mask, torch.zeros(b, dtype=torch.bool))
 
@@ -362,16 +363,20 @@ class CameraPipeline:
             schedule=self.schedule,
             device=dev,
         )
-        local = self.normaliser.decode(x0.double().cpu()).numpy()  # (B, T, 5)
+        x0 = x0.double().cpu()
+        local = self.normaliser.decode(x0[..., :N_FEATURES]).numpy()  # (B, T, 5)
         local[..., 3:5] = np.clip(local[..., 3:5], -1.0, 1.0)
+        kf_mask = cond.keyframe_mask.cpu().numpy()  # (B, 2)
+        kf_local = self.normaliser.decode(cond.keyframes.double().cpu()[..., :N_FEATURES]).numpy()
         if known_mask is not None:  # inpainted frames are exact in local units too
-            for n in (0, -1):
-                rows = known_mask[:, n].numpy()
-                if rows.any():
-                    local[rows, n] = self.normaliser.decode(known_x0[rows, n].double()).numpy()
-        elif snap_keyframes and cond.keyframe_mask.any():
-            kf_local = self.normaliser.decode(cond.keyframes.double().cpu()).numpy()  # (B, 2, 5)
-            local = snap_to_keyframes(local, kf_local, cond.keyframe_mask.cpu().numpy())
+            kf_mask = known_mask[:, [0, -1]].numpy()
+            kf_local = self.normaliser.decode(known_x0[:, [0, -1], :N_FEATURES].double()).numpy()
+            for j, n in enumerate((0, -1)):
+                local[kf_mask[:, j], n] = kf_local[kf_mask[:, j], j]
+        elif snap_keyframes and kf_mask.any():
+            local = snap_to_keyframes(local, kf_local, kf_mask)
+        if cfg.hold_channel:  # the network's own end of motion: hold the pose exactly from there
+            local = hold_padding(local, hold_start(x0[..., -1].numpy()), kf_local, kf_mask)
         return GenerationResult(local, motion_length(local))
 
     def __call__(
@@ -498,6 +503,51 @@ def snap_to_keyframes(
             offset = keyframes[rows, j] - out[rows, end]  # (b, 5)
             out[rows] += w[None, :, None] * offset[:, None, :]
     out[..., 3:5] = np.clip(out[..., 3:5], -1.0, 1.0)
+    return out
+
+
+def hold_start(flags: np.ndarray) -> np.ndarray:
+    """(B,) first frame of the hold from a generated hold channel (B, T).
+
+    The hold starts at the first frame from which the flag stays negative up to frame T - 2
+    (the last frame is left out: an inpainted end keyframe pins it); T - 1 when it never does.
+    """
+    f = np.asarray(flags)[:, :-1] < 0.0  # (B, T-1)
+    t = f.shape[1]
+    # first frame n with f[n:] all True: one past the last False
+    last_false = t - 1 - np.argmax(~f[:, ::-1], axis=1)
+    return np.where(f.all(axis=1), 0, np.where(f[:, -1], last_false + 1, t))
+
+
+def hold_padding(local, start, kf_local=None, kf_mask=None, fade: int | None = None):
+    """Hold each (T, 5) row of ``local`` exactly still from frame ``start`` on.
+
+    Without an end keyframe the held pose is the one reached at ``start``. With one (row mask
+    ``kf_mask[:, 1]``), the held pose is the keyframe (the data's padding equals its last
+    frame), and the difference to the pose reached is faded in over the ``fade`` frames
+    (default T // 20) before ``start``, so nothing jumps; a row whose move ends too early to
+    fade without touching its start keyframe is left as it is.
+    """
+    out = np.array(local, dtype=np.float64, copy=True)
+    b, t, _ = out.shape
+    fade = max(1, t // 20) if fade is None else fade
+    start = np.asarray(start, dtype=np.int64)
+    for i in range(b):
+        s = int(start[i])
+        if s >= t - 1:
+            continue
+        has_end = kf_mask is not None and bool(kf_mask[i, 1])
+        if not has_end:
+            out[i, s:] = out[i, s]
+            continue
+        has_start = bool(kf_mask[i, 0])
+        a = s - fade
+        if a < (1 if has_start else 0):
+            continue
+        corr = kf_local[i, 1] - out[i, s]
+        ramp = np.linspace(0.0, 1.0, fade + 1)[:, None]  # frames a .. s
+        out[i, a : s + 1] += ramp * corr
+        out[i, s:] = kf_local[i, 1]
     return out
 
 

@@ -31,6 +31,12 @@ def register(sub) -> None:
     )
     p.add_argument("--max-steps", type=int, help="stop after this many steps in this invocation")
     p.add_argument("--checkpoint-every", type=float, help="seconds between checkpoints")
+    p.add_argument(
+        "--hold-channel",
+        action="store_true",
+        help="add the hold-flag channel (the network marks where a move ends; see docs/MODEL.md); "
+        "with --init-from, a 6-channel source is grown by one channel",
+    )
     p.add_argument("--threads", type=int, help="torch CPU threads")
     p.add_argument(
         "--text-encoder", help="text encoder name, e.g. minilm or clip (default: the config's)"
@@ -88,6 +94,10 @@ def run(args: argparse.Namespace) -> int:
     cfg = cfg.replace_train(**changes)
     if args.text_encoder:
         cfg = dataclasses.replace(cfg, text_encoder=args.text_encoder)
+    if args.hold_channel:
+        cfg = dataclasses.replace(
+            cfg, denoiser=dataclasses.replace(cfg.denoiser, channels=7, hold_channel=True)
+        )
     if args.threads:
         torch.set_num_threads(args.threads)
     out = Path(args.out)

@@ -55,6 +55,21 @@ def features_to_local(feats: np.ndarray | torch.Tensor):
     return np.concatenate([np.exp(feats[..., :1]) * u, feats[..., 4:6]], axis=-1)
 
 
+def hold_flags(local: np.ndarray) -> np.ndarray:
+    """(N, F) hold channel of real sequences: +1 while the camera moves, -1 once it has arrived.
+
+    A sequence with L frames of motion arrives at frame L - 1 (the data's convention); from
+    there on it is held. A static sequence (no motion) is held everywhere. L comes from
+    :func:`cinecam.eval.attributes.motion_length`, exact on the synthetic data.
+    """
+    from cinecam.eval.attributes import motion_length
+
+    x = np.asarray(local, dtype=np.float64)
+    length = motion_length(x)  # (N,)
+    n = np.arange(x.shape[1])[None, :]
+    return np.where(n < (length[:, None] - 1), 1.0, -1.0)
+
+
 @dataclass(frozen=True)
 class Normaliser:
     """Per-channel standardisation of the features: ``z = (f - mean) / std``."""

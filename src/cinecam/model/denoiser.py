@@ -42,6 +42,12 @@ class DenoiserConfig:
             classifier-free guidance strengthens the prompt *given* the keyframes rather than
             prompt and keyframes together (the lever for keyframes that conflict with the
             prompt). ``False`` (the first shipped models) drops both.
+        hold_channel: the last of the ``channels`` (then 7) is a hold flag, +1 while the camera
+            moves and -1 once it has arrived (the static padding after a move, or a whole static
+            shot). The network generates it with the frames; the pipeline holds the pose
+            exactly from the frame the flag turns (:func:`cinecam.pipeline.hold_start`), so a
+            move's length is the network's own decision and its padding does not creep. Its
+            keyframe value is never given (keyframes fix a pose, not whether it is the end).
     """
 
     frames: int = 300
@@ -55,8 +61,14 @@ class DenoiserConfig:
     max_sentences: int = 8
     dropout: float = 0.0
     keyframes_in_null: bool = False
+    hold_channel: bool = False
 
     def __post_init__(self):
+        if self.channels != 6 + int(self.hold_channel):
+            raise InputError(
+                f"channels must be 6 (+1 with hold_channel), got {self.channels} "
+                f"(hold_channel={self.hold_channel})"
+            )
         if self.frames <= 0 or self.patch <= 0 or self.frames % self.patch:
             raise InputError(
                 f"frames ({self.frames}) must be a positive multiple of patch ({self.patch})"
@@ -162,6 +174,8 @@ class CameraDenoiser(nn.Module):
         present = x_t.new_zeros(b, frames, 1)
         known[:, 0] = cond.keyframes[:, 0] * kf_mask[:, :1]
         known[:, -1] = cond.keyframes[:, 1] * kf_mask[:, 1:]
+        if cfg.hold_channel:  # a keyframe fixes a pose, not whether the move has ended
+            known[..., -1] = 0.0
         present[:, 0, 0] = kf_mask[:, 0].to(x_t.dtype)
         present[:, -1, 0] = kf_mask[:, 1].to(x_t.dtype)
         inp = torch.cat([x_t, known, present], dim=-1)  # (B, T, 2C+1)
@@ -196,3 +210,30 @@ class CameraDenoiser(nn.Module):
 
     def num_parameters(self) -> int:
         return sum(p.numel() for p in self.parameters())
+
+
+def add_hold_channel(state: dict, old: DenoiserConfig) -> dict:
+    """Weights of a 6-channel denoiser laid out for its ``hold_channel`` twin (7 channels).
+
+    The frame read-in (per frame: noisy channels, keyframe channels, presence) and the read-out
+    get zero weights for the new channel, so the expanded model computes exactly what the old
+    one did and starts by predicting a hold flag of 0; fine-tuning learns the flag.
+    """
+    if old.hold_channel or old.channels != 6:
+        raise InputError("only a 6-channel model can be given a hold channel")
+    p, c, w = old.patch, old.channels, old.width
+    new = dict(state)
+    w_in = state["in_proj.weight"].reshape(w, p, 2 * c + 1)
+    grown = w_in.new_zeros(w, p, 2 * (c + 1) + 1)
+    grown[:, :, :c] = w_in[:, :, :c]  # the noisy frame
+    grown[:, :, c + 1 : 2 * c + 1] = w_in[:, :, c : 2 * c]  # the keyframe values
+    grown[:, :, -1] = w_in[:, :, -1]  # keyframe presence
+    new["in_proj.weight"] = grown.reshape(w, p * (2 * (c + 1) + 1))
+    w_out = state["out.weight"].reshape(p, c, w)
+    out = w_out.new_zeros(p, c + 1, w)
+    out[:, :c] = w_out
+    new["out.weight"] = out.reshape(p * (c + 1), w)
+    b_out = state["out.bias"].reshape(p, c)
+    new["out.bias"] = torch.cat([b_out, b_out.new_zeros(p, 1)], dim=1).reshape(-1)
+    return new
+

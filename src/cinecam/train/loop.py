@@ -24,11 +24,11 @@ import torch.distributed as dist
 import torch.nn.functional as F
 
 from cinecam.atomic import atomic_path, atomic_write_text
-from cinecam.data.representation import Normaliser
+from cinecam.data.representation import N_FEATURES, Normaliser, hold_flags
 from cinecam.diffusion.prediction import model_predictions, training_target
 from cinecam.diffusion.schedules import NoiseSchedule
 from cinecam.errors import InputError
-from cinecam.model.denoiser import CameraDenoiser
+from cinecam.model.denoiser import CameraDenoiser, add_hold_channel
 from cinecam.model.prompt import standardisation
 from cinecam.train.batching import TrainingBatcher
 from cinecam.train.checkpoint import Checkpoint, load_checkpoint, load_weights_into, save_checkpoint
@@ -79,7 +79,10 @@ def prepare_data(data_dir: str | Path, cfg: RunConfig, encoder=None, cache=None)
     raw = np.asarray(cache.encode(encoder, vocabulary), dtype=np.float32)  # (V, E)
     mean, std = standardisation(raw)
     normaliser = Normaliser.fit(ds.local)
-    features = torch.as_tensor(normaliser.encode(ds.local), dtype=torch.float32)
+    feats = normaliser.encode(ds.local)  # (N, T, 6)
+    if cfg.denoiser.hold_channel:
+        feats = np.concatenate([feats, hold_flags(ds.local)[..., None]], axis=-1)  # (N, T, 7)
+    features = torch.as_tensor(feats, dtype=torch.float32)
     return PreparedData(
         features=features,
         sentence_index=torch.as_tensor(index),
@@ -227,11 +230,16 @@ class Trainer:
         ck = load_checkpoint(path)
         mine = dataclasses.replace(self.cfg.denoiser, keyframes_in_null=False)
         theirs = dataclasses.replace(ck.config.denoiser, keyframes_in_null=False)
+        weights = ck.ema or ck.model
+        if mine.hold_channel and not theirs.hold_channel:  # grow a read-in / read-out channel
+            theirs = dataclasses.replace(theirs, channels=7, hold_channel=True)
+            if mine == theirs:
+                weights = add_hold_channel(weights, ck.config.denoiser)
         if mine != theirs:
             raise InputError(f"{path}: --init-from checkpoint has another model shape")
         self._check_encoder(ck, path)
-        load_weights_into(self.model, ck.ema or ck.model, path)
-        load_weights_into(self.ema.model, ck.ema or ck.model, path)
+        load_weights_into(self.model, weights, path)
+        load_weights_into(self.ema.model, weights, path)
         self.init_from = {"path": str(path), "step": ck.step}
         self.log(f"initialised from {path} (step {ck.step})")
 
@@ -362,7 +370,7 @@ class Trainer:
 
         shape = (n, self.cfg.denoiser.frames, self.cfg.denoiser.channels)
         x0 = sample(denoise, shape, sampler, 10, g)
-        local = self.data.normaliser.decode(x0).numpy()
+        local = self.data.normaliser.decode(x0[..., :N_FEATURES]).numpy()
         out = self.out / "samples" / f"step-{self.step:07d}.npz"
         out.parent.mkdir(parents=True, exist_ok=True)
         with atomic_path(out) as tmp:

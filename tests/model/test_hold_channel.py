@@ -1,0 +1,108 @@
+"""The hold channel: the network marks where a move ends and the pipeline holds the pose there."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+import torch
+
+from cinecam.data.representation import hold_flags
+from cinecam.errors import InputError
+from cinecam.model.conditioning import Conditioning
+from cinecam.model.denoiser import CameraDenoiser, DenoiserConfig, add_hold_channel
+from cinecam.pipeline import hold_padding, hold_start
+
+CFG = DenoiserConfig(frames=24, patch=4, width=32, layers=2, heads=2, keyframes_in_null=True)
+
+
+def _cond(b, channels, g):
+    text = torch.randn(b, 3, CFG.text_dim, generator=g)
+    mask = torch.tensor([[True, True, False]] * b)
+    kfs = torch.randn(b, 2, channels, generator=g)
+    kf_mask = torch.tensor([[True, False], [False, True], [True, True]][:b])
+    return Conditioning(text, mask, kfs, kf_mask, torch.zeros(b, dtype=torch.bool))
+
+
+def test_grown_model_computes_what_the_old_one_did():
+    g = torch.Generator().manual_seed(0)
+    old = CameraDenoiser(CFG)
+    for p in old.parameters():  # the read-out starts at zero; give every weight a value
+        torch.nn.init.normal_(p, std=0.1, generator=g)
+    new_cfg = dataclasses.replace(CFG, channels=7, hold_channel=True)
+    new = CameraDenoiser(new_cfg)
+    new.load_state_dict(add_hold_channel(old.state_dict(), CFG))
+    x = torch.randn(3, 24, 6, generator=g)
+    cond6 = _cond(3, 6, g)
+    flag = torch.randn(3, 24, 1, generator=g)  # whatever the noisy flag holds
+    kf7 = torch.cat([cond6.keyframes, torch.randn(3, 2, 1, generator=g)], dim=-1)
+    cond7 = Conditioning(cond6.text, cond6.text_mask, kf7, cond6.keyframe_mask, cond6.drop)
+    t = torch.tensor([5, 500, 999])
+    with torch.no_grad():
+        a = old(x, t, cond6)
+        b = new(torch.cat([x, flag], -1), t, cond7)
+    torch.testing.assert_close(b[..., :6], a, rtol=1e-5, atol=1e-5)
+    assert torch.all(b[..., 6] == 0)  # the flag's read-out starts at zero
+    with pytest.raises(InputError, match="6-channel"):
+        add_hold_channel(new.state_dict(), new_cfg)
+    with pytest.raises(InputError, match="channels must be"):
+        DenoiserConfig(channels=7)
+
+
+def test_keyframe_flag_values_are_never_seen():
+    g = torch.Generator().manual_seed(1)
+    cfg = dataclasses.replace(CFG, channels=7, hold_channel=True)
+    net = CameraDenoiser(cfg)
+    for p in net.parameters():
+        torch.nn.init.normal_(p, std=0.1, generator=g)
+    x = torch.randn(3, 24, 7, generator=g)
+    cond = _cond(3, 7, g)
+    other = cond.keyframes.clone()
+    other[..., -1] = 5.0
+    cond2 = Conditioning(cond.text, cond.text_mask, other, cond.keyframe_mask, cond.drop)
+    t = torch.tensor([10, 10, 10])
+    with torch.no_grad():
+        torch.testing.assert_close(net(x, t, cond), net(x, t, cond2))
+
+
+def test_hold_flags_of_real_sequences():
+    local = np.zeros((2, 10, 5))
+    local[..., 2] = 1.0
+    local[0, :4, 2] = np.linspace(2.0, 1.0, 4)  # 4 frames of motion: arrives at frame 3
+    flags = hold_flags(local)
+    assert flags[0].tolist() == [1, 1, 1] + [-1] * 7
+    assert flags[1].tolist() == [-1] * 10  # static: held throughout
+
+
+def test_hold_start_reads_the_flag():
+    f = np.array(
+        [
+            [1, 1, 1, -1, -1, -1, -1, 0.3],  # last frame ignored (inpainting pins it)
+            [1, -1, 1, 1, -1, -1, -1, -1],  # a blip before the real end
+            [-1] * 8,
+            [1] * 8,
+            [1, 1, 1, 1, 1, 1, 1, -1],
+        ],
+        dtype=float,
+    )
+    assert hold_start(f).tolist() == [3, 4, 0, 7, 7]
+
+
+def test_hold_padding_is_still_and_meets_the_end_keyframe():
+    t = 40
+    local = np.zeros((3, t, 5))
+    local[..., 2] = np.linspace(2.0, 1.0, t)  # keeps creeping to the end
+    start = np.array([20, 20, 1])
+    kf = np.zeros((3, 2, 5))
+    kf[:, 1, 2] = 1.2
+    kf[:, 0] = local[:, 0]
+    mask = np.array([[False, False], [True, True], [True, True]])
+    out = hold_padding(local, start, kf, mask)
+    np.testing.assert_array_equal(out[0, 20:], np.repeat(local[0, 20:21], 20, 0))
+    np.testing.assert_array_equal(out[0, :21], local[0, :21])
+    np.testing.assert_allclose(out[1, 20:], np.repeat(kf[1, 1:2], 20, 0))  # held at the keyframe
+    corr = abs(kf[1, 1, 2] - local[1, 20, 2])  # 0.29, faded over t // 20 = 2 frames
+    assert np.abs(np.diff(out[1, :, 2])).max() <= corr / 2 + 0.03  # faded in: no jump
+    longer = hold_padding(local, start, kf, mask, fade=8)
+    assert np.abs(np.diff(longer[1, :, 2])).max() <= corr / 8 + 0.03
+    np.testing.assert_array_equal(out[1, :18], local[1, :18])
+    np.testing.assert_array_equal(out[2], local[2])  # too early to fade past the start keyframe
