@@ -106,3 +106,54 @@ def test_hold_padding_is_still_and_meets_the_end_keyframe():
     assert np.abs(np.diff(longer[1, :, 2])).max() <= corr / 8 + 0.03
     np.testing.assert_array_equal(out[1, :18], local[1, :18])
     np.testing.assert_array_equal(out[2], local[2])  # too early to fade past the start keyframe
+
+
+@pytest.fixture(scope="module")
+def hold_pipe(tmp_path_factory, tiny_run, tiny_dataset, embedding_cache):
+    """The tiny model grown by the hold channel and fine-tuned a few steps."""
+    from cinecam.pipeline import CameraPipeline
+    from cinecam.train.configs import get_config
+    from cinecam.train.loop import Trainer, prepare_data
+
+    cfg = get_config("tiny")
+    cfg = dataclasses.replace(
+        cfg, denoiser=dataclasses.replace(cfg.denoiser, channels=7, hold_channel=True)
+    ).replace_train(steps=12)
+    data = prepare_data(tiny_dataset, cfg, cache=embedding_cache)
+    assert data.features.shape[-1] == 7 and set(data.features[..., 6].unique().tolist()) == {-1, 1}
+    out = tmp_path_factory.mktemp("hold") / "run"
+    Trainer(cfg, data, out, init_from=tiny_run / "checkpoint.safetensors").run()
+    return CameraPipeline.from_pretrained(out, cache=embedding_cache)
+
+
+def test_generated_padding_is_exactly_still(hold_pipe):
+    from cinecam.eval.attributes import motion_length
+
+    cond = hold_pipe.conditioning(["The camera pushes in fast."] * 8)
+    res = hold_pipe.sample_local(cond, steps=4, generator=torch.Generator().manual_seed(0))
+    x = res.local
+    for i, n in enumerate(res.motion_length):
+        if 0 < n < x.shape[1]:  # held from its arrival frame n - 1 on
+            np.testing.assert_array_equal(
+                x[i, n - 1 :], np.repeat(x[i, n - 1 : n], x.shape[1] - n + 1, 0)
+            )
+    np.testing.assert_array_equal(res.motion_length, motion_length(x))
+    # an end keyframe is met exactly, and the padding holds it
+    end = np.array([0.1, 0.05, 0.6, 0.2, 0.0])
+    cond = hold_pipe.conditioning(
+        ["The camera pushes in fast."] * 8, None, np.repeat(end[None], 8, 0)
+    )
+    res = hold_pipe.sample_local(cond, steps=4, generator=torch.Generator().manual_seed(1))
+    np.testing.assert_allclose(res.local[:, -1], np.repeat(end[None], 8, 0), atol=1e-9)
+    for mode in ("inpaint", "condition"):  # and through the user-facing call
+        shots = hold_pipe(
+            "The camera pushes in fast.",
+            num_samples=2,
+            steps=3,
+            keyframe_mode=mode,
+            end_keyframe=end,
+            generator=torch.Generator().manual_seed(2),
+        )
+        for s in shots:
+            s.validate()
+            np.testing.assert_allclose(s.local[-1], end, atol=1e-9)

@@ -101,7 +101,10 @@ def test_trim_padding_cuts_after_the_motion(pipe, tmp_path, monkeypatch, embeddi
     local[2, :, 2] = np.linspace(2.0, 1.0, 50)  # moves to the end
     lengths = motion_length(local)
     cut, extra = trim_padding(local[0], int(lengths[0]), {"a": 1})
-    assert cut.shape == (20, 5) and extra == {"a": 1, "trimmed": {"from_frames": 50, "to_frames": 20}}
+    assert cut.shape == (20, 5) and extra == {
+        "a": 1,
+        "trimmed": {"from_frames": 50, "to_frames": 20},
+    }
     np.testing.assert_array_equal(cut, local[0, :20])
     for i in (1, 2):  # static, or moving to the last frame: whole
         whole, extra = trim_padding(local[i], int(lengths[i]))

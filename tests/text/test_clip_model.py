@@ -57,9 +57,13 @@ def test_training_on_clip_records_the_encoder_and_its_width(clip_run, tiny_clip_
 def test_generate_from_reference_images_and_from_text(clip_run, tiny_clip_dir, images, capsys):
     common = ["--model", clip_run, "--text-encoder-path", tiny_clip_dir, "--steps", "3"]
     common += ["--frames", "30", "--seed", "5"]
-    code, err = _cli(["generate", "--reference-image", *images[:2], "-o", "a.json", *common], capsys)
+    code, err = _cli(
+        ["generate", "--reference-image", *images[:2], "-o", "a.json", *common], capsys
+    )
     assert code == 0, err
-    code, err = _cli(["generate", "--reference-image", *images[:2], "-o", "b.json", *common], capsys)
+    code, err = _cli(
+        ["generate", "--reference-image", *images[:2], "-o", "b.json", *common], capsys
+    )
     assert code == 0, err
     code, err = _cli(["generate", "--reference-image", images[2], "-o", "c.json", *common], capsys)
     assert code == 0, err

@@ -28,7 +28,9 @@ def _loss(err, strides, smooth_weight=2.0, x0=None):
     x0 = torch.zeros(4, F_, C_) if x0 is None else x0
     schedule = NoiseSchedule.from_config(ScheduleConfig(kind="cosine"))
     g = torch.Generator().manual_seed(0)
-    return float(diffusion_loss(Fixed(x0, err), x0, None, schedule, "x0", g, smooth_weight, strides))
+    return float(
+        diffusion_loss(Fixed(x0, err), x0, None, schedule, "x0", g, smooth_weight, strides)
+    )
 
 
 def _by_hand(err, strides, w=2.0):

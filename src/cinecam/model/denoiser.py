@@ -236,4 +236,3 @@ def add_hold_channel(state: dict, old: DenoiserConfig) -> dict:
     b_out = state["out.bias"].reshape(p, c)
     new["out.bias"] = torch.cat([b_out, b_out.new_zeros(p, 1)], dim=1).reshape(-1)
     return new
-
