@@ -376,7 +376,10 @@ class CameraPipeline:
         elif snap_keyframes and kf_mask.any():
             local = snap_to_keyframes(local, kf_local, kf_mask)
         if cfg.hold_channel:  # the network's own end of motion: hold the pose exactly from there
-            local = hold_padding(local, hold_start(x0[..., -1].numpy()), kf_local, kf_mask)
+            pinned = known_mask is not None or snap_keyframes  # else: the network's raw output
+            local = hold_padding(
+                local, hold_start(x0[..., -1].numpy()), kf_local, kf_mask if pinned else None
+            )
         return GenerationResult(local, motion_length(local))
 
     def __call__(
