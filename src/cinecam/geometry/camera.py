@@ -173,6 +173,10 @@ def camera_from_world_points(points_world, cam_world, R_world_from_camera) -> np
     R = np.asarray(R_world_from_camera, np.float64)
     if R.shape != (len(cam_world), 3, 3):
         raise InputError(f"rotations must have shape ({len(cam_world)}, 3, 3), got {R.shape}")
+    if len(points_world) != len(cam_world):
+        raise InputError(
+            f"{len(points_world)} points for {len(cam_world)} cameras: give one point per camera"
+        )
     return np.einsum("nji,nj->ni", R, points_world - cam_world)  # R^T @ (p - c), (N, 3)
 
 
