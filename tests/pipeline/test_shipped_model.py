@@ -80,3 +80,18 @@ def test_keyframes_hold_on_the_shipped_model(pipe):
         rel = np.linalg.norm(raw[:, frame, :3] - kf[:3], axis=1) / np.linalg.norm(kf[:3])
         screen = np.abs(raw[:, frame, 3:] - kf[3:]).max(axis=1)
         assert np.median(rel) < 0.1 and np.median(screen) < 0.1, (frame, rel, screen)
+
+
+def test_velocity_words_set_the_motion_length_and_the_padding_holds(pipe):
+    """ "fast" ends the move early and the camera then holds still; "slow" takes the shot."""
+    g = lambda: torch.Generator().manual_seed(2)  # noqa: E731
+    prompt = "The camera pushes in from a long shot to a close-up. {} camera movement."
+    fast = pipe(prompt.format("Fast"), num_samples=8, steps=8, generator=g(), trim=True)
+    slow = pipe(prompt.format("Slow"), num_samples=8, steps=8, generator=g())
+    fast_len = np.median([t.motion_length for t in fast])
+    slow_len = np.median([t.motion_length for t in slow])
+    assert 60 <= fast_len <= 130 and slow_len >= 220, (fast_len, slow_len)  # 30 fps frames
+    assert all(t.n_frames == t.motion_length for t in fast if 2 <= t.motion_length < 300)
+    held = [t.local for t in slow if t.motion_length < 290]
+    for x in held:  # after the move: exactly the same camera
+        assert np.ptp(x[-5:], axis=0).max() < 1e-9
