@@ -35,12 +35,10 @@ VELOCITY_WORDS = ("fast", "normal", "slow")
 
 
 def deviation(local: np.ndarray) -> np.ndarray:
-    """(N, F) deviation from the rest pose, the evaluator's measure (see ``motion_length``)."""
-    rest = np.median(local[:, -5:], axis=1, keepdims=True)
-    d_rest = np.maximum(np.linalg.norm(rest[..., :3], axis=-1), 1e-6)
-    dev_pos = np.linalg.norm(local[..., :3] - rest[..., :3], axis=-1) / d_rest
-    dev_scr = np.abs(local[..., 3:5] - rest[..., 3:5]).max(axis=-1)
-    return np.maximum(dev_pos, dev_scr)
+    """(N, F) deviation from the rest pose, the evaluator's measure (``rest_deviation``)."""
+    from cinecam.eval.attributes import rest_deviation
+
+    return rest_deviation(local)
 
 
 def arrival_frame(dev: np.ndarray, share: float = 0.05) -> np.ndarray:

@@ -522,34 +522,33 @@ def hold_start(flags: np.ndarray) -> np.ndarray:
     return np.where(f.all(axis=1), 0, np.where(f[:, -1], last_false + 1, t))
 
 
+END_ONLY = np.array([[False, True]])  # a keyframe mask: the end keyframe of one row
+
+
 def hold_padding(local, start, kf_local=None, kf_mask=None, fade: int | None = None):
     """Hold each (T, 5) row of ``local`` exactly still from frame ``start`` on.
 
     Without an end keyframe the held pose is the one reached at ``start``. With one (row mask
     ``kf_mask[:, 1]``), the held pose is the keyframe (the data's padding equals its last
-    frame), and the difference to the pose reached is faded in over the ``fade`` frames
-    (default T // 20) before ``start``, so nothing jumps; a row whose move ends too early to
-    fade without touching its start keyframe is left as it is.
+    frame): the move up to ``start`` is snapped to it (:func:`snap_to_keyframes`, window
+    ``fade``, default as there), so nothing jumps; a row whose move ends too early to fade
+    without touching its start keyframe is left as it is.
     """
     out = np.array(local, dtype=np.float64, copy=True)
     b, t, _ = out.shape
-    fade = max(1, t // 20) if fade is None else fade
+    fade = max(2, t // 20) if fade is None else fade
     start = np.asarray(start, dtype=np.int64)
     for i in range(b):
         s = int(start[i])
         if s >= t - 1:
             continue
-        has_end = kf_mask is not None and bool(kf_mask[i, 1])
-        if not has_end:
+        if kf_mask is None or not kf_mask[i, 1]:
             out[i, s:] = out[i, s]
             continue
-        has_start = bool(kf_mask[i, 0])
-        a = s - fade
-        if a < (1 if has_start else 0):
+        if s - fade < (1 if kf_mask[i, 0] else 0):
             continue
-        corr = kf_local[i, 1] - out[i, s]
-        ramp = np.linspace(0.0, 1.0, fade + 1)[:, None]  # frames a .. s
-        out[i, a : s + 1] += ramp * corr
+        move = snap_to_keyframes(out[i : i + 1, : s + 1], kf_local[i : i + 1], END_ONLY, fade)
+        out[i, : s + 1] = move[0]
         out[i, s:] = kf_local[i, 1]
     return out
 

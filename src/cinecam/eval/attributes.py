@@ -65,6 +65,18 @@ def _check(local) -> np.ndarray:
     return x
 
 
+def rest_deviation(local, rest_frames: int = 5) -> np.ndarray:
+    """(N, F) each frame's deviation from the rest pose (the median of the last ``rest_frames``
+    frames): the larger of the position change relative to the rest distance and the screen
+    change. :func:`motion_length` reads the end of the motion from it."""
+    x = _check(local)
+    rest = np.median(x[:, -min(rest_frames, x.shape[1]) :], axis=1, keepdims=True)  # (N, 1, 5)
+    d_rest = np.maximum(np.linalg.norm(rest[..., :3], axis=-1), 1e-6)  # (N, 1)
+    dev_pos = np.linalg.norm(x[..., :3] - rest[..., :3], axis=-1) / d_rest  # (N, F)
+    dev_scr = np.abs(x[..., 3:5] - rest[..., 3:5]).max(axis=-1)  # (N, F)
+    return np.maximum(dev_pos, dev_scr)
+
+
 def motion_length(local, tol: float = 0.01, rest_frames: int = 5) -> np.ndarray:
     """Frames of motion before the static padding, robust to small noise in the padding.
 
@@ -86,11 +98,7 @@ def motion_length(local, tol: float = 0.01, rest_frames: int = 5) -> np.ndarray:
     """
     x = _check(local)
     n, f, _ = x.shape
-    rest = np.median(x[:, -min(rest_frames, f) :], axis=1, keepdims=True)  # (N, 1, 5)
-    d_rest = np.maximum(np.linalg.norm(rest[..., :3], axis=-1), 1e-6)  # (N, 1)
-    dev_pos = np.linalg.norm(x[..., :3] - rest[..., :3], axis=-1) / d_rest  # (N, F)
-    dev_scr = np.abs(x[..., 3:5] - rest[..., 3:5]).max(axis=-1)  # (N, F)
-    dev = np.maximum(dev_pos, dev_scr)  # (N, F)
+    dev = rest_deviation(x, rest_frames)  # (N, F)
 
     def last_above(level: float) -> tuple[np.ndarray, np.ndarray]:
         above = dev > level
