@@ -24,6 +24,7 @@ import torch
 from cinecam.data.representation import N_FEATURES, Normaliser
 from cinecam.diffusion.guidance import make_guided_denoiser
 from cinecam.diffusion.loop import sample
+from cinecam.diffusion.projection import end_projection, project_denoiser
 from cinecam.diffusion.samplers import make_sampler
 from cinecam.diffusion.schedules import NoiseSchedule
 from cinecam.errors import InputError
@@ -314,13 +315,20 @@ class CameraPipeline:
         keyframe_mode: str = "condition",
         generator: torch.Generator | None = None,
         snap_keyframes: bool = True,
+        keyframe_projection: int | None = None,
     ) -> GenerationResult:
         """Sample one sequence per row of ``cond``: local frames (B, T, 5).
 
         With keyframes as a condition the network lands within a few hundredths of them;
         ``snap_keyframes`` then removes that residual exactly, fading the correction out over
-        the first / last ``T // 20`` frames (:func:`snap_to_keyframes`). ``False`` returns the
-        network's own output (what the paper's KF dist measures).
+        the first / last ``T // 20`` frames (:func:`snap_to_keyframes`). ``False`` with
+        ``keyframe_projection=0`` returns the network's own output (what the paper's KF dist
+        measures).
+        ``keyframe_projection`` (frames, condition mode only) also moves the network's x0
+        estimate onto the keyframes at every step, the offset fading out over that many frames
+        (:mod:`cinecam.diffusion.projection`), so the rest of the move is denoised around the
+        keyframes rather than kinked at the end. ``None`` takes ``T // 5`` frames (12 at 60:
+        measured best of 6 / 12 / 20 on near- and far-to-style KF dist); 0 turns it off.
         """
         if keyframe_mode not in KEYFRAME_MODES:
             raise InputError(
@@ -351,7 +359,25 @@ class CameraPipeline:
             float(guidance),
             concat_fn=lambda a, c: Conditioning.cat([a, c]),
         )
-        smp = make_sampler(sampler, self.schedule, self.config.diffusion.prediction)
+        prediction = self.config.diffusion.prediction
+        if keyframe_projection is None:
+            keyframe_projection = max(1, cfg.frames // 5)
+        if not (
+            isinstance(keyframe_projection, int)
+            and not isinstance(keyframe_projection, bool)
+            and 0 <= keyframe_projection < cfg.frames
+        ):
+            raise InputError(
+                f"keyframe projection must be a whole number of frames in [0, "
+                f"{cfg.frames - 1}] (0 = off), got {keyframe_projection}"
+            )
+        if keyframe_projection > 0:
+            if known_mask is None and cond.keyframe_mask.any():
+                project = end_projection(
+                    cond.keyframes, cond.keyframe_mask, keyframe_projection, N_FEATURES
+                )
+                denoise = project_denoiser(denoise, project, self.schedule, prediction)
+        smp = make_sampler(sampler, self.schedule, prediction)
         x0 = sample(
             denoise,
             (b, cfg.frames, cfg.channels),
@@ -649,6 +675,7 @@ def as_generate_fn(
     keyframe_mode: str = "condition",
     batch_size: int = 512,
     snap_keyframes: bool = True,
+    keyframe_projection: int | None = None,
 ):
     """Wrap a pipeline in the evaluator's ``GenerateFn`` signature (cinecam.eval.protocols).
 
@@ -667,7 +694,9 @@ def as_generate_fn(
                 None if start_kf is None else np.asarray(start_kf)[sl],
                 None if end_kf is None else np.asarray(end_kf)[sl],
             )
-            res = pipe.sample_local(cond, steps, sampler, w, keyframe_mode, g, snap_keyframes)
+            res = pipe.sample_local(
+                cond, steps, sampler, w, keyframe_mode, g, snap_keyframes, keyframe_projection
+            )
             out.append(res.local)
         return np.concatenate(out, axis=0).astype(np.float32)
 

@@ -164,5 +164,7 @@ def test_raw_keyframes_hold_the_reached_pose(hold_pipe):
     end = np.array([0.1, 0.05, 0.6, 0.2, 0.0])
     cond = hold_pipe.conditioning(["The camera pushes in."] * 8, None, np.repeat(end[None], 8, 0))
     g = torch.Generator().manual_seed(1)
-    raw = hold_pipe.sample_local(cond, steps=4, generator=g, snap_keyframes=False).local
+    raw = hold_pipe.sample_local(
+        cond, steps=4, generator=g, snap_keyframes=False, keyframe_projection=0
+    ).local
     assert not np.allclose(raw[:, -1], end[None], atol=1e-6)

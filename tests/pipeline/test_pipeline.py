@@ -427,3 +427,30 @@ def test_long_prompts_keep_every_clause(pipe):
     assert cond.text_mask.sum(1).tolist() == [10, 2]
     out = pipe(clauses, num_samples=1, steps=2)
     assert np.all(np.isfinite(out[0].local))
+
+
+def test_keyframe_projection_lands_and_is_checked(pipe):
+    start = np.array([0.0, 0.1, 1.5, 0.3, -0.2])
+    end = np.array([0.4, 0.2, 2.5, -0.3, 0.1])
+    cond = pipe.conditioning(
+        [["The camera pushes in."]] * 2, np.stack([start] * 2), np.stack([end] * 2)
+    )
+    g = torch.Generator().manual_seed(0)
+    raw = pipe.sample_local(cond, 4, generator=g, snap_keyframes=False, keyframe_projection=6)
+    plain = pipe.sample_local(
+        cond,
+        4,
+        generator=torch.Generator().manual_seed(0),
+        snap_keyframes=False,
+        keyframe_projection=0,
+    )
+    # the network's own output, with the estimate projected at every step, meets the keyframes
+    # far more closely than without (the last step's x0 is the projected one)
+    d_proj = np.abs(raw.local[:, 0] - start).max() + np.abs(raw.local[:, -1] - end).max()
+    d_plain = np.abs(plain.local[:, 0] - start).max() + np.abs(plain.local[:, -1] - end).max()
+    assert d_proj < 1e-3 < d_plain
+    default = pipe.sample_local(cond, 4, generator=torch.Generator().manual_seed(0))
+    assert np.abs(default.local[:, 0] - start).max() < 1e-6  # on by default, then snapped
+    for bad in (-1, pipe.frames, 2.5, True):
+        with pytest.raises(InputError, match="keyframe projection"):
+            pipe.sample_local(cond, 2, keyframe_projection=bad)

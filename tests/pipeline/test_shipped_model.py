@@ -74,7 +74,11 @@ def test_keyframes_hold_on_the_shipped_model(pipe):
         [["The camera pushes in."]] * n, np.repeat(start[None], n, 0), np.repeat(end[None], n, 0)
     )
     raw = pipe.sample_local(
-        cond, 8, generator=torch.Generator().manual_seed(2), snap_keyframes=False
+        cond,
+        8,
+        generator=torch.Generator().manual_seed(2),
+        snap_keyframes=False,
+        keyframe_projection=0,
     ).local
     for frame, kf in ((0, start), (-1, end)):
         rel = np.linalg.norm(raw[:, frame, :3] - kf[:3], axis=1) / np.linalg.norm(kf[:3])

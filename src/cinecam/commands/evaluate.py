@@ -72,6 +72,15 @@ def register(subparsers) -> None:
         help="score the network's own keyframe residual (no exact keyframe snapping)",
     )
     p.add_argument(
+        "--keyframe-projection",
+        type=int,
+        default=None,
+        metavar="FRAMES",
+        help="move the network's clean estimate onto the keyframes at every sampling step, "
+        "fading over FRAMES frames; 0 = off (default: the pipeline's, T // 5; off with "
+        "--raw-keyframes)",
+    )
+    p.add_argument(
         "--sampler", default="dpmpp", help="sampler for --checkpoint (dpmpp, ddim, ddpm)"
     )
     p.add_argument(
@@ -120,6 +129,14 @@ def _reference(args, frames: int, rng_seed: int):
     return generate_sequences(args.reference_size, seed=rng_seed, frames=frames)
 
 
+def _projection(args) -> int | None:
+    """The keyframe projection window: as given; off for --raw-keyframes (the network alone);
+    else None (the pipeline's default)."""
+    if args.keyframe_projection is not None:
+        return args.keyframe_projection
+    return 0 if args.raw_keyframes else None
+
+
 def _sizes(args):
     """ProtocolSizes from --quick and --size NAME=N overrides (None: the runner's default)."""
     import dataclasses
@@ -153,6 +170,7 @@ def pipeline_generate_fn(
     sampler: str = "dpmpp",
     guidance: float | None = None,
     snap_keyframes: bool = True,
+    keyframe_projection: int | None = None,
 ):
     """A :class:`cinecam.eval.protocols.GenerateFn` sampling a trained cinecam model.
 
@@ -173,6 +191,7 @@ def pipeline_generate_fn(
         keyframe_mode=keyframe_mode,
         batch_size=batch,
         snap_keyframes=snap_keyframes,
+        keyframe_projection=keyframe_projection,
     )
     generate.frames = pipe.frames
     generate.name = f"cinecam ({keyframe_mode})"
@@ -233,9 +252,16 @@ def run(args: argparse.Namespace) -> int:
         sampler=args.sampler,
         guidance=args.guidance,
         snap_keyframes=not args.raw_keyframes,
+        keyframe_projection=_projection(args),
     )
     if args.raw_keyframes:
         generate_fn.name += ", raw keyframes"
+    if args.keyframe_projection is not None:
+        generate_fn.name += (
+            f", projected over {args.keyframe_projection} frames"
+            if args.keyframe_projection
+            else ", no projection"
+        )
     frames = int(getattr(generate_fn, "frames", 60))
     classifier = load_classifier(args.classifier)
     real = _reference(args, frames, args.seed + 7919)

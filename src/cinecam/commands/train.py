@@ -29,6 +29,11 @@ def register(sub) -> None:
         "--smooth-strides",
         help="frame strides of the temporal-difference loss, e.g. 1,4,16 (default: the config's)",
     )
+    p.add_argument(
+        "--keyframe-noise",
+        type=float,
+        help="largest std of the noise on conditioned keyframes, standardised units (0)",
+    )
     p.add_argument("--max-steps", type=int, help="stop after this many steps in this invocation")
     p.add_argument("--checkpoint-every", type=float, help="seconds between checkpoints")
     p.add_argument(
@@ -66,6 +71,7 @@ def _strides(text: str | None) -> tuple[int, ...] | None:
 
 def run(args: argparse.Namespace) -> int:
     import dataclasses
+    import math
     from pathlib import Path
 
     import torch
@@ -85,12 +91,16 @@ def run(args: argparse.Namespace) -> int:
             "seed": args.seed,
             "checkpoint_every_s": args.checkpoint_every,
             "smooth_strides": _strides(args.smooth_strides),
+            "keyframe_noise": args.keyframe_noise,
         }.items()
         if v is not None
     }
     for key in ("steps", "batch_size"):
         if key in changes and changes[key] <= 0:
             raise InputError(f"--{key.replace('_', '-')} must be positive")
+    noise = changes.get("keyframe_noise", 0.0)
+    if not (math.isfinite(noise) and noise >= 0):
+        raise InputError(f"--keyframe-noise must be a finite number >= 0, got {noise}")
     cfg = cfg.replace_train(**changes)
     if args.text_encoder:
         cfg = dataclasses.replace(cfg, text_encoder=args.text_encoder)

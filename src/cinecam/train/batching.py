@@ -23,6 +23,9 @@ class TrainingBatcher:
         augmentation: "1-to-N" or "1-to-1".
         cond_drop: probability of the null condition.
         keyframe_prob: probability of keyframes (then start, end or both, equally likely).
+        keyframe_noise: largest std of the noise added to the conditioned keyframes' feature
+            channels (``feature_channels``); per sequence a scale uniform in [0, this].
+        feature_channels: leading channels the noise touches (a hold flag is left alone).
     """
 
     def __init__(
@@ -34,7 +37,11 @@ class TrainingBatcher:
         augmentation: str = "1-to-N",
         cond_drop: float = 0.1,
         keyframe_prob: float = 0.5,
+        keyframe_noise: float = 0.0,
+        feature_channels: int | None = None,
     ):
+        if not keyframe_noise >= 0.0:
+            raise ValueError(f"keyframe_noise must be >= 0, got {keyframe_noise}")
         if augmentation not in ("1-to-N", "1-to-1"):
             raise ValueError(f"unknown augmentation {augmentation!r}")
         self.features = features
@@ -44,6 +51,8 @@ class TrainingBatcher:
         self.augmentation = augmentation
         self.cond_drop = cond_drop
         self.keyframe_prob = keyframe_prob
+        self.keyframe_noise = keyframe_noise
+        self.feature_channels = feature_channels
 
     def __len__(self) -> int:
         return self.features.shape[0]
@@ -78,5 +87,10 @@ class TrainingBatcher:
         which = torch.randint(0, 3, (batch_size,), generator=g)
         kf_mask = torch.stack([has_kf & (which != 1), has_kf & (which != 0)], dim=1)  # (B, 2)
         keyframes = torch.stack([x0[:, 0], x0[:, -1]], dim=1)  # (B, 2, C)
+        if self.keyframe_noise > 0:
+            c = self.feature_channels or keyframes.shape[-1]
+            scale = torch.rand(batch_size, 1, 1, generator=g) * self.keyframe_noise
+            noise = torch.randn(keyframes[..., :c].shape, generator=g) * scale
+            keyframes = torch.cat([keyframes[..., :c] + noise, keyframes[..., c:]], dim=-1)
         drop = torch.rand(batch_size, generator=g) < self.cond_drop
         return x0, Conditioning(text, keep, keyframes, kf_mask, drop)

@@ -35,6 +35,11 @@ class TrainConfig:
         cond_drop: probability of dropping the whole condition (classifier-free guidance).
         keyframe_prob: probability that a sequence is given keyframes (then start only, end
             only or both, each with equal probability).
+        keyframe_noise: largest standard deviation (standardised feature units) of the noise
+            added to a conditioned keyframe; each sequence draws its own scale uniformly in
+            [0, keyframe_noise], each keyframe its own noise. The target is unchanged, so the
+            network cannot read the movement off a small keyframe difference and must take it
+            from the text (same keyframes, other text); 0 = exact keyframes.
         augmentation: "1-to-N" (random non-empty subset of sentences) or "1-to-1" (all).
         smooth_weight: weight of the temporal-difference loss on the predicted clean sequence.
         smooth_strides: frame strides k of that loss's differences x[n + k] - x[n]; stride k > 1
@@ -55,6 +60,7 @@ class TrainConfig:
     grad_clip: float = 1.0
     cond_drop: float = 0.1
     keyframe_prob: float = 0.5
+    keyframe_noise: float = 0.0
     augmentation: str = "1-to-N"
     smooth_weight: float = 2.0
     smooth_strides: tuple[int, ...] = (1,)

@@ -175,6 +175,8 @@ class Trainer:
             cfg.train.augmentation,
             cfg.train.cond_drop,
             cfg.train.keyframe_prob,
+            cfg.train.keyframe_noise,
+            N_FEATURES,
         )
         ckpt_path = self.out / CHECKPOINT_NAME
         if resume and self.rank == 0:
