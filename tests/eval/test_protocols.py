@@ -11,7 +11,14 @@ import pytest
 from cinecam.data.synthetic.generator import generate_sequences
 from cinecam.errors import InputError
 from cinecam.eval.classifier import ClassifierConfig, train_classifier
-from cinecam.eval.protocols import PROTOCOLS, ProtocolSizes, run_protocol, score_set
+from cinecam.eval.protocols import (
+    PROTOCOLS,
+    ProtocolSizes,
+    description_groups,
+    onto_keyframes,
+    run_protocol,
+    score_set,
+)
 from cinecam.eval.report import to_json, to_markdown
 
 SIZES = ProtocolSizes(
@@ -107,6 +114,9 @@ def test_script_to_camera_end_to_end(real, classifier):
         assert a["mean"] == pytest.approx(100.0)
     # a full description always returns its own shot: no multimodality
     assert _mean(res, "generated", "multimodality") == pytest.approx(0.0)
+    # the real data's MM: distinct sequences of one description differ
+    assert len(description_groups(real.meta)) > 0
+    assert _mean(res, "real", "multimodality") > 0.0
     assert gen.calls and all(guidance is None for _, guidance in gen.calls)
     json.loads(to_json(res))
     md = to_markdown(res)
@@ -176,6 +186,51 @@ def test_keyframe_protocols(real, classifier):
     # bending a sequence to another sequence's ends still meets them at the ends
     assert _mean(far, "generated", "kf_dist") < 0.1
     assert set(same["rows"]["generated"]["metrics"]) == {"kf_dist", "r_precision"}
+    # the reference rows: the prompt's own real sequence moved onto the keyframes, which is
+    # nearly what the look-up generator returns (it blends linearly over the whole sequence)
+    for res in (far, same):
+        assert set(res["rows"]) == {"generated", "real_on_keyframes"}
+        ref = res["rows"]["real_on_keyframes"]["metrics"]
+        assert ref["kf_dist"]["mean"] < 0.1
+        assert ref["r_precision"]["mean"] == pytest.approx(
+            _mean(res, "generated", "r_precision"), abs=25.0
+        )
+    assert "moved onto the keyframes" in to_markdown(same)
+
+
+def test_description_groups_ignore_wording_and_unsaid_labels():
+    base = {
+        "movement": "orbit",
+        "direction": "left",
+        "angle": "low",
+        "scale_start": "long",
+        "scale_end": "close_up",
+        "seconds": 8.6,
+        "sentence_properties": ["movement", "angle", "scale", "duration"],
+    }
+    metas = [
+        dict(base, sentences=["The camera circles him."]),
+        dict(base, sentences=["An orbit."], direction="right"),  # direction not described
+        dict(base, seconds=9.4),  # "about nine seconds" as well
+        dict(base, scale_end="medium"),  # another description
+        dict(base, seconds=7.2),
+        {"movement": "static"},  # no described properties: left out
+    ]
+    groups = description_groups(metas)
+    assert [g.tolist() for g in groups] == [[0, 1, 2]]
+    assert len(description_groups(metas, min_size=1)) == 3
+
+
+def test_onto_keyframes_meets_the_ends_and_keeps_the_middle():
+    rng = np.random.default_rng(0)
+    x = rng.normal(size=(3, 60, 5)) * 0.1 + [0.0, 0.0, 2.0, 0.0, 0.0]
+    start, end = x[:, 0] + 0.2, x[:, -1] - 0.3
+    out = onto_keyframes(x, start, end)
+    np.testing.assert_allclose(out[:, 0, :3], start[:, :3])
+    np.testing.assert_allclose(out[:, -1, :3], end[:, :3])
+    np.testing.assert_allclose(out[:, 12:48], x[:, 12:48])  # F // 5 = 12 frames each end
+    only_start = onto_keyframes(x, start, None)
+    np.testing.assert_allclose(only_start[:, -1], x[:, -1])
 
 
 def test_guidance_sweep_passes_each_scale(real, classifier):

@@ -15,6 +15,13 @@ Protocols (``PROTOCOLS``):
   conflict with the prompt: FID, KF dist, R Prec (against the prompt's movement).
 - ``same_keyframes_other_text``: pairs of real sequences of different movements whose keyframes
   are closest; both prompts are generated with the first member's keyframes: KF dist, R Prec.
+  Both keyframe-conflict protocols also score a reference row, ``real_on_keyframes``: the
+  prompt's own real sequence moved onto the requested keyframes (:func:`onto_keyframes`), i.e.
+  a generator that follows the text exactly and then meets the keyframes. It bounds what R Prec
+  the classifier grants a text-faithful, keyframe-exact camera on this data.
+- The script-to-camera real row has an MM too: the feature distance between real sequences
+  whose full descriptions name the same values (:func:`description_groups`), the data's own
+  spread for one description.
 - ``guidance_sweep``: near-style keyframes at guidance 0.5, 1, 1.5 (paper Table 5).
 - ``prompt_detail``: for a few shots, the diversity among samples as the shot's sentences are
   added to the prompt one at a time (vaguer prompts should give more varied cameras).
@@ -214,6 +221,74 @@ def _quality_row(ctx, gen, idx, rng, start_kf=None, end_kf=None, with_attributes
     return {"metrics": row, "attributes": attrs}
 
 
+#: Labels behind each described property (``sentence_properties``) of a sequence's metadata.
+_DESCRIBED = {
+    "scale": ("scale_start", "scale_end"),
+    "view": ("view_start", "view_end"),
+}
+
+
+def _described_value(meta: dict, prop: str):
+    if prop == "duration":  # the captions say whole seconds ("about nine seconds")
+        seconds = meta.get("seconds")
+        return None if seconds is None else int(np.floor(float(seconds) + 0.5))
+    return tuple(str(meta.get(k)) for k in _DESCRIBED.get(prop, (prop,)))
+
+
+def description_groups(meta: Sequence[dict], min_size: int = 2) -> list[np.ndarray]:
+    """Index arrays of real sequences whose descriptions name the same values.
+
+    Two sequences share a group when they describe the same properties
+    (``meta["sentence_properties"]``) with the same labels (movement, direction, angle, scale
+    and view at start and end, screen x / y, velocity, whole seconds): their full prompts differ
+    only in wording. Groups smaller than ``min_size`` are dropped; sequences without
+    ``sentence_properties`` are left out.
+    """
+    groups: dict[tuple, list[int]] = {}
+    for i, m in enumerate(meta):
+        props = m.get("sentence_properties")
+        if not props:
+            continue
+        key = tuple((p, _described_value(m, p)) for p in sorted(set(props)))
+        groups.setdefault(key, []).append(i)
+    return [np.asarray(v) for v in groups.values() if len(v) >= min_size]
+
+
+def _real_multimodality(ctx: _Context, rng: np.random.Generator) -> float | None:
+    """MM of the real data: mean within-description feature distance, over up to
+    ``n_mm_prompts * 10`` random description groups (None if no description repeats)."""
+    groups = description_groups(ctx.meta)
+    if not groups:
+        return None
+    pick = rng.permutation(len(groups))[: ctx.sizes.n_mm_prompts * 10]
+    return metrics.multimodality([ctx.feats[groups[k]] for k in pick], rng, ctx.sizes.mm_pairs)
+
+
+def onto_keyframes(local: np.ndarray, start_kf, end_kf, window: int | None = None) -> np.ndarray:
+    """(N, F, 5) sequences moved onto requested first / last frames.
+
+    The offset at each end fades out over ``window`` frames (default F // 5) with the cosine
+    step cinecam's sampler uses for its keyframe projection
+    (:func:`cinecam.diffusion.projection.end_projection`), applied here in local units.
+    """
+    import torch
+
+    from cinecam.diffusion.projection import end_projection
+
+    x = torch.as_tensor(np.asarray(local, dtype=np.float64))
+    n, f, _ = x.shape
+    ends = torch.zeros(n, 2, 5, dtype=torch.float64)
+    mask = torch.zeros(n, 2, dtype=torch.bool)
+    for j, kf in enumerate((start_kf, end_kf)):
+        if kf is not None:
+            ends[:, j] = torch.as_tensor(np.asarray(kf, dtype=np.float64))
+            mask[:, j] = True
+    window = max(1, f // 5) if window is None else window
+    out = end_projection(ends, mask, window, 5)(x).numpy()
+    out[..., 3:5] = np.clip(out[..., 3:5], -1.0, 1.0)
+    return out
+
+
 def _script_to_camera(ctx: _Context, rng: np.random.Generator) -> dict:
     s = ctx.sizes
     idx = _sample(ctx, rng, s.n_fid)
@@ -224,7 +299,11 @@ def _script_to_camera(ctx: _Context, rng: np.random.Generator) -> dict:
     mm_gen = _generate(ctx, mm_prompts, None, None, rng)
     mm_feats = features(ctx.classifier, mm_gen).reshape(s.n_mm_prompts, s.n_mm_samples, -1)
     generated["metrics"]["multimodality"] = metrics.multimodality(list(mm_feats), rng, s.mm_pairs)
-    return {"generated": generated, "real": _real_row(ctx, rng)}
+    real = _real_row(ctx, rng)
+    real_mm = _real_multimodality(ctx, rng)
+    if real_mm is not None:
+        real["metrics"]["multimodality"] = real_mm
+    return {"generated": generated, "real": real}
 
 
 def _real_row(ctx: _Context, rng: np.random.Generator, keyframes: bool = False) -> dict:
@@ -265,7 +344,11 @@ def _far_to_style(ctx: _Context, rng: np.random.Generator) -> dict:
     other = (idx + rng.integers(1, ctx.n, size=len(idx))) % ctx.n  # a different sequence
     start, end = ctx.local[other, 0], ctx.local[other, -1]
     gen = _generate(ctx, [ctx.sentences[i] for i in idx], start, end, rng)
-    return {"generated": _quality_row(ctx, gen, idx, rng, start, end, with_attributes=False)}
+    moved = onto_keyframes(ctx.local[idx], start, end)
+    return {
+        "generated": _quality_row(ctx, gen, idx, rng, start, end, with_attributes=False),
+        "real_on_keyframes": _quality_row(ctx, moved, idx, rng, start, end, with_attributes=False),
+    }
 
 
 def closest_keyframe_pairs(
@@ -295,11 +378,15 @@ def _same_kf_other_text(ctx: _Context, rng: np.random.Generator) -> dict:
     keyed = np.repeat(pairs[:, 0], 2)  # both prompts use the first member's keyframes
     start, end = ctx.local[keyed, 0], ctx.local[keyed, -1]
     gen = _generate(ctx, [ctx.sentences[i] for i in idx], start, end, rng)
-    row = {
-        "kf_dist": metrics.kf_dist(gen, start, end),
-        "r_precision": 100.0 * metrics.r_precision(predict(ctx.classifier, gen), ctx.labels[idx]),
-    }
-    return {"generated": {"metrics": row, "attributes": {}}}
+    moved = onto_keyframes(ctx.local[idx], start, end)
+    rows = {}
+    for name, x in (("generated", gen), ("real_on_keyframes", moved)):
+        row = {
+            "kf_dist": metrics.kf_dist(x, start, end),
+            "r_precision": 100.0 * metrics.r_precision(predict(ctx.classifier, x), ctx.labels[idx]),
+        }
+        rows[name] = {"metrics": row, "attributes": {}}
+    return rows
 
 
 def _guidance_sweep(ctx: _Context, rng: np.random.Generator) -> dict:

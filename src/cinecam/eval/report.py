@@ -116,6 +116,8 @@ def _row_label(results: dict, row: str) -> str:
         return f"{results.get('method', 'generated')} (this run)"
     if row == "real":
         return "Real data (this run)"
+    if row == "real_on_keyframes":
+        return "Real data of the prompt, moved onto the keyframes (this run)"
     return f"{results.get('method', 'generated')} {row} (this run)"
 
 
