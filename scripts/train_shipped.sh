@@ -2,7 +2,8 @@
 # Train cinecam's shipped models on this machine's CPU (2 cores): data, then both models at once,
 # one thread each, in the background; logs in runs/*.log. Resumable: rerun with RESUME=1.
 # cinecam-60 has a second stage (STAGE=finetune), run once runs/cpu60 has finished, a third
-# (STAGE=drift) from runs/cpu60-ft, and a fourth (STAGE=hold) from runs/cpu60-drift.
+# (STAGE=drift) from runs/cpu60-ft, and a fourth (STAGE=hold) from runs/cpu60-drift;
+# cinecam-300 a second (STAGE=hold300) from runs/cpu300.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -13,6 +14,15 @@ mkdir -p data runs
 [ -f data/paper300/dataset.json ] || cinecam data generate --preset paper --out data/paper300 --seed 0 --frames 300 --workers 2 --no-progress
 [ -f data/paper60/dataset.json ] || cinecam data generate --preset paper --out data/paper60 --seed 0 --frames 60 --workers 2 --no-progress
 R=${RESUME:+--resume}
+if [ "${STAGE:-}" = hold300 ]; then
+  # stage 2 of cinecam-300: grow the hold channel and fine-tune stage 1's EMA weights with
+  # keyframes in the guidance null condition and the difference strides of cinecam-60
+  nohup cinecam train --config cpu --data data/paper300 --out runs/cpu300-hold \
+    --init-from runs/cpu300/checkpoint.safetensors --hold-channel --steps "${STEPS300H:-10000}" \
+    --lr 5e-4 --smooth-strides 1,4,16 --threads 2 --quiet $R > runs/cpu300-hold.log 2>&1 &
+  echo "fine-tuning in the background: tail -f runs/cpu300-hold/loss.jsonl"
+  exit 0
+fi
 if [ "${STAGE:-}" = hold ]; then
   # stage 4 of cinecam-60: grow the hold-flag channel (the network marks where a move ends;
   # the pipeline holds the pose from there) and fine-tune stage 3's EMA weights with it
