@@ -19,6 +19,7 @@ if str(ROOT) not in sys.path:  # `benchmarks` lives beside `src`, not in the pac
 from benchmarks import (  # noqa: E402
     bench_memory_coldstart,
     bench_quality_steps,
+    bench_same_keyframes,
     bench_sampling,
     bench_training,
     bench_velocity,
@@ -213,3 +214,18 @@ def test_velocity_settle_reads_a_creeping_padding():
     assert settle[0] == 0.0 and 0.05 < settle[1] < 0.1
     arrival = bench_velocity.arrival_frame(bench_velocity.deviation(local[:1]))
     assert 17 <= arrival[0] <= 20
+
+
+def test_bench_same_keyframes_splits_own_from_borrowed(tmp_path, tiny_run, tiny_dataset):
+    out = tmp_path / "same.json"
+    argv = ["--model", str(tiny_run), "--data", str(tiny_dataset), "--pairs", "8"]
+    argv += ["--guidance", "1", "3", "--threads", "1", "--out", str(out)]
+    assert bench_same_keyframes.main(argv) == 0
+    r = _read(out)
+    assert r["pairs"] == 8 and r["keyframe_gap_median"] > 0
+    assert [row["guidance"] for row in r["rows"]] == [1.0, 3.0]
+    for row in r["rows"]:
+        for k in ("own", "borrowed", "borrowed_as_keyframes_movement"):
+            assert 0.0 <= row[k] <= 100.0
+        # a sample is classified as one movement: the second prompt's or the first's, not both
+        assert row["borrowed"] + row["borrowed_as_keyframes_movement"] <= 100.0
