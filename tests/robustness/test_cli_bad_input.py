@@ -220,6 +220,14 @@ def test_blend_refuses(scratch, tiny_run, capsys, argv, expect):
             "--smooth-strides",
         ),
         (
+            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--keyframe-noise", "-1"],
+            "--keyframe-noise",
+        ),
+        (
+            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--keyframe-noise", "nan"],
+            "--keyframe-noise",
+        ),
+        (
             [
                 "train",
                 "--config",
@@ -241,6 +249,15 @@ def test_blend_refuses(scratch, tiny_run, capsys, argv, expect):
 )
 def test_train_and_data_refuse(scratch, capsys, argv, expect):
     assert expect in assert_refused(argv, scratch, capsys)
+
+
+@pytest.mark.parametrize("window", ["-1", "100000"])
+def test_evaluate_refuses_a_bad_projection_window(scratch, tiny_run, capsys, window):
+    argv = ["evaluate", "--checkpoint", str(tiny_run), "--quick", "--reference-size", "8"]
+    argv += ["--protocol", "near_style_keyframes", "--replications", "1", "--out", "r.md"]
+    assert "keyframe projection" in assert_refused(
+        [*argv, "--keyframe-projection", window], scratch, capsys
+    )
 
 
 # ----- generated flag combinations -----------------------------------------------------------
