@@ -426,6 +426,7 @@ class CameraPipeline:
         seed: int | None = None,
         text_embeddings: torch.Tensor | None = None,
         trim: bool = False,
+        keyframe_projection: int | None = None,
     ) -> list:
         """Generate ``num_samples`` trajectories for one prompt (see the module docstring).
 
@@ -434,7 +435,9 @@ class CameraPipeline:
         ``Trajectory.extra['retimed']``); longer is refused (chain shots with ``sequence``).
         ``trim`` cuts each sample at the end of its detected motion (``motion_length``), so a
         "fast" move gives a short shot; the dropped frame count is in ``extra['trimmed']``.
-        A shot that never moves keeps its frames.
+        A shot that never moves keeps its frames. ``keyframe_projection`` is the window, in the
+        model's frames, over which keyframes are imposed during sampling (:meth:`sample_local`;
+        None = T // 5, 0 = off).
         """
         from cinecam.data.trajectory import Trajectory
 
@@ -470,7 +473,15 @@ class CameraPipeline:
             None if ekf is None else np.repeat(ekf[None], n, 0),
             text_tokens=tokens,
         )
-        res = self.sample_local(cond, steps, sampler, guidance, keyframe_mode, generator)
+        res = self.sample_local(
+            cond,
+            steps,
+            sampler,
+            guidance,
+            keyframe_mode,
+            generator,
+            keyframe_projection=keyframe_projection,
+        )
         out = []
         t_model = self.frames
         for i in range(n):
@@ -499,6 +510,9 @@ class CameraPipeline:
                     steps=steps,
                     guidance=guidance,
                     keyframe_mode=keyframe_mode,
+                    keyframe_projection=(
+                        max(1, t_model // 5) if keyframe_projection is None else keyframe_projection
+                    ),
                     sample_index=i,
                 ),
             )

@@ -454,3 +454,32 @@ def test_keyframe_projection_lands_and_is_checked(pipe):
     for bad in (-1, pipe.frames, 2.5, True):
         with pytest.raises(InputError, match="keyframe projection"):
             pipe.sample_local(cond, 2, keyframe_projection=bad)
+
+
+def test_keyframe_projection_from_the_api_and_the_cli(pipe, tiny_run, tmp_path):
+    import os
+
+    start = [0.0, 0.1, 1.5, 0.3, -0.2]
+    off = pipe("The camera pushes in.", start_keyframe=start, steps=2, keyframe_projection=0)
+    assert off[0].extra["keyframe_projection"] == 0
+    on = pipe("The camera pushes in.", start_keyframe=start, steps=2)
+    assert on[0].extra["keyframe_projection"] == max(1, pipe.frames // 5)
+    out = tmp_path / "p.json"
+    r = run_cli(
+        "generate",
+        "The camera pushes in.",
+        "-o",
+        str(out),
+        "--model",
+        str(tiny_run),
+        "--steps",
+        "2",
+        "--start-keyframe",
+        "0,0.1,1.5,0.3,-0.2",
+        "--keyframe-projection",
+        "3",
+        env=dict(os.environ, HF_HUB_OFFLINE="1"),
+    )
+    assert r.returncode == 0, r.stderr
+    data = json.loads(out.read_text())
+    assert data["extra"]["keyframe_projection"] == 3

@@ -89,6 +89,8 @@ BAD_GENERATE = [
     (["Orbit.", "-o", "out.json", "--num-samples", "0"], "--num-samples"),
     (["Orbit.", "-o", "out.json", "--num-samples", "100000"], "--num-samples"),
     (["Orbit.", "-o", "out.json", "--steps", "0"], "--steps"),
+    (["Orbit.", "-o", "out.json", "--keyframe-projection", "-1"], "keyframe projection"),
+    (["Orbit.", "-o", "out.json", "--keyframe-projection", "x"], "--keyframe-projection"),
     (["Orbit.", "-o", "out.json", "--steps", "100000"], "steps"),
     (["Orbit.", "-o", "out.json", "--guidance", "nan"], "--guidance"),
     (["Orbit.", "-o", "out.json", "--guidance", "-1"], "--guidance"),

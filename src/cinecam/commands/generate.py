@@ -73,6 +73,13 @@ def register(sub) -> None:
     p.add_argument("--end-keyframe", help="x,y,z,px,py of the last frame")
     p.add_argument("--keyframes", help='JSON/YAML file {"start": [x,y,z,px,py], "end": [...]}')
     p.add_argument("--keyframe-mode", default="condition", help="condition (default) or inpaint")
+    p.add_argument(
+        "--keyframe-projection",
+        type=int,
+        metavar="FRAMES",
+        help="with keyframes as a condition: the model frames over which the sampler imposes "
+        "them at every step (default: a fifth of the model's frames; 0 = off)",
+    )
     p.add_argument("--reference-image", nargs="+", help="frames of a reference clip (clip models)")
     p.add_argument(
         "--smooth",
@@ -297,6 +304,7 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         track=track,
         trim=args.trim,
+        keyframe_projection=args.keyframe_projection,
     )
     if args.reference_image:
         trajs = pipe.from_reference_images(args.reference_image, prompt=args.prompt, **kw)
