@@ -72,10 +72,10 @@ def main(argv: list[str] | None = None) -> int:
     )
     print("| guidance | own % | borrowed % | borrowed: keyframes' movement % |")
     print("|---|---|---|---|")
+    gen = pipeline_generate_fn(args.model, "cpu", None, "condition")
     for w in args.guidance:
-        gen = pipeline_generate_fn(args.model, "cpu", None, "condition", guidance=w)
-        own = predict(classifier, gen([sentences[i] for i in a], start, end, args.seed + 1, None))
-        other = predict(classifier, gen([sentences[i] for i in b], start, end, args.seed + 2, None))
+        own = predict(classifier, gen([sentences[i] for i in a], start, end, args.seed + 1, w))
+        other = predict(classifier, gen([sentences[i] for i in b], start, end, args.seed + 2, w))
         row = {
             "guidance": w,
             "own": 100.0 * float(np.mean(own == labels[a])),

@@ -24,7 +24,12 @@ import torch
 from cinecam.data.representation import N_FEATURES, Normaliser
 from cinecam.diffusion.guidance import make_guided_denoiser
 from cinecam.diffusion.loop import sample
-from cinecam.diffusion.projection import end_projection, project_denoiser
+from cinecam.diffusion.projection import (
+    default_window,
+    end_projection,
+    project_denoiser,
+    project_ends,
+)
 from cinecam.diffusion.samplers import make_sampler
 from cinecam.diffusion.schedules import NoiseSchedule
 from cinecam.errors import InputError
@@ -361,7 +366,7 @@ class CameraPipeline:
         )
         prediction = self.config.diffusion.prediction
         if keyframe_projection is None:
-            keyframe_projection = max(1, cfg.frames // 5)
+            keyframe_projection = default_window(cfg.frames)
         if not (
             isinstance(keyframe_projection, int)
             and not isinstance(keyframe_projection, bool)
@@ -371,12 +376,11 @@ class CameraPipeline:
                 f"keyframe projection must be a whole number of frames in [0, "
                 f"{cfg.frames - 1}] (0 = off), got {keyframe_projection}"
             )
-        if keyframe_projection > 0:
-            if known_mask is None and cond.keyframe_mask.any():
-                project = end_projection(
-                    cond.keyframes, cond.keyframe_mask, keyframe_projection, N_FEATURES
-                )
-                denoise = project_denoiser(denoise, project, self.schedule, prediction)
+        if keyframe_projection > 0 and known_mask is None and cond.keyframe_mask.any():
+            project = end_projection(
+                cond.keyframes, cond.keyframe_mask, keyframe_projection, N_FEATURES
+            )
+            denoise = project_denoiser(denoise, project, self.schedule, prediction)
         smp = make_sampler(sampler, self.schedule, prediction)
         x0 = sample(
             denoise,
@@ -511,7 +515,9 @@ class CameraPipeline:
                     guidance=guidance,
                     keyframe_mode=keyframe_mode,
                     keyframe_projection=(
-                        max(1, t_model // 5) if keyframe_projection is None else keyframe_projection
+                        default_window(t_model)
+                        if keyframe_projection is None
+                        else keyframe_projection
                     ),
                     sample_index=i,
                 ),
@@ -535,16 +541,9 @@ def snap_to_keyframes(
     Returns:
         (B, T, 5) corrected frames; screen positions stay inside [-1, 1].
     """
-    out = np.array(local, dtype=np.float64, copy=True)
-    t = out.shape[1]
+    t = np.shape(local)[1]
     window = max(2, t // 20) if window is None else window
-    ramp = np.clip(1.0 - np.arange(t) / window, 0.0, 1.0)  # (T,) 1 at the keyframe, 0 after
-    for j, w in ((0, ramp), (1, ramp[::-1])):
-        rows = np.asarray(mask[:, j], dtype=bool)
-        if rows.any():
-            end = 0 if j == 0 else -1
-            offset = keyframes[rows, j] - out[rows, end]  # (b, 5)
-            out[rows] += w[None, :, None] * offset[:, None, :]
+    out = project_ends(local, keyframes, mask, window, shape="linear")
     out[..., 3:5] = np.clip(out[..., 3:5], -1.0, 1.0)
     return out
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+import numpy as np
 import torch
 
 from cinecam.diffusion.prediction import check_prediction_type, model_predictions
@@ -55,24 +56,36 @@ def project_denoiser(
     return projected
 
 
-def end_ramp(frames: int, window: int, device=None) -> torch.Tensor:
-    """(T,) weights 1 at frame 0 falling to 0 at frame ``window`` (a smooth cosine step)."""
+RAMP_SHAPES = ("cosine", "linear")
+
+
+def default_window(frames: int) -> int:
+    """The keyframe projection window of a ``frames``-frame model: a fifth of it (12 at 60)."""
+    return max(1, frames // 5)
+
+
+def end_ramp(frames: int, window: int, device=None, shape: str = "cosine") -> torch.Tensor:
+    """(T,) weights 1 at frame 0 falling to 0 at frame ``window``: a smooth cosine step, or
+    ``shape="linear"`` a straight one."""
     if window < 1:
         raise InputError(f"the projection window must be >= 1 frame, got {window}")
+    if shape not in RAMP_SHAPES:
+        raise InputError(f"unknown ramp shape {shape!r}; use {' or '.join(RAMP_SHAPES)}")
     s = torch.clamp(torch.arange(frames, dtype=torch.float64, device=device) / window, 0.0, 1.0)
-    return 0.5 * (1.0 + torch.cos(torch.pi * s))
+    return 0.5 * (1.0 + torch.cos(torch.pi * s)) if shape == "cosine" else 1.0 - s
 
 
 def end_projection(
-    ends: torch.Tensor, mask: torch.Tensor, window: int, channels: int
+    ends: torch.Tensor, mask: torch.Tensor, window: int, channels: int, shape: str = "cosine"
 ) -> Callable[[torch.Tensor], torch.Tensor]:
     """A ``project`` for :func:`project_denoiser`: move the first / last frame onto ``ends``.
 
     Args:
         ends: (B, 2, D) wanted first and last frames (only ``[..., :channels]`` is used).
         mask: (B, 2) bool, which ends are constrained.
-        window: frames over which each end's correction fades out (cosine step).
+        window: frames over which each end's correction fades out.
         channels: leading channels that are corrected (the others, e.g. a hold flag, are kept).
+        shape: the fade, "cosine" or "linear" (:func:`end_ramp`).
 
     Returns:
         ``project(x0 (B, T, D)) -> x0'``: each constrained end equals its target exactly and
@@ -83,7 +96,7 @@ def end_projection(
 
     def project(x0: torch.Tensor) -> torch.Tensor:
         t = x0.shape[1]
-        ramp = end_ramp(t, window, x0.device).to(x0.dtype)  # (T,)
+        ramp = end_ramp(t, window, x0.device, shape).to(x0.dtype)  # (T,)
         out = x0.clone()
         m = mask.to(x0.device, x0.dtype)  # (B, 2)
         target = ends.to(x0.device, x0.dtype)[..., :channels]
@@ -93,3 +106,12 @@ def end_projection(
         return out
 
     return project
+
+
+def project_ends(frames, ends, mask, window: int, shape: str = "cosine") -> np.ndarray:
+    """NumPy front of :func:`end_projection`: (B, T, D) frames moved onto (B, 2, D) first / last
+    frames where ``mask`` (B, 2) says so, every channel, in float64."""
+    x = torch.as_tensor(np.asarray(frames, dtype=np.float64))
+    e = torch.as_tensor(np.asarray(ends, dtype=np.float64))
+    m = torch.as_tensor(np.asarray(mask, dtype=bool))
+    return end_projection(e, m, window, x.shape[-1], shape)(x).numpy()

@@ -271,20 +271,15 @@ def onto_keyframes(local: np.ndarray, start_kf, end_kf, window: int | None = Non
     step cinecam's sampler uses for its keyframe projection
     (:func:`cinecam.diffusion.projection.end_projection`), applied here in local units.
     """
-    import torch
+    from cinecam.diffusion.projection import default_window, project_ends
 
-    from cinecam.diffusion.projection import end_projection
-
-    x = torch.as_tensor(np.asarray(local, dtype=np.float64))
-    n, f, _ = x.shape
-    ends = torch.zeros(n, 2, 5, dtype=torch.float64)
-    mask = torch.zeros(n, 2, dtype=torch.bool)
+    n, f, _ = np.shape(local)
+    ends = np.zeros((n, 2, 5))
+    mask = np.zeros((n, 2), dtype=bool)
     for j, kf in enumerate((start_kf, end_kf)):
         if kf is not None:
-            ends[:, j] = torch.as_tensor(np.asarray(kf, dtype=np.float64))
-            mask[:, j] = True
-    window = max(1, f // 5) if window is None else window
-    out = end_projection(ends, mask, window, 5)(x).numpy()
+            ends[:, j], mask[:, j] = kf, True
+    out = project_ends(local, ends, mask, default_window(f) if window is None else window)
     out[..., 3:5] = np.clip(out[..., 3:5], -1.0, 1.0)
     return out
 
