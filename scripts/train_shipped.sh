@@ -2,8 +2,8 @@
 # Train cinecam's shipped models on this machine's CPU (2 cores): data, then both models at once,
 # one thread each, in the background; logs in runs/*.log. Resumable: rerun with RESUME=1.
 # cinecam-60 has a second stage (STAGE=finetune), run once runs/cpu60 has finished, a third
-# (STAGE=drift) from runs/cpu60-ft, and a fourth (STAGE=hold) from runs/cpu60-drift;
-# cinecam-300 a second (STAGE=hold300) from runs/cpu300.
+# (STAGE=drift) from runs/cpu60-ft, a fourth (STAGE=hold) from runs/cpu60-drift, and a fifth
+# (STAGE=orbit: orbits drawn 3x as often) from runs/cpu60-hold; cinecam-300 a second (STAGE=hold300) from runs/cpu300.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -21,6 +21,14 @@ if [ "${STAGE:-}" = hold300 ]; then
     --init-from runs/cpu300/checkpoint.safetensors --hold-channel --steps "${STEPS300H:-10000}" \
     --lr 5e-4 --smooth-strides 1,4,16 --threads 2 --quiet $R > runs/cpu300-hold.log 2>&1 &
   echo "fine-tuning in the background: tail -f runs/cpu300-hold/loss.jsonl"
+  exit 0
+fi
+if [ "${STAGE:-}" = orbit ]; then
+  nohup cinecam train --config cpu60 --data data/paper60 --out runs/cpu60-orbit \
+    --init-from runs/cpu60-hold/checkpoint.safetensors --hold-channel --steps "${STEPSO:-18000}" \
+    --lr 2e-4 --smooth-strides 1,4,16 --oversample movement=orbit:3 --threads 2 --quiet $R \
+    > runs/cpu60-orbit.log 2>&1 &
+  echo "fine-tuning in the background: tail -f runs/cpu60-orbit/loss.jsonl"
   exit 0
 fi
 if [ "${STAGE:-}" = hold ]; then

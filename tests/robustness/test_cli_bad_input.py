@@ -230,6 +230,11 @@ def test_blend_refuses(scratch, tiny_run, capsys, argv, expect):
             "--keyframe-noise",
         ),
         (
+            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--oversample", "orbit:3"],
+            "KEY=VALUE:FACTOR",
+        ),
+
+        (
             [
                 "train",
                 "--config",
@@ -251,6 +256,13 @@ def test_blend_refuses(scratch, tiny_run, capsys, argv, expect):
 )
 def test_train_and_data_refuse(scratch, capsys, argv, expect):
     assert expect in assert_refused(argv, scratch, capsys)
+
+
+def test_train_refuses_an_oversample_rule_that_matches_nothing(scratch, tiny_dataset, capsys):
+    argv = ["train", "--config", "tiny", "--data", str(tiny_dataset), "--out", "r"]
+    msg = assert_refused([*argv, "--oversample", "movement=orbitt:3"], scratch, capsys)
+    assert "movement=orbitt: no training sequence has it" in msg
+    assert not (scratch / "r" / "checkpoint.safetensors").exists()
 
 
 @pytest.mark.parametrize("window", ["-1", "100000"])

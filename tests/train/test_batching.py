@@ -36,3 +36,67 @@ def test_keyframe_noise_perturbs_features_only_and_leaves_the_target():
 def test_keyframe_noise_must_be_non_negative():
     with pytest.raises(ValueError):
         _batcher(keyframe_noise=-0.1)
+
+
+def test_oversampled_sequences_are_drawn_factor_times_as_often():
+    from cinecam.train.batching import sequence_weights
+
+    meta = [{"movement": "orbit" if i < 4 else "pan"} for i in range(16)]
+    w = sequence_weights(meta, (("movement", "orbit", 3.0),))
+    assert w.tolist() == [3.0] * 4 + [1.0] * 12
+    _, b = _batcher(weights=w)
+    x0, _ = b.sample(20_000, torch.Generator().manual_seed(2))
+    feats = b.features
+    drawn = (x0[:, None, 0, 0] == feats[None, :, 0, 0]).float().sum(0)  # (16,) draws per row
+    share = drawn[:4].sum().item() / drawn.sum().item()
+    assert abs(share - 12 / 24) < 0.02  # 4 rows x 3 of a total weight 24
+    assert drawn[4:].min().item() > 0
+
+
+def test_uniform_draws_are_unchanged_without_rules():
+    from cinecam.train.batching import sequence_weights
+
+    assert sequence_weights([{"movement": "pan"}], ()) is None
+    _, a = _batcher()
+    _, b = _batcher(weights=None)
+    xa, _ = a.sample(32, torch.Generator().manual_seed(3))
+    xb, _ = b.sample(32, torch.Generator().manual_seed(3))
+    assert torch.equal(xa, xb)
+
+
+def test_matching_rules_multiply_and_a_rule_matching_nothing_is_refused():
+    from cinecam.errors import InputError
+    from cinecam.train.batching import sequence_weights
+
+    meta = [{"movement": "orbit", "angle": "low"}, {"movement": "orbit", "angle": "high"}]
+    w = sequence_weights(meta, (("movement", "orbit", 2.0), ("angle", "low", 1.5)))
+    assert w.tolist() == [3.0, 2.0]
+    with pytest.raises(InputError, match="movement=orbitt"):
+        sequence_weights(meta, (("movement", "orbitt", 2.0),))
+
+
+@pytest.mark.parametrize(
+    "text", ["movement=orbit", "movement:3", "=orbit:3", "movement=orbit:0", "movement=orbit:nan"]
+)
+def test_malformed_oversample_rules_are_refused(text):
+    from cinecam.errors import InputError
+    from cinecam.train.batching import parse_oversample
+
+    with pytest.raises(InputError, match="KEY=VALUE:FACTOR"):
+        parse_oversample(text)
+
+
+def test_oversample_rules_parse_and_survive_the_checkpoint_config():
+    import json
+
+    from cinecam.train.batching import parse_oversample
+    from cinecam.train.configs import RunConfig, get_config
+
+    rules = parse_oversample("movement=orbit:3, angle=low:1.5")
+    assert rules == (("movement", "orbit", 3.0), ("angle", "low", 1.5))
+    cfg = get_config("tiny").replace_train(oversample=rules)
+    back = RunConfig.from_dict(json.loads(json.dumps(cfg.to_dict())))
+    assert back.train.oversample == rules
+    old = cfg.to_dict()
+    del old["train"]["oversample"]
+    assert RunConfig.from_dict(old).train.oversample == ()

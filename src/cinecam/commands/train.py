@@ -34,6 +34,11 @@ def register(sub) -> None:
         type=float,
         help="largest std of the noise on conditioned keyframes, standardised units (0)",
     )
+    p.add_argument(
+        "--oversample",
+        help="draw sequences whose metadata KEY is VALUE FACTOR times as often, e.g. "
+        "movement=orbit:3 (comma-separated rules multiply)",
+    )
     p.add_argument("--max-steps", type=int, help="stop after this many steps in this invocation")
     p.add_argument("--checkpoint-every", type=float, help="seconds between checkpoints")
     p.add_argument(
@@ -78,6 +83,7 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from cinecam.errors import InputError
+    from cinecam.train.batching import parse_oversample
     from cinecam.train.configs import get_config
     from cinecam.train.loop import CHECKPOINT_NAME, Trainer, close_distributed, prepare_data
 
@@ -92,6 +98,7 @@ def run(args: argparse.Namespace) -> int:
             "checkpoint_every_s": args.checkpoint_every,
             "smooth_strides": _strides(args.smooth_strides),
             "keyframe_noise": args.keyframe_noise,
+            "oversample": None if args.oversample is None else parse_oversample(args.oversample),
         }.items()
         if v is not None
     }

@@ -6,9 +6,50 @@ the batches the uninterrupted run would have drawn.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
+
+import numpy as np
 import torch
 
+from cinecam.errors import InputError
 from cinecam.model.conditioning import Conditioning
+
+
+def parse_oversample(text: str) -> tuple[tuple[str, str, float], ...]:
+    """``"movement=orbit:3,angle=low:1.5"`` -> ``(("movement", "orbit", 3.0), ...)``."""
+    rules = []
+    for part in text.split(","):
+        key, eq, rest = part.strip().partition("=")
+        value, colon, factor = rest.rpartition(":")
+        try:
+            f = float(factor)
+        except ValueError:
+            f = float("nan")
+        if not (eq and colon and key and value and math.isfinite(f) and f > 0):
+            raise InputError(
+                f"--oversample wants KEY=VALUE:FACTOR rules like movement=orbit:3 (factor > 0), "
+                f"got {part.strip()!r}"
+            )
+        rules.append((key.strip(), value.strip(), f))
+    return tuple(rules)
+
+
+def sequence_weights(meta: Sequence[dict], rules) -> np.ndarray | None:
+    """(N,) draw weights of the training sequences under oversampling ``rules`` (None: uniform).
+
+    A sequence matching ``key == value`` gets that rule's factor; several matching rules
+    multiply. A rule that matches no sequence is an error (a typo would silently do nothing).
+    """
+    if not rules:
+        return None
+    w = np.ones(len(meta), np.float64)
+    for key, value, factor in rules:
+        hit = np.array([str((m or {}).get(key)) == value for m in meta], bool)
+        if not hit.any():
+            raise InputError(f"--oversample {key}={value}: no training sequence has it")
+        w[hit] *= factor
+    return w
 
 
 class TrainingBatcher:
@@ -26,6 +67,8 @@ class TrainingBatcher:
         keyframe_noise: largest std of the noise added to the conditioned keyframes' feature
             channels (``feature_channels``); per sequence a scale uniform in [0, this].
         feature_channels: leading channels the noise touches (a hold flag is left alone).
+        weights: (N,) non-negative draw weights of the sequences (:func:`sequence_weights`);
+            None = uniform.
     """
 
     def __init__(
@@ -39,6 +82,7 @@ class TrainingBatcher:
         keyframe_prob: float = 0.5,
         keyframe_noise: float = 0.0,
         feature_channels: int | None = None,
+        weights: torch.Tensor | np.ndarray | None = None,
     ):
         if not keyframe_noise >= 0.0:
             raise ValueError(f"keyframe_noise must be >= 0, got {keyframe_noise}")
@@ -53,6 +97,12 @@ class TrainingBatcher:
         self.keyframe_prob = keyframe_prob
         self.keyframe_noise = keyframe_noise
         self.feature_channels = feature_channels
+        self.weights = None
+        if weights is not None:
+            w = torch.as_tensor(np.asarray(weights, np.float64))
+            if w.shape != (features.shape[0],) or not bool(torch.all(w >= 0)) or w.sum() <= 0:
+                raise ValueError("weights must be (N,) non-negative with a positive sum")
+            self.weights = w
 
     def __len__(self) -> int:
         return self.features.shape[0]
@@ -60,7 +110,10 @@ class TrainingBatcher:
     def sample(self, batch_size: int, generator: torch.Generator):
         """Returns x0 (B, T, C) and its :class:`Conditioning`."""
         g = generator
-        idx = torch.randint(0, len(self), (batch_size,), generator=g)
+        if self.weights is None:
+            idx = torch.randint(0, len(self), (batch_size,), generator=g)
+        else:
+            idx = torch.multinomial(self.weights, batch_size, replacement=True, generator=g)
         x0 = self.features[idx]  # (B, T, C)
         sent = self.sentence_index[idx]  # (B, S)
         valid = sent >= 0

@@ -40,6 +40,11 @@ class TrainConfig:
             [0, keyframe_noise], each keyframe its own noise. The target is unchanged, so the
             network cannot read the movement off a small keyframe difference and must take it
             from the text (same keyframes, other text); 0 = exact keyframes.
+        oversample: ``(metadata key, value, factor)`` rules: a training sequence whose
+            metadata has ``key == value`` is drawn ``factor`` times as often (factors of
+            several matching rules multiply). Captions name the movement, so the conditional
+            distribution a prompt asks for is unchanged; the rarer or harder sequences just get
+            more of the gradient. ``()`` = uniform draws.
         augmentation: "1-to-N" (random non-empty subset of sentences) or "1-to-1" (all).
         smooth_weight: weight of the temporal-difference loss on the predicted clean sequence.
         smooth_strides: frame strides k of that loss's differences x[n + k] - x[n]; stride k > 1
@@ -61,6 +66,7 @@ class TrainConfig:
     cond_drop: float = 0.1
     keyframe_prob: float = 0.5
     keyframe_noise: float = 0.0
+    oversample: tuple[tuple[str, str, float], ...] = ()
     augmentation: str = "1-to-N"
     smooth_weight: float = 2.0
     smooth_strides: tuple[int, ...] = (1,)
@@ -108,6 +114,8 @@ def _train_config(d: dict) -> TrainConfig:
     d = dict(d)
     if "smooth_strides" in d:  # JSON stores the tuple as a list
         d["smooth_strides"] = tuple(int(k) for k in d["smooth_strides"])
+    if "oversample" in d:  # JSON stores the rules as lists
+        d["oversample"] = tuple((str(k), str(v), float(f)) for k, v, f in d["oversample"])
     return TrainConfig(**d)
 
 

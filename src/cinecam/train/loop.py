@@ -30,7 +30,7 @@ from cinecam.diffusion.schedules import NoiseSchedule
 from cinecam.errors import InputError
 from cinecam.model.denoiser import CameraDenoiser, add_hold_channel
 from cinecam.model.prompt import standardisation
-from cinecam.train.batching import TrainingBatcher
+from cinecam.train.batching import TrainingBatcher, sequence_weights
 from cinecam.train.checkpoint import Checkpoint, load_checkpoint, load_weights_into, save_checkpoint
 from cinecam.train.configs import RunConfig
 from cinecam.train.ema import EMA
@@ -50,6 +50,7 @@ class PreparedData:
     text_std: np.ndarray
     text_encoder_id: str
     vocabulary: list[str]
+    weights: np.ndarray | None = None  # (N,) oversampling draw weights (None: uniform)
 
 
 def prepare_data(data_dir: str | Path, cfg: RunConfig, encoder=None, cache=None) -> PreparedData:
@@ -92,6 +93,7 @@ def prepare_data(data_dir: str | Path, cfg: RunConfig, encoder=None, cache=None)
         text_std=std,
         text_encoder_id=encoder.id,
         vocabulary=vocabulary,
+        weights=sequence_weights(ds.meta, cfg.train.oversample),
     )
 
 
@@ -177,6 +179,7 @@ class Trainer:
             cfg.train.keyframe_prob,
             cfg.train.keyframe_noise,
             N_FEATURES,
+            data.weights,
         )
         ckpt_path = self.out / CHECKPOINT_NAME
         if resume and self.rank == 0:
