@@ -37,6 +37,7 @@ from cinecam.eval.attributes import motion_length
 from cinecam.model.conditioning import Conditioning
 from cinecam.model.denoiser import CameraDenoiser
 from cinecam.model.prompt import PromptEmbedder
+from cinecam.model.seams import check_seam_filter, default_seam_filter, filter_seams
 from cinecam.train.checkpoint import load_checkpoint, load_weights_into
 from cinecam.train.configs import RunConfig
 
@@ -170,6 +171,14 @@ class CameraPipeline:
         """Frame rate of the model's frames: the data's 30 fps resampled to ``frames`` over
         10 s (300 frames: 30 fps; 60 frames: 6 fps), unless the checkpoint records one."""
         return float(self.info.get("fps") or 30.0 * self.frames / 300.0)
+
+    def seam_filter_frames(self, seam_filter: float | None = None) -> float:
+        """The seam filter's time scale in model frames: as given (checked), else the
+        model's default (:func:`cinecam.model.seams.default_seam_filter`)."""
+        cfg = self.config.denoiser
+        if seam_filter is None:
+            return default_seam_filter(cfg.patch)
+        return check_seam_filter(seam_filter, cfg.frames)
 
     def output_frames(self, fps: float = 30.0) -> int:
         """Frames of a full-length shot at ``fps`` (the model's duration times ``fps``)."""
@@ -321,6 +330,7 @@ class CameraPipeline:
         generator: torch.Generator | None = None,
         snap_keyframes: bool = True,
         keyframe_projection: int | None = None,
+        seam_filter: float | None = None,
     ) -> GenerationResult:
         """Sample one sequence per row of ``cond``: local frames (B, T, 5).
 
@@ -334,6 +344,10 @@ class CameraPipeline:
         (:mod:`cinecam.diffusion.projection`), so the rest of the move is denoised around the
         keyframes rather than kinked at the end. ``None`` takes ``T // 5`` frames (12 at 60:
         measured best of 6 / 12 / 20 on near- and far-to-style KF dist); 0 turns it off.
+        ``seam_filter`` (frames) is the time scale of the minimum-jerk correction of the
+        sampled features that removes the steps between the denoiser's patches
+        (:mod:`cinecam.model.seams`; ends held, so keyframes are untouched). ``None`` takes
+        ``patch / 5``; 0 turns it off.
         """
         if keyframe_mode not in KEYFRAME_MODES:
             raise InputError(
@@ -346,6 +360,7 @@ class CameraPipeline:
         if not math.isfinite(guidance) or guidance < 0:
             raise InputError(f"guidance must be a finite number >= 0, got {guidance}")
         cfg = self.config.denoiser
+        seam_filter = self.seam_filter_frames(seam_filter)
         b = cond.batch_size
         generator = generator or torch.Generator().manual_seed(0)
         known_x0 = known_mask = None
@@ -394,6 +409,7 @@ class CameraPipeline:
             device=dev,
         )
         x0 = x0.double().cpu()
+        x0 = filter_seams(x0, seam_filter, N_FEATURES)
         local = self.normaliser.decode(x0[..., :N_FEATURES]).numpy()  # (B, T, 5)
         local[..., 3:5] = np.clip(local[..., 3:5], -1.0, 1.0)
         kf_mask = cond.keyframe_mask.cpu().numpy()  # (B, 2)
@@ -431,6 +447,7 @@ class CameraPipeline:
         text_embeddings: torch.Tensor | None = None,
         trim: bool = False,
         keyframe_projection: int | None = None,
+        seam_filter: float | None = None,
     ) -> list:
         """Generate ``num_samples`` trajectories for one prompt (see the module docstring).
 
@@ -441,7 +458,8 @@ class CameraPipeline:
         "fast" move gives a short shot; the dropped frame count is in ``extra['trimmed']``.
         A shot that never moves keeps its frames. ``keyframe_projection`` is the window, in the
         model's frames, over which keyframes are imposed during sampling (:meth:`sample_local`;
-        None = T // 5, 0 = off).
+        None = T // 5, 0 = off); ``seam_filter`` the time scale, in the model's frames, of the
+        correction of the patch seams (None = patch / 5, 0 = off).
         """
         from cinecam.data.trajectory import Trajectory
 
@@ -485,6 +503,7 @@ class CameraPipeline:
             keyframe_mode,
             generator,
             keyframe_projection=keyframe_projection,
+            seam_filter=seam_filter,
         )
         out = []
         t_model = self.frames
@@ -519,6 +538,7 @@ class CameraPipeline:
                         if keyframe_projection is None
                         else keyframe_projection
                     ),
+                    seam_filter=self.seam_filter_frames(seam_filter),
                     sample_index=i,
                 ),
             )
@@ -689,6 +709,7 @@ def as_generate_fn(
     batch_size: int = 512,
     snap_keyframes: bool = True,
     keyframe_projection: int | None = None,
+    seam_filter: float | None = None,
 ):
     """Wrap a pipeline in the evaluator's ``GenerateFn`` signature (cinecam.eval.protocols).
 
@@ -708,7 +729,15 @@ def as_generate_fn(
                 None if end_kf is None else np.asarray(end_kf)[sl],
             )
             res = pipe.sample_local(
-                cond, steps, sampler, w, keyframe_mode, g, snap_keyframes, keyframe_projection
+                cond,
+                steps,
+                sampler,
+                w,
+                keyframe_mode,
+                g,
+                snap_keyframes,
+                keyframe_projection,
+                seam_filter,
             )
             out.append(res.local)
         return np.concatenate(out, axis=0).astype(np.float32)

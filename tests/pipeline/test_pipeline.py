@@ -483,3 +483,21 @@ def test_keyframe_projection_from_the_api_and_the_cli(pipe, tiny_run, tmp_path):
     assert r.returncode == 0, r.stderr
     data = json.loads(out.read_text())
     assert data["extra"]["keyframe_projection"] == 3
+
+
+def test_seam_filter_default_is_recorded_and_can_be_turned_off(pipe):
+    from cinecam.model.seams import default_seam_filter
+
+    start = [0.0, 0.1, 1.5, 0.3, -0.2]
+    on = pipe("The camera pushes in.", start_keyframe=start, steps=2, seed=0)
+    off = pipe("The camera pushes in.", start_keyframe=start, steps=2, seed=0, seam_filter=0)
+    want = default_seam_filter(pipe.config.denoiser.patch)
+    assert want > 0
+    assert on[0].extra["seam_filter"] == want and off[0].extra["seam_filter"] == 0.0
+    assert np.abs(on[0].local[0] - np.array(start)).max() < 1e-6  # keyframes stay exact
+    assert not np.allclose(on[0].local, off[0].local)
+    jerk = lambda t: np.abs(np.diff(t.local[:, :3], n=3, axis=0)).mean()  # noqa: E731
+    assert jerk(on[0]) < jerk(off[0])
+    for bad in (-1, float("nan"), pipe.frames + 1):
+        with pytest.raises(InputError, match="seam filter"):
+            pipe("The camera pushes in.", steps=2, seam_filter=bad)

@@ -91,6 +91,8 @@ BAD_GENERATE = [
     (["Orbit.", "-o", "out.json", "--steps", "0"], "--steps"),
     (["Orbit.", "-o", "out.json", "--keyframe-projection", "-1"], "keyframe projection"),
     (["Orbit.", "-o", "out.json", "--keyframe-projection", "x"], "--keyframe-projection"),
+    (["Orbit.", "-o", "out.json", "--seam-filter", "-1"], "seam filter"),
+    (["Orbit.", "-o", "out.json", "--seam-filter", "nan"], "seam filter"),
     (["Orbit.", "-o", "out.json", "--steps", "100000"], "steps"),
     (["Orbit.", "-o", "out.json", "--guidance", "nan"], "--guidance"),
     (["Orbit.", "-o", "out.json", "--guidance", "-1"], "--guidance"),
@@ -233,7 +235,6 @@ def test_blend_refuses(scratch, tiny_run, capsys, argv, expect):
             ["train", "--config", "tiny", "--data", "d", "--out", "r", "--oversample", "orbit:3"],
             "KEY=VALUE:FACTOR",
         ),
-
         (
             [
                 "train",
@@ -272,6 +273,12 @@ def test_evaluate_refuses_a_bad_projection_window(scratch, tiny_run, capsys, win
     assert "keyframe projection" in assert_refused(
         [*argv, "--keyframe-projection", window], scratch, capsys
     )
+
+
+def test_evaluate_refuses_a_bad_seam_filter(scratch, tiny_run, capsys):
+    argv = ["evaluate", "--checkpoint", str(tiny_run), "--quick", "--reference-size", "8"]
+    argv += ["--protocol", "script_to_camera", "--replications", "1", "--out", "r.md"]
+    assert "seam filter" in assert_refused([*argv, "--seam-filter", "-2"], scratch, capsys)
 
 
 # ----- generated flag combinations -----------------------------------------------------------

@@ -72,6 +72,14 @@ def register(subparsers) -> None:
         help="score the network's own keyframe residual (no exact keyframe snapping)",
     )
     p.add_argument(
+        "--seam-filter",
+        type=float,
+        default=None,
+        metavar="FRAMES",
+        help="time scale of the pipeline's correction of the patch seams, model frames; "
+        "0 = off (default: the pipeline's, patch / 5)",
+    )
+    p.add_argument(
         "--keyframe-projection",
         type=int,
         default=None,
@@ -171,6 +179,7 @@ def pipeline_generate_fn(
     guidance: float | None = None,
     snap_keyframes: bool = True,
     keyframe_projection: int | None = None,
+    seam_filter: float | None = None,
 ):
     """A :class:`cinecam.eval.protocols.GenerateFn` sampling a trained cinecam model.
 
@@ -192,6 +201,7 @@ def pipeline_generate_fn(
         batch_size=batch,
         snap_keyframes=snap_keyframes,
         keyframe_projection=keyframe_projection,
+        seam_filter=pipe.seam_filter_frames(seam_filter),
     )
     generate.frames = pipe.frames
     generate.name = f"cinecam ({keyframe_mode})"
@@ -253,6 +263,7 @@ def run(args: argparse.Namespace) -> int:
         guidance=args.guidance,
         snap_keyframes=not args.raw_keyframes,
         keyframe_projection=_projection(args),
+        seam_filter=args.seam_filter,
     )
     if args.raw_keyframes:
         generate_fn.name += ", raw keyframes"
@@ -261,6 +272,10 @@ def run(args: argparse.Namespace) -> int:
             f", projected over {args.keyframe_projection} frames"
             if args.keyframe_projection
             else ", no projection"
+        )
+    if args.seam_filter is not None:
+        generate_fn.name += (
+            f", seam filter {args.seam_filter:g}" if args.seam_filter else ", no seam filter"
         )
     frames = int(getattr(generate_fn, "frames", 60))
     classifier = load_classifier(args.classifier)

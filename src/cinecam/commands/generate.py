@@ -80,6 +80,13 @@ def register(sub) -> None:
         help="with keyframes as a condition: the model frames over which the sampler imposes "
         "them at every step (default: a fifth of the model's frames; 0 = off)",
     )
+    p.add_argument(
+        "--seam-filter",
+        type=float,
+        metavar="FRAMES",
+        help="time scale, in model frames, of the minimum-jerk correction of the steps between "
+        "the denoiser's patches (default: patch / 5, 2 for cinecam-300; 0 = off)",
+    )
     p.add_argument("--reference-image", nargs="+", help="frames of a reference clip (clip models)")
     p.add_argument(
         "--smooth",
@@ -305,6 +312,7 @@ def run(args: argparse.Namespace) -> int:
         track=track,
         trim=args.trim,
         keyframe_projection=args.keyframe_projection,
+        seam_filter=args.seam_filter,
     )
     if args.reference_image:
         trajs = pipe.from_reference_images(args.reference_image, prompt=args.prompt, **kw)
