@@ -409,7 +409,8 @@ class CameraPipeline:
             device=dev,
         )
         x0 = x0.double().cpu()
-        x0 = filter_seams(x0, seam_filter, N_FEATURES)
+        held = hold_start(x0[..., -1].numpy()) if cfg.hold_channel else None
+        x0 = filter_seams(x0, seam_filter, N_FEATURES, held)
         local = self.normaliser.decode(x0[..., :N_FEATURES]).numpy()  # (B, T, 5)
         local[..., 3:5] = np.clip(local[..., 3:5], -1.0, 1.0)
         kf_mask = cond.keyframe_mask.cpu().numpy()  # (B, 2)
@@ -423,9 +424,7 @@ class CameraPipeline:
             local = snap_to_keyframes(local, kf_local, kf_mask)
         if cfg.hold_channel:  # the network's own end of motion: hold the pose exactly from there
             pinned = known_mask is not None or snap_keyframes  # else: the network's raw output
-            local = hold_padding(
-                local, hold_start(x0[..., -1].numpy()), kf_local, kf_mask if pinned else None
-            )
+            local = hold_padding(local, held, kf_local, kf_mask if pinned else None)
         return GenerationResult(local, motion_length(local))
 
     def __call__(

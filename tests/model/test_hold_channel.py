@@ -130,7 +130,8 @@ def test_generated_padding_is_exactly_still(hold_pipe):
     from cinecam.eval.attributes import motion_length
 
     cond = hold_pipe.conditioning(["The camera pushes in fast."] * 8)
-    res = hold_pipe.sample_local(cond, steps=4, generator=torch.Generator().manual_seed(0))
+    g = torch.Generator().manual_seed(0)
+    res = hold_pipe.sample_local(cond, steps=4, generator=g, seam_filter=0)
     x = res.local
     for i, n in enumerate(res.motion_length):
         if 0 < n < x.shape[1]:  # held from its arrival frame n - 1 on
@@ -138,6 +139,13 @@ def test_generated_padding_is_exactly_still(hold_pipe):
                 x[i, n - 1 :], np.repeat(x[i, n - 1 : n], x.shape[1] - n + 1, 0)
             )
     np.testing.assert_array_equal(res.motion_length, motion_length(x))
+    # the seam filter eases the move into the same held pose: the still tail is exact and
+    # starts where it did
+    res_f = hold_pipe.sample_local(cond, steps=4, generator=torch.Generator().manual_seed(0))
+    still = lambda row: len(row) - np.argmax(np.any(row[::-1] != row[-1], axis=1))  # noqa: E731
+    for i in range(len(x)):
+        assert still(res_f.local[i]) == still(x[i])
+        np.testing.assert_array_equal(res_f.local[i, still(x[i]) :], x[i, still(x[i]) :])
     # an end keyframe is met exactly, and the padding holds it
     end = np.array([0.1, 0.05, 0.6, 0.2, 0.0])
     cond = hold_pipe.conditioning(

@@ -66,3 +66,14 @@ def test_good_scales_pass():
     assert check_seam_filter(0, 60) == 0.0
     assert check_seam_filter("2.5", 60) == 2.5
     assert np.isclose(check_seam_filter(np.float32(1.5), 60), 1.5)
+
+
+def test_only_the_move_is_corrected_up_to_its_last_frame():
+    x = torch.cat([_stepped(seed=3), _stepped(seed=4), _stepped(seed=5)])
+    last = np.array([30, 59, 2])
+    y = filter_seams(x, 2.0, 3, last)
+    assert torch.equal(y[0, 30:], x[0, 30:])  # the arrival frame and everything after it
+    assert not torch.equal(y[0, 1:30], x[0, 1:30])
+    assert torch.allclose(y[1], filter_seams(x[1:2], 2.0, 3)[0])  # last = T - 1: the whole row
+    assert torch.equal(y[2], x[2])  # a move of 3 frames has nothing to correct
+    assert torch.allclose(y[0, 0], x[0, 0], atol=1e-12)

@@ -13,7 +13,9 @@ shot are corrected alike), the sequence ``y`` minimising ``|y - x|^2 + s^6 |D3 y
 first and last frames held, where ``D3`` is the third difference and ``s`` a time scale in
 frames. It is a linear map of the sequence, computed once per (frames, s) as a (T, T) matrix.
 A path without jerk (a constant-velocity move) comes back unchanged, and the ends are exact,
-so keyframes are untouched. (The world-space smoother of :mod:`cinecam.geometry.smoothing`
+so keyframes are untouched. With a hold channel, only the move is corrected: the segment up to
+the frame where the hold starts, with that frame held too, so the pose the camera arrives at
+and the still padding after it are the network's own. (The world-space smoother of :mod:`cinecam.geometry.smoothing`
 solves the same problem per shot, for a moving character.)
 """
 
@@ -34,7 +36,7 @@ def default_seam_filter(patch: int) -> float:
     return 0.0 if patch <= 1 else patch / 5.0
 
 
-@lru_cache(maxsize=16)
+@lru_cache(maxsize=1024)
 def _operator(frames: int, scale: float) -> np.ndarray:
     """(T, T) matrix A with y = A x the minimum-jerk correction of x, ends held."""
     n = frames
@@ -64,13 +66,26 @@ def check_seam_filter(scale, frames: int) -> float:
     return s
 
 
-def filter_seams(x: torch.Tensor, scale: float, channels: int) -> torch.Tensor:
+def filter_seams(
+    x: torch.Tensor, scale: float, channels: int, last: np.ndarray | None = None
+) -> torch.Tensor:
     """Minimum-jerk correction of (B, T, C) sequences along T, on the first ``channels``.
 
-    The remaining channels (the hold flag) are returned as they are; ``scale`` 0 returns ``x``.
+    ``last`` (B,) is the last frame of each row's move (held, like frame 0; the frames after it
+    are left as they are); None = T - 1. The remaining channels (the hold flag) are returned
+    as they are; ``scale`` 0 returns ``x``.
     """
-    if scale <= 0 or x.shape[1] < 4:
+    b, t = int(x.shape[0]), int(x.shape[1])
+    if scale <= 0 or t < 4:
         return x
-    a_mat = torch.tensor(_operator(int(x.shape[1]), float(scale)), dtype=x.dtype)
-    smoothed = torch.einsum("st,btc->bsc", a_mat.to(x.device), x[..., :channels])
-    return torch.cat([smoothed, x[..., channels:]], dim=-1)
+    ends = np.full(b, t - 1) if last is None else np.clip(np.asarray(last, np.int64), 0, t - 1)
+    out = x.clone()
+    for end in np.unique(ends):
+        n = int(end) + 1
+        if n < 4:
+            continue
+        rows = torch.as_tensor(np.flatnonzero(ends == end))
+        a_mat = torch.tensor(_operator(n, float(scale)), dtype=x.dtype, device=x.device)
+        seg = x[rows, :n, :channels]
+        out[rows, :n, :channels] = torch.einsum("st,btc->bsc", a_mat, seg)
+    return out
