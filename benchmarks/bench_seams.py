@@ -61,6 +61,7 @@ def main(argv: list[str] | None = None) -> int:
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--models", nargs="+", default=["cinecam-300", "cinecam-60"])
+    ap.add_argument("--data", help="held-out set for every model (default: by model length)")
     ap.add_argument("--n", type=int, default=200)
     ap.add_argument("--batch", type=int, default=100)
     ap.add_argument("--threads", type=int, default=2)
@@ -72,13 +73,14 @@ def main(argv: list[str] | None = None) -> int:
     print("model          filter  jerk    real   seam    inside  share@seams  change p99 / max")
     for name in args.models:
         pipe = CameraPipeline.from_pretrained(name, cache=EmbeddingCache())
-        ds = load_dataset(DATA[pipe.frames])
+        data = args.data or DATA[pipe.frames]
+        ds = load_dataset(data)
         fps = float(ds.fps)
         patch = pipe.config.denoiser.patch
         rows = list(range(min(args.n, len(ds.meta))))
         real = ds.local[rows].astype(np.float64)
         entry = {
-            "data": DATA[pipe.frames],
+            "data": data,
             "patch": patch,
             "fps": fps,
             "real_jerk": jerk(real, fps),

@@ -18,9 +18,11 @@ if str(ROOT) not in sys.path:  # `benchmarks` lives beside `src`, not in the pac
 
 from benchmarks import (  # noqa: E402
     bench_memory_coldstart,
+    bench_orbit_views,
     bench_quality_steps,
     bench_same_keyframes,
     bench_sampling,
+    bench_seams,
     bench_training,
     bench_velocity,
     run_all,
@@ -229,3 +231,25 @@ def test_bench_same_keyframes_splits_own_from_borrowed(tmp_path, tiny_run, tiny_
             assert 0.0 <= row[k] <= 100.0
         # a sample is classified as one movement: the second prompt's or the first's, not both
         assert row["borrowed"] + row["borrowed_as_keyframes_movement"] <= 100.0
+
+
+def test_bench_seams_puts_the_jerk_at_the_seams_and_filters_it(tmp_path, tiny_run, tiny_dataset):
+    out = tmp_path / "seams.json"
+    argv = ["--models", str(tiny_run), "--data", str(tiny_dataset), "--n", "16", "--batch", "8"]
+    assert bench_seams.main([*argv, "--threads", "1", "--out", str(out)]) == 0
+    r = _read(out)["models"][str(tiny_run)]
+    off, on = r["settings"]["0"], r["settings"][f"{r['patch'] / 5:g}"]
+    assert on["jerk"] < off["jerk"]
+    assert len(off["mean_by_phase"]) == r["patch"] and 0 < off["share_at_seams"] <= 1
+    assert 0 <= r["change"]["median"] <= r["change"]["p99"] <= r["change"]["max"]
+
+
+def test_bench_orbit_views_scores_the_real_shots_right(tmp_path, tiny_run, tiny_dataset):
+    out = tmp_path / "orbits.json"
+    argv = ["--models", str(tiny_run), "--data", str(tiny_dataset), "--prompts", "4", "--k", "2"]
+    assert bench_orbit_views.main([*argv, "--threads", "1", "--out", str(out)]) == 0
+    r = _read(out)
+    assert r["prompts"] == 4
+    assert r["real"]["start_view"] == r["real"]["end_view"] == r["real"]["arc_within_45deg"] == 100
+    for v in r["models"][str(tiny_run)].values():
+        assert 0.0 <= v <= 100.0
