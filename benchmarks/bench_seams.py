@@ -29,7 +29,7 @@ import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from benchmarks.common import header, write_result  # noqa: E402
+from benchmarks.common import header, sample_descriptions, write_result  # noqa: E402
 
 DATA = {300: "data/eval300", 60: "data/eval60"}
 
@@ -86,23 +86,11 @@ def main(argv: list[str] | None = None) -> int:
             "real_jerk": jerk(real, fps),
             "settings": {},
         }
+        sentences = [ds.meta[i]["sentences"] for i in rows]
         outs = {}
         for setting in (0.0, None):
-            chunks = []
-            for a in range(0, len(rows), args.batch):
-                cond = pipe.conditioning(
-                    [ds.meta[i]["sentences"] for i in rows[a : a + args.batch]]
-                )
-                res = pipe.sample_local(
-                    cond,
-                    10,
-                    "dpmpp",
-                    pipe.default_guidance,
-                    generator=torch.Generator().manual_seed(a),
-                    seam_filter=setting,
-                )
-                chunks.append(res.local)
-            local = np.concatenate(chunks).astype(np.float64)
+            local = sample_descriptions(pipe, sentences, args.batch, seam_filter=setting)
+            local = local.astype(np.float64)
             scale = pipe.seam_filter_frames(setting)
             outs[scale] = local
             row = {"jerk": jerk(local, fps), **by_phase(jerk_by_frame(local, fps), patch)}

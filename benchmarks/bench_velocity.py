@@ -29,7 +29,7 @@ import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from benchmarks.common import header, write_result  # noqa: E402
+from benchmarks.common import header, sample_descriptions, write_result  # noqa: E402
 
 VELOCITY_WORDS = ("fast", "normal", "slow")
 
@@ -109,14 +109,8 @@ def main(argv: list[str] | None = None) -> int:
         pipe = CameraPipeline.from_pretrained(name, cache=EmbeddingCache())
         if pipe.frames != ds.frames:
             raise SystemExit(f"{name}: a {pipe.frames}-frame model, the data has {ds.frames}")
-        out = []
-        for a in range(0, len(idx), args.batch):
-            rows = idx[a : a + args.batch]
-            cond = pipe.conditioning([ds.meta[i]["sentences"] for i in rows])
-            gen = torch.Generator().manual_seed(a)
-            res = pipe.sample_local(cond, 10, "dpmpp", pipe.default_guidance, generator=gen)
-            out.append(res.local)
-        result["models"][name] = summarise(np.concatenate(out), length, words, ds.frames)
+        local = sample_descriptions(pipe, [ds.meta[i]["sentences"] for i in idx], args.batch)
+        result["models"][name] = summarise(local, length, words, ds.frames)
     print("set            word    n   acc%  arrival/length (IQR)     settle median  p90   <=1%")
     for name, rows in [("real", result["real"]), *result["models"].items()]:
         for w, r in rows.items():

@@ -223,6 +223,25 @@ def load_pipeline(spec: str, frames: int | None = None, device: str = "cpu", cac
     return pipe, note
 
 
+def sample_descriptions(pipe, sentences: list[list[str]], batch: int, **sample_kw):
+    """(N, T, 5) local frames, one sample per description: 10 DPM-Solver++ steps at the
+    model's guidance, ``batch`` descriptions per call, the chunk starting at row ``a`` seeded
+    with ``a`` (so a setting compared with another sees the same noise). ``sample_kw`` goes
+    to :meth:`cinecam.pipeline.CameraPipeline.sample_local` (e.g. ``seam_filter``)."""
+    import numpy as np
+    import torch
+
+    out = []
+    for a in range(0, len(sentences), batch):
+        cond = pipe.conditioning(sentences[a : a + batch])
+        gen = torch.Generator().manual_seed(a)
+        res = pipe.sample_local(
+            cond, 10, "dpmpp", pipe.default_guidance, generator=gen, **sample_kw
+        )
+        out.append(res.local)
+    return np.concatenate(out)
+
+
 def run_measured(cmd: list[str], env: dict | None = None, cwd: str | None = None) -> dict:
     """Run ``cmd`` in a new process; its wall time, peak RSS and exit status.
 

@@ -2,10 +2,11 @@
 
 The denoiser reads out each patch of ``patch`` frames with its own linear map
 (:mod:`cinecam.model.denoiser`), so its clean estimate is smooth inside a patch but can step
-slightly from one patch to the next. Measured on 100 samples of the 300-frame model (patch 10),
-almost all of its jerk sat on the three third-differences that straddle a seam (frames 9|10,
-19|20, ...): about 190-380 1/s^3 there against 2-3 inside a patch, where the real data has 2.1.
-A step of half a percent of the camera distance every third of a second is a visible hitch.
+slightly from one patch to the next. Measured on 200 samples of the 300-frame model (patch 10;
+``python benchmarks/bench_seams.py``, ``benchmarks/results/seams.json``), 97% of its jerk sat
+on the three third-differences that straddle a seam (frames 9|10, 19|20, ...): about 190-370
+1/s^3 there against 2-5 inside a patch, where the real data has 2.2. A small step every third
+of a second is a visible hitch.
 
 The fix applied to the sampled sequence is a minimum-jerk correction: per feature channel
 (log distance, direction, screen position: the scale-aware features, so a close-up and a long
