@@ -223,21 +223,23 @@ def load_pipeline(spec: str, frames: int | None = None, device: str = "cpu", cac
     return pipe, note
 
 
-def sample_descriptions(pipe, sentences: list[list[str]], batch: int, **sample_kw):
-    """(N, T, 5) local frames, one sample per description: 10 DPM-Solver++ steps at the
-    model's guidance, ``batch`` descriptions per call, the chunk starting at row ``a`` seeded
-    with ``a`` (so a setting compared with another sees the same noise). ``sample_kw`` goes
-    to :meth:`cinecam.pipeline.CameraPipeline.sample_local` (e.g. ``seam_filter``)."""
+def sample_descriptions(
+    pipe, sentences: list[list[str]], batch: int, steps: int = 10, guidance=None, **sample_kw
+):
+    """(N, T, 5) local frames, one sample per description: ``steps`` DPM-Solver++ steps (10)
+    at ``guidance`` (None: the model's), ``batch`` descriptions per call, the chunk starting at
+    row ``a`` seeded with ``a`` (so a setting compared with another sees the same noise).
+    ``sample_kw`` goes to :meth:`cinecam.pipeline.CameraPipeline.sample_local` (e.g.
+    ``seam_filter``)."""
     import numpy as np
     import torch
 
+    w = pipe.default_guidance if guidance is None else guidance
     out = []
     for a in range(0, len(sentences), batch):
         cond = pipe.conditioning(sentences[a : a + batch])
         gen = torch.Generator().manual_seed(a)
-        res = pipe.sample_local(
-            cond, 10, "dpmpp", pipe.default_guidance, generator=gen, **sample_kw
-        )
+        res = pipe.sample_local(cond, steps, "dpmpp", w, generator=gen, **sample_kw)
         out.append(res.local)
     return np.concatenate(out)
 

@@ -3,7 +3,8 @@
 # one thread each, in the background; logs in runs/*.log. Resumable: rerun with RESUME=1.
 # cinecam-60 has a second stage (STAGE=finetune), run once runs/cpu60 has finished, a third
 # (STAGE=drift) from runs/cpu60-ft, a fourth (STAGE=hold) from runs/cpu60-drift, and a fifth
-# (STAGE=orbit: orbits drawn 3x as often) from runs/cpu60-hold; cinecam-300 a second (STAGE=hold300) from runs/cpu300.
+# (STAGE=orbit: orbits drawn 3x as often) from runs/cpu60-hold; cinecam-300 a second (STAGE=hold300) from runs/cpu300
+# and a third (STAGE=long300) from runs/cpu300-hold.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -21,6 +22,15 @@ if [ "${STAGE:-}" = hold300 ]; then
     --init-from runs/cpu300/checkpoint.safetensors --hold-channel --steps "${STEPS300H:-10000}" \
     --lr 5e-4 --smooth-strides 1,4,16 --threads 2 --quiet $R > runs/cpu300-hold.log 2>&1 &
   echo "fine-tuning in the background: tail -f runs/cpu300-hold/loss.jsonl"
+  exit 0
+fi
+if [ "${STAGE:-}" = long300 ]; then
+  # stage 3 of cinecam-300: continue stage 2's EMA weights (a new warmup and linear decay from
+  # a lower peak, another seed for the batches and noise); stage 2 ended with the loss still falling
+  nohup cinecam train --config cpu --data data/paper300 --out runs/cpu300-long \
+    --init-from runs/cpu300-hold/checkpoint.safetensors --hold-channel --steps "${STEPS300L:-20000}" \
+    --lr 3e-4 --seed 3 --smooth-strides 1,4,16 --threads 2 --quiet $R > runs/cpu300-long.log 2>&1 &
+  echo "fine-tuning in the background: tail -f runs/cpu300-long/loss.jsonl"
   exit 0
 fi
 if [ "${STAGE:-}" = orbit ]; then

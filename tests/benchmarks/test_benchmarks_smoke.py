@@ -17,6 +17,7 @@ if str(ROOT) not in sys.path:  # `benchmarks` lives beside `src`, not in the pac
     sys.path.insert(0, str(ROOT))
 
 from benchmarks import (  # noqa: E402
+    bench_attribute_steps,
     bench_memory_coldstart,
     bench_orbit_views,
     bench_quality_steps,
@@ -253,3 +254,17 @@ def test_bench_orbit_views_scores_the_real_shots_right(tmp_path, tiny_run, tiny_
     assert r["real"]["start_view"] == r["real"]["end_view"] == r["real"]["arc_within_45deg"] == 100
     for v in r["models"][str(tiny_run)].values():
         assert 0.0 <= v <= 100.0
+
+
+def test_bench_attribute_steps_scores_every_setting(tmp_path, tiny_run, tiny_dataset):
+    out = tmp_path / "attr.json"
+    argv = ["--model", str(tiny_run), "--data", str(tiny_dataset), "--n", "12", "--batch", "8"]
+    argv += ["--steps", "2", "4", "--guidance", "1", "--threads", "1", "--out", str(out)]
+    assert bench_attribute_steps.main(argv) == 0
+    r = _read(out)
+    assert [(row["steps"], row["guidance"]) for row in r["rows"]] == [(2, 1.0), (4, 1.0)]
+    for row in r["rows"]:
+        assert all(0.0 <= a <= 100.0 for a in row["accuracy"].values() if a == a)
+        m = row["scale_misses"]["scale_start"]
+        assert 0 <= m["misses"] <= row["counts"]["scale_start"]
+        assert sum(v["n"] for v in row["by_movement"].values()) == 12

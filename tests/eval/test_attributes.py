@@ -9,7 +9,12 @@ import pytest
 
 from cinecam.data.synthetic.generator import generate_sequences
 from cinecam.errors import InputError
-from cinecam.eval.attributes import ATTRIBUTES, attribute_accuracy, motion_length
+from cinecam.eval.attributes import (
+    ATTRIBUTES,
+    attribute_accuracy,
+    motion_length,
+    scale_overshoot,
+)
 
 
 @pytest.fixture(scope="module")
@@ -109,3 +114,23 @@ def test_bad_input_is_rejected(real60):
         attribute_accuracy(bad, real60.meta[:2])
     with pytest.raises(InputError, match="shape"):
         motion_length(np.zeros((3, 5)))
+
+
+def test_scale_overshoot_is_zero_on_real_data_and_measures_a_scaled_camera(real60):
+    over = scale_overshoot(real60.local, real60.meta)
+    assert over.shape == (len(real60.meta),) and np.all(over == 0.0)
+    end = scale_overshoot(real60.local, real60.meta, "scale_end")
+    asked = np.array([m.get("scale_end") is not None for m in real60.meta])
+    assert np.all(np.isnan(end[~asked])) and np.all(end[asked] == 0.0)
+    # Move every camera 1.5x as far: the overshoot is d / high - 1 <= 0.5, and it is positive
+    # for every camera that now leaves its range (a scale_start miss).
+    y = real60.local.astype(np.float64).copy()
+    y[..., :3] *= 1.5
+    over = scale_overshoot(y, real60.meta)
+    assert np.all((over >= 0.0) & (over <= 0.5 + 1e-9))
+    acc = attribute_accuracy(y, real60.meta)["scale_start"]
+    assert int(np.sum(over > 1e-6)) == acc["count"] - acc["correct"]
+    with pytest.raises(InputError, match="scale_start"):
+        scale_overshoot(y, real60.meta, "view_start")
+    with pytest.raises(InputError, match="label rows"):
+        scale_overshoot(y[:3], real60.meta[:2])

@@ -184,3 +184,43 @@ def attribute_accuracy(
             "count": count,
         }
     return out
+
+
+def scale_overshoot(
+    local, labels: Sequence[dict | None], key: str = "scale_start", motion_tol: float = 0.01
+) -> np.ndarray:
+    """How far each sequence's camera distance leaves the range of its requested shot scale.
+
+    Per sequence: the largest relative overshoot over the frames the label describes (its
+    ``at`` entry, as :func:`attribute_accuracy` reads it): ``d / high - 1`` above the range,
+    ``low / d - 1`` below, 0 inside. A miss with a small overshoot is a camera just across a
+    range boundary; a large one is a different shot size.
+
+    Args:
+        local: (N, F, 5) trajectories in character heights.
+        labels: N label dicts (or None).
+        key: ``"scale_start"`` or ``"scale_end"``.
+        motion_tol: ``tol`` of :func:`motion_length` (the frames of ``"end"``).
+
+    Returns:
+        (N,) float64; NaN for sequences that did not request ``key``.
+    """
+    if key not in ("scale_start", "scale_end"):
+        raise InputError(f"key must be 'scale_start' or 'scale_end', got {key!r}")
+    x = _check(local)
+    labels = list(labels)
+    if len(labels) != x.shape[0]:
+        raise InputError(f"{len(labels)} label rows for {x.shape[0]} trajectories")
+    spec = ATTRIBUTES[key]
+    lengths = motion_length(x, motion_tol)
+    d = _values(x, "d")  # (N, F)
+    out = np.full(x.shape[0], np.nan)
+    for i, lab in enumerate(labels):
+        if not lab or lab.get(key) is None:
+            continue
+        lo, hi = P.SCALES[lab[key]]
+        at = (lab.get("at") or {}).get(key) or spec.frame
+        mask = _frame_mask(at, lengths[i : i + 1], x.shape[1], f"sequence {i} {key}")[0]
+        di = d[i][mask]
+        out[i] = float(np.max(np.maximum(np.maximum(di / hi - 1.0, lo / di - 1.0), 0.0)))
+    return out
