@@ -49,6 +49,9 @@ SHIPPED_MODELS = {"cinecam-60": "cinecam-60.safetensors", "cinecam-300": "cineca
 #: fps (30 by default: 300 frames for a 10 s shot).
 DEFAULT_MODEL = "cinecam-60"
 KEYFRAME_MODES = ("condition", "inpaint")
+#: DPM-Solver++(2M) steps of every sampling entry point unless told otherwise
+#: (``benchmarks/bench_attribute_steps.py`` measures what more steps buy).
+DEFAULT_STEPS = 10
 
 #: Clause tokens a prompt may fill at generation. The denoiser has no per-slot weights, and
 #: training already packs a description's every sentence (up to 9 in the paper-size data), so
@@ -323,7 +326,7 @@ class CameraPipeline:
     def sample_local(
         self,
         cond: Conditioning,
-        steps: int = 10,
+        steps: int | None = None,
         sampler: str = "dpmpp",
         guidance: float = 2.0,
         keyframe_mode: str = "condition",
@@ -353,6 +356,7 @@ class CameraPipeline:
             raise InputError(
                 f"unknown keyframe mode {keyframe_mode!r}; use {' or '.join(KEYFRAME_MODES)}"
             )
+        steps = DEFAULT_STEPS if steps is None else steps
         if not (isinstance(steps, int) and 1 <= steps <= self.schedule.num_train_steps):
             raise InputError(
                 f"steps must be an integer in [1, {self.schedule.num_train_steps}], got {steps}"
@@ -431,7 +435,7 @@ class CameraPipeline:
         self,
         prompt: str | list[str],
         num_samples: int = 1,
-        steps: int = 10,
+        steps: int | None = None,
         sampler: str = "dpmpp",
         guidance: float = 2.0,
         start_keyframe=None,
@@ -464,6 +468,7 @@ class CameraPipeline:
 
         if not isinstance(num_samples, int) or not 1 <= num_samples <= 1024:
             raise InputError(f"num_samples must be in [1, 1024], got {num_samples}")
+        steps = DEFAULT_STEPS if steps is None else steps
         from cinecam.geometry.character import positive_number
 
         positive_number(fps, "fps")  # checked before sampling, not after
@@ -702,7 +707,7 @@ def blend(pipe: CameraPipeline, prompt_a: str, prompt_b: str, weights, seed: int
 
 def as_generate_fn(
     pipe: CameraPipeline,
-    steps: int = 10,
+    steps: int | None = None,
     sampler: str = "dpmpp",
     keyframe_mode: str = "condition",
     batch_size: int = 512,

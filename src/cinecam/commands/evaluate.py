@@ -65,7 +65,9 @@ def register(subparsers) -> None:
     p.add_argument("--replications", type=int, default=3, help="replications for intervals (3)")
     p.add_argument("--seed", type=int, default=0, help="seed of all sampling (0)")
     p.add_argument("--device", default="cpu", help="device for --checkpoint generation (cpu)")
-    p.add_argument("--steps", type=int, default=None, help="sampler steps for --checkpoint")
+    p.add_argument(
+        "--steps", type=int, default=None, help="sampler steps for --checkpoint (default 10)"
+    )
     p.add_argument(
         "--raw-keyframes",
         action="store_true",
@@ -187,7 +189,7 @@ def pipeline_generate_fn(
     ``torch.Generator``; prompts are sampled ``batch`` at a time. ``keyframe_mode="inpaint"``
     gives the paper's inpainting baseline.
     """
-    from cinecam.pipeline import CameraPipeline, as_generate_fn
+    from cinecam.pipeline import DEFAULT_STEPS, CameraPipeline, as_generate_fn
     from cinecam.text.cache import EmbeddingCache
 
     pipe = CameraPipeline.from_pretrained(checkpoint, device=device, cache=EmbeddingCache())
@@ -195,7 +197,7 @@ def pipeline_generate_fn(
         pipe.info["default_guidance"] = float(guidance)
     generate = as_generate_fn(
         pipe,
-        steps=steps or 10,
+        steps=steps or DEFAULT_STEPS,
         sampler=sampler,
         keyframe_mode=keyframe_mode,
         batch_size=batch,

@@ -373,12 +373,14 @@ class StudioSession:
         self.client.camera.look_at = tuple(head * np.array([1.0, 0.6, 1.0]))
 
     def _build_gui(self) -> None:
+        from cinecam.pipeline import DEFAULT_STEPS
+
         gui, cap = self.client.gui, self.studio.config.max_samples
         gui.add_markdown("**cinecam studio**: describe the shot, pin keyframes, generate.")
         self.prompt = gui.add_text("Prompt", DEFAULT_PROMPT, multiline=True)
         self.samples = gui.add_number("Samples", 3, min=1, max=cap, step=1)
         self.seed = gui.add_number("Seed", 0, min=0, max=2**31 - 1, step=1)
-        self.steps = gui.add_number("Steps", 10, min=1, max=MAX_STEPS, step=1)
+        self.steps = gui.add_number("Steps", DEFAULT_STEPS, min=1, max=MAX_STEPS, step=1)
         self.guidance = gui.add_number("Guidance", 2.0, min=0.0, max=10.0, step=0.1)
         self.start = _KeyframeControls(self, "start", ("long", "eye_level", "front", "right", "middle"), "0, 0, 1.6, 0.5, 0")  # fmt: skip
         self.end = _KeyframeControls(self, "end", ("medium_close_up", "eye_level", "right_front", "right", "middle"), "0.3, 0, 0.4, 0.5, 0")  # fmt: skip
