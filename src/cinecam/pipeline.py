@@ -49,9 +49,11 @@ SHIPPED_MODELS = {"cinecam-60": "cinecam-60.safetensors", "cinecam-300": "cineca
 #: fps (30 by default: 300 frames for a 10 s shot).
 DEFAULT_MODEL = "cinecam-60"
 KEYFRAME_MODES = ("condition", "inpaint")
-#: DPM-Solver++(2M) steps of every sampling entry point unless told otherwise
-#: (``benchmarks/bench_attribute_steps.py`` measures what more steps buy).
-DEFAULT_STEPS = 10
+#: DPM-Solver++(2M) steps of every sampling entry point unless told otherwise: 20, where the
+#: shot-scale accuracy stops rising (10 / 20 / 50 steps on 2,000 held-out descriptions:
+#: scale start 87.6 / 89.8 / 90.1% for cinecam-60; ``benchmarks/bench_attribute_steps.py``,
+#: ``benchmarks/results/attribute_steps.json``), at about twice the time of 10.
+DEFAULT_STEPS = 20
 
 #: Clause tokens a prompt may fill at generation. The denoiser has no per-slot weights, and
 #: training already packs a description's every sentence (up to 9 in the paper-size data), so

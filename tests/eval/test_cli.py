@@ -193,3 +193,19 @@ def test_train_classifier_command(tmp_path, capsys):
     assert meta["info"]["training_command"].startswith("cinecam ")
     code = main(["eval", "train-classifier", "--synthetic", "30", "--out", str(tmp_path / "x.pt")])
     _one_line_error(capsys, code, ".safetensors")
+
+
+def test_a_model_report_records_its_sampling_settings(tmp_path, tiny_run, tiny_classifier):
+    from cinecam.pipeline import DEFAULT_STEPS
+
+    argv = ["evaluate", "--checkpoint", str(tiny_run), "--quick", "--reference-size", "16"]
+    argv += ["--protocol", "script_to_camera", "--replications", "1"]
+    argv += ["--classifier", str(tiny_classifier)]
+    for steps, out in ((["--steps", "3"], "a"), ([], "b")):
+        js, md = tmp_path / f"{out}.json", tmp_path / f"{out}.md"
+        assert main([*argv, *steps, "--out", str(js), "--out", str(md)]) == 0
+        sampling = json.loads(js.read_text())["results"][0]["sampling"]
+        assert sampling["steps"] == (3 if steps else DEFAULT_STEPS)
+        assert sampling["sampler"] == "dpmpp" and sampling["keyframe_mode"] == "condition"
+        assert sampling["seam_filter"] > 0 and sampling["guidance"] > 0
+        assert f"steps={sampling['steps']}" in md.read_text()

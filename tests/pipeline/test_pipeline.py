@@ -501,3 +501,15 @@ def test_seam_filter_default_is_recorded_and_can_be_turned_off(pipe):
     for bad in (-1, float("nan"), pipe.frames + 1):
         with pytest.raises(InputError, match="seam filter"):
             pipe("The camera pushes in.", steps=2, seam_filter=bad)
+
+
+def test_default_steps_are_the_packages_and_recorded(pipe):
+    from cinecam.pipeline import DEFAULT_STEPS
+
+    g = lambda: torch.Generator().manual_seed(4)  # noqa: E731
+    default = pipe("The camera pushes in.", generator=g())
+    explicit = pipe("The camera pushes in.", generator=g(), steps=DEFAULT_STEPS)
+    fewer = pipe("The camera pushes in.", generator=g(), steps=2)
+    assert default[0].extra["steps"] == DEFAULT_STEPS == explicit[0].extra["steps"]
+    assert np.array_equal(default[0].local, explicit[0].local)
+    assert not np.allclose(default[0].local, fewer[0].local)

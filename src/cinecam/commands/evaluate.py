@@ -66,7 +66,7 @@ def register(subparsers) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of all sampling (0)")
     p.add_argument("--device", default="cpu", help="device for --checkpoint generation (cpu)")
     p.add_argument(
-        "--steps", type=int, default=None, help="sampler steps for --checkpoint (default 10)"
+        "--steps", type=int, default=None, help="sampler steps for --checkpoint (default 20)"
     )
     p.add_argument(
         "--raw-keyframes",
@@ -195,17 +195,27 @@ def pipeline_generate_fn(
     pipe = CameraPipeline.from_pretrained(checkpoint, device=device, cache=EmbeddingCache())
     if guidance is not None:
         pipe.info["default_guidance"] = float(guidance)
+    steps = steps or DEFAULT_STEPS
+    seam_filter = pipe.seam_filter_frames(seam_filter)
     generate = as_generate_fn(
         pipe,
-        steps=steps or DEFAULT_STEPS,
+        steps=steps,
         sampler=sampler,
         keyframe_mode=keyframe_mode,
         batch_size=batch,
         snap_keyframes=snap_keyframes,
         keyframe_projection=keyframe_projection,
-        seam_filter=pipe.seam_filter_frames(seam_filter),
+        seam_filter=seam_filter,
     )
     generate.frames = pipe.frames
+    generate.settings = {  # recorded in the report: what produced its figures
+        "sampler": sampler,
+        "steps": steps,
+        "guidance": pipe.default_guidance,
+        "seam_filter": seam_filter,
+        "keyframe_mode": keyframe_mode,
+        "snap_keyframes": snap_keyframes,
+    }
     generate.name = f"cinecam ({keyframe_mode})"
     return generate
 
@@ -299,6 +309,7 @@ def run(args: argparse.Namespace) -> int:
                 method=str(getattr(generate_fn, "name", args.checkpoint)),
             )
         )
+        results[-1]["sampling"] = dict(getattr(generate_fn, "settings", {}))
         print(f"{name}: done", flush=True)
     for out in outs:
         write_report(results, out)

@@ -17,9 +17,7 @@ def add_model_args(p: argparse.ArgumentParser) -> None:
         default=None,
         help="shipped model name (cinecam-300, cinecam-60), run folder or checkpoint file",
     )
-    p.add_argument(
-        "--steps", type=int, default=None, help="sampling steps (default 10: DEFAULT_STEPS)"
-    )
+    p.add_argument("--steps", type=int, default=None, help="sampling steps (default 20)")
     p.add_argument("--sampler", default="dpmpp", help="dpmpp (default), ddim or ddpm")
     p.add_argument(
         "--guidance",

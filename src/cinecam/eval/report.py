@@ -130,6 +130,9 @@ def protocol_markdown(results: dict) -> str:
         f"Replications: {results.get('replications')}; frames: {results.get('frames')}; "
         f"quick: {results.get('quick')}; sizes: " + ", ".join(f"{k}={v}" for k, v in sizes.items())
     )
+    sampling = results.get("sampling")
+    if sampling:
+        lines.append("Sampling: " + ", ".join(f"{k}={v}" for k, v in sampling.items()))
     acc = results.get("classifier", {}).get("test_accuracy")
     if acc is not None:
         lines.append(f"Classifier test accuracy: {100 * float(acc):.2f}%")
