@@ -275,6 +275,15 @@ def test_evaluate_refuses_a_bad_projection_window(scratch, tiny_run, capsys, win
     )
 
 
+@pytest.mark.parametrize("steps", ["0", "-3", "5000"])
+def test_evaluate_refuses_bad_steps(scratch, tiny_run, capsys, steps):
+    argv = ["evaluate", "--checkpoint", str(tiny_run), "--quick", "--reference-size", "8"]
+    argv += ["--protocol", "script_to_camera", "--replications", "1", "--out", "r.md"]
+    assert "--steps must be in [1, 1000]" in assert_refused(
+        [*argv, "--steps", steps], scratch, capsys
+    )
+
+
 def test_evaluate_refuses_a_bad_seam_filter(scratch, tiny_run, capsys):
     argv = ["evaluate", "--checkpoint", str(tiny_run), "--quick", "--reference-size", "8"]
     argv += ["--protocol", "script_to_camera", "--replications", "1", "--out", "r.md"]

@@ -195,7 +195,9 @@ def pipeline_generate_fn(
     pipe = CameraPipeline.from_pretrained(checkpoint, device=device, cache=EmbeddingCache())
     if guidance is not None:
         pipe.info["default_guidance"] = float(guidance)
-    steps = steps or DEFAULT_STEPS
+    steps = DEFAULT_STEPS if steps is None else steps
+    if not 1 <= steps <= pipe.schedule.num_train_steps:  # before the classifier and data load
+        raise InputError(f"--steps must be in [1, {pipe.schedule.num_train_steps}], got {steps}")
     seam_filter = pipe.seam_filter_frames(seam_filter)
     generate = as_generate_fn(
         pipe,
