@@ -123,7 +123,8 @@ def test_torchrun_two_processes(tmp_path, tiny_dataset):
     ]
     env = dict(os.environ, CINECAM_CACHE=str(tmp_path / "cache"))
     res = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
-    assert res.returncode == 0, res.stderr[-2000:]
+    # on failure show the workers' own first lines too: the tail is only torchrun's summary
+    assert res.returncode == 0, res.stderr[:3000] + "\n...\n" + res.stderr[-1500:]
     from cinecam.train.checkpoint import load_checkpoint
 
     ck = load_checkpoint(run / "checkpoint.safetensors")
