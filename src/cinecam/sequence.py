@@ -187,10 +187,8 @@ def generate_sequence(
 ):
     """Generate and chain the segments; returns one Trajectory and per-segment frame ranges."""
     from cinecam.data.trajectory import Trajectory
-    from cinecam.pipeline import DEFAULT_STEPS
 
     guidance = pipe.default_guidance if guidance is None else guidance
-    steps = DEFAULT_STEPS if steps is None else steps
     kw = dict(steps=steps, sampler=sampler, guidance=guidance, generator=generator, fps=shots.fps)
     pieces: list[np.ndarray] = []
     for shot in shots.shots:

@@ -136,6 +136,13 @@ def _frame_mask(at: str, lengths: np.ndarray, frames: int, where: str) -> np.nda
     raise InputError(f"{where}: 'at' must be 'all', 'first' or 'end', got {at!r}")
 
 
+def _label_mask(label: dict, spec: AttributeSpec, lengths, i: int, frames: int) -> np.ndarray:
+    """(F,) bool: the frames sequence ``i``'s label describes for ``spec`` (its ``at`` entry,
+    else the spec's default)."""
+    at = (label.get("at") or {}).get(spec.key) or spec.frame
+    return _frame_mask(at, lengths[i : i + 1], frames, f"sequence {i} {spec.key}")[0]
+
+
 def _matches(x, labels, rows, spec, lengths, tol) -> np.ndarray:
     """(len(rows),) bool: does each row's geometry match its requested name?"""
     want = np.array([labels[i][spec.key] for i in rows], dtype=object)
@@ -146,8 +153,7 @@ def _matches(x, labels, rows, spec, lengths, tol) -> np.ndarray:
     got = np.asarray(spec.classify(values, tol=tol), dtype=object).reshape(values.shape)
     ok = np.empty(len(rows), bool)
     for r, i in enumerate(rows):
-        at = (labels[i].get("at") or {}).get(spec.key) or spec.frame
-        mask = _frame_mask(at, lengths[i : i + 1], x.shape[1], f"sequence {i} {spec.key}")[0]
+        mask = _label_mask(labels[i], spec, lengths, i, x.shape[1])
         ok[r] = bool(np.all(got[r][mask] == want[r]))
     return ok
 
@@ -219,8 +225,6 @@ def scale_overshoot(
         if not lab or lab.get(key) is None:
             continue
         lo, hi = P.SCALES[lab[key]]
-        at = (lab.get("at") or {}).get(key) or spec.frame
-        mask = _frame_mask(at, lengths[i : i + 1], x.shape[1], f"sequence {i} {key}")[0]
-        di = d[i][mask]
+        di = d[i][_label_mask(lab, spec, lengths, i, x.shape[1])]
         out[i] = float(np.max(np.maximum(np.maximum(di / hi - 1.0, lo / di - 1.0), 0.0)))
     return out
