@@ -3,8 +3,9 @@
 # one thread each, in the background; logs in runs/*.log. Resumable: rerun with RESUME=1.
 # cinecam-60 has a second stage (STAGE=finetune), run once runs/cpu60 has finished, a third
 # (STAGE=drift) from runs/cpu60-ft, a fourth (STAGE=hold) from runs/cpu60-drift, and a fifth
-# (STAGE=orbit: orbits drawn 3x as often) from runs/cpu60-hold; cinecam-300 a second (STAGE=hold300) from runs/cpu300
-# and a third (STAGE=long300) from runs/cpu300-hold.
+# (STAGE=orbit: orbits drawn 3x as often) from runs/cpu60-hold and a sixth (STAGE=clauses: a change
+# "from A to B" cut into two condition tokens) from runs/cpu60-hold; cinecam-300 a second
+# (STAGE=hold300) from runs/cpu300 and a third (STAGE=long300) from runs/cpu300-hold.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -31,6 +32,16 @@ if [ "${STAGE:-}" = long300 ]; then
     --init-from runs/cpu300-hold/checkpoint.safetensors --hold-channel --steps "${STEPS300L:-20000}" \
     --lr 3e-4 --seed 3 --smooth-strides 1,4,16 --threads 2 --quiet $R > runs/cpu300-long.log 2>&1 &
   echo "fine-tuning in the background: tail -f runs/cpu300-long/loss.jsonl"
+  exit 0
+fi
+if [ "${STAGE:-}" = clauses ]; then
+  # stage 5 of cinecam-60: the text front end cuts each scale / view change into its start and
+  # its end clause (--text-clauses transitions; docs/MODEL.md), fine-tuned from stage 4's EMA
+  nohup cinecam train --config cpu60 --data data/paper60 --out runs/cpu60-clauses \
+    --init-from runs/cpu60-hold/checkpoint.safetensors --hold-channel --text-clauses transitions \
+    --steps "${STEPSC:-14000}" --lr 3e-4 --seed 4 --smooth-strides 1,4,16 --threads 2 --quiet $R \
+    > runs/cpu60-clauses.log 2>&1 &
+  echo "fine-tuning in the background: tail -f runs/cpu60-clauses/loss.jsonl"
   exit 0
 fi
 if [ "${STAGE:-}" = orbit ]; then

@@ -281,7 +281,7 @@ class CameraPipeline:
 
     # -- conditioning ----------------------------------------------------------------------
     def prompt_clauses(self, prompt: str | list[str]) -> list[str]:
-        from cinecam.text.clauses import split_clauses
+        from cinecam.text.clauses import condition_clauses, split_clauses
 
         if isinstance(prompt, (list, tuple)):
             clauses = [str(c) for c in prompt]
@@ -298,7 +298,7 @@ class CameraPipeline:
         clauses = [c if c[-1] in ".!?" else c + "." for c in clauses]
         if not clauses:
             raise InputError("prompt is empty: describe the shot, e.g. 'The camera pushes in.'")
-        return clauses
+        return condition_clauses(clauses, self.config.text_clauses)
 
     def conditioning(
         self,
@@ -529,7 +529,7 @@ class CameraPipeline:
                 fps=fps,
                 character_height=character_height,
                 track=track,
-                prompt=prompt if isinstance(prompt, str) else " ".join(clauses),
+                prompt=prompt if isinstance(prompt, str) else " ".join(map(str, prompt)),
                 seed=seed,
                 model=Path(self.source).name,
                 motion_length=length,

@@ -9,6 +9,7 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import torch
 
@@ -268,3 +269,30 @@ def test_bench_attribute_steps_scores_every_setting(tmp_path, tiny_run, tiny_dat
         m = row["scale_misses"]["scale_start"]
         assert 0 <= m["misses"] <= row["counts"]["scale_start"]
         assert sum(v["n"] for v in row["by_movement"].values()) == 12
+
+
+def test_bench_clause_probe_smoke(tmp_path, tiny_dataset, embedding_cache, monkeypatch):
+    from benchmarks import bench_clause_probe
+
+    monkeypatch.setenv("CINECAM_CACHE", str(embedding_cache.root))
+    out = tmp_path / "probe.json"
+    assert bench_clause_probe.main(["--data", str(tiny_dataset), "--out", str(out)]) == 0
+    r = _read(out)
+    for prop in ("scale", "view"):
+        assert r[prop]["sentences_probed"] > 10
+        for end in ("start", "end"):
+            cell = r[prop][end]
+            assert 0 < cell["chance"] <= 100 and 0 <= cell["sentences"] <= 100
+            assert 0 <= cell["transitions"] <= 100
+
+
+def test_clause_probe_accuracy_is_leave_one_out():
+    from benchmarks.bench_clause_probe import probe_accuracy
+
+    rng = np.random.default_rng(0)
+    centres = rng.normal(size=(3, 8)) * 5
+    labels = [str(k) for k in range(3) for _ in range(10)]
+    x = np.concatenate([centres[k] + rng.normal(size=(10, 8)) * 0.1 for k in range(3)])
+    assert probe_accuracy(x, labels) == 1.0
+    # a row cannot vote for itself: every label held by one row only gives no right answer
+    assert probe_accuracy(x[[0, 10, 20]], ["0", "1", "2"]) == 0.0

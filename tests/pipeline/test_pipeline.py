@@ -126,8 +126,10 @@ def test_trim_padding_cuts_after_the_motion(pipe, tmp_path, monkeypatch, embeddi
     monkeypatch.setenv("CINECAM_CACHE", str(embedding_cache.root))
     out = tmp_path / "t.json"
     argv = ["generate", "The camera pushes in fast.", "-o", str(out), "--trim", "--steps", "3"]
-    assert cli_main([*argv, "--model", pipe.source, "--seed", "4"]) == 0
-    (shot,) = load_trajectories(out)
+    # the same batch of 4 as above: a batch of 1 may differ in the last bits and flip a
+    # borderline hold frame of this tiny model
+    assert cli_main([*argv, "--model", pipe.source, "--seed", "4", "--num-samples", "4"]) == 0
+    shot = load_trajectories(out)[0]
     assert f"sample 0: {shot.n_frames} frames" in capsys.readouterr().out
     assert shot.n_frames == trimmed[0].n_frames
 

@@ -47,6 +47,12 @@ def register(sub) -> None:
         help="add the hold-flag channel (the network marks where a move ends; see docs/MODEL.md); "
         "with --init-from, a 6-channel source is grown by one channel",
     )
+    p.add_argument(
+        "--text-clauses",
+        choices=("sentences", "transitions"),
+        help="condition tokens: one per sentence, or also cut a change 'from A to B' into its "
+        "start and its end (transitions; see docs/MODEL.md). Default: the config's (sentences)",
+    )
     p.add_argument("--threads", type=int, help="torch CPU threads")
     p.add_argument(
         "--text-encoder", help="text encoder name, e.g. minilm or clip (default: the config's)"
@@ -115,6 +121,8 @@ def run(args: argparse.Namespace) -> int:
         cfg = dataclasses.replace(
             cfg, denoiser=dataclasses.replace(cfg.denoiser, channels=7, hold_channel=True)
         )
+    if args.text_clauses:
+        cfg = dataclasses.replace(cfg, text_clauses=args.text_clauses)
     if args.threads:
         torch.set_num_threads(args.threads)
     out = Path(args.out)

@@ -4,6 +4,16 @@ The synthetic captions are one short sentence per property ("The camera shoots t
 a low angle.", "The camera moves slowly."), and the model embeds each sentence separately (a set
 of condition tokens). A user writes one run-on description; :func:`split_clauses` cuts it back
 into clauses on sentence punctuation, commas, new lines and the sequencers "and then" / "then".
+
+A mean-pooled sentence embedding barely sees word order, so a clause that states a change
+("The camera moves from a long shot to a close-up.") embeds almost the same whichever way round
+it goes. Over the distinct scale- and view-change sentences of the training captions, a
+nearest-centroid probe on MiniLM embeddings names the start scale of 41% and the start view of
+32% (chance 17% / 14%); cut into the change's two ends ("The camera moves from a long shot." /
+"to a close-up."), 93% and 84% (``python benchmarks/bench_clause_probe.py --data data/paper60``,
+``benchmarks/results/clause_probe.json``). :func:`split_transition` makes that cut; a model
+trained with ``text_clauses="transitions"`` (:data:`CLAUSE_MODES`) gets it applied to its
+training sentences and to every prompt.
 """
 
 from __future__ import annotations
@@ -18,6 +28,30 @@ _SPLIT = re.compile(
     flags=re.IGNORECASE,
 )
 _LEADING_AND = re.compile(r"^and\s+", flags=re.IGNORECASE)
+
+#: How a model turns a description into condition tokens: "sentences" (one token per sentence or
+#: clause; the first shipped models) or "transitions" (a clause stating a change is also cut into
+#: its start and its end, :func:`split_transition`).
+CLAUSE_MODES = ("sentences", "transitions")
+
+_END_VERB = r"(?:ends?|ending|finish(?:es|ing)?|winds?\s+up|lands?)\b"
+# "... from A (round / going) to B": the start keeps the sentence's head, the end is "to B".
+_FROM_TO = re.compile(
+    r"^(?P<a>.*?\bfrom\s+\S.*?)\s+(?:round\s+|going\s+|over\s+)?to\s+(?P<b>\S.*)$",
+    flags=re.IGNORECASE,
+)
+# "... A and ends / finishes B" and "Starting A, it ends up B".
+_AND_END = re.compile(
+    rf"^(?P<a>.+?)(?:\s+and|\s*,)\s+(?P<b>(?:(?:it|we|the\s+\w+)\s+)?{_END_VERB}.*)$",
+    flags=re.IGNORECASE,
+)
+# "A close-up to a long shot." / "A close-up going to a long shot.": a framing, then "to".
+_SHOT_TO = re.compile(
+    r"^(?P<a>(?:an?|the)\s+[\w\s-]*?\b(?:shot|close-?up|closeup|ECU|MCU|CU|ELS))"
+    r"\s+(?:going\s+)?to\s+(?P<b>(?:an?|the)\s+\S.*)$",
+    flags=re.IGNORECASE,
+)
+_TERMINAL = re.compile(r"[.!?]+$")
 
 
 def split_clauses(prompt: str) -> list[str]:
@@ -43,3 +77,39 @@ def split_clauses(prompt: str) -> list[str]:
     if not clauses:
         raise InputError(f"prompt {prompt[:40]!r}: is empty; describe the shot in words")
     return clauses
+
+
+def split_transition(clause: str) -> list[str]:
+    """Cut a clause that states a change into its start and its end; others come back whole.
+
+    The two parts keep the clause's final punctuation. Sentences that merely contain "to"
+    ("The camera pans to the left.", "It turns to follow him.") have no "from" or leading
+    framing and are left alone.
+
+    Example:
+        >>> split_transition("The camera moves from a long shot to a close-up.")
+        ['The camera moves from a long shot.', 'to a close-up.']
+        >>> split_transition("We begin from behind and finish from the front.")
+        ['We begin from behind.', 'finish from the front.']
+        >>> split_transition("The camera pans to the left.")
+        ['The camera pans to the left.']
+    """
+    text = clause.strip()
+    stop = _TERMINAL.search(text)
+    end = stop.group(0) if stop else ""
+    body = text[: len(text) - len(end)].rstrip()
+    for rule, lead in ((_AND_END, ""), (_FROM_TO, "to "), (_SHOT_TO, "to ")):
+        m = rule.match(body)
+        if m:
+            a, b = m.group("a").strip(" ,"), m.group("b").strip()
+            return [a + end, lead + b + end]
+    return [clause]
+
+
+def condition_clauses(clauses: list[str], mode: str) -> list[str]:
+    """The clauses a model of clause ``mode`` (:data:`CLAUSE_MODES`) embeds, one token each."""
+    if mode not in CLAUSE_MODES:
+        raise InputError(f"text clause mode {mode!r}: expected one of {', '.join(CLAUSE_MODES)}")
+    if mode == "sentences":
+        return list(clauses)
+    return [part for c in clauses for part in split_transition(c)]

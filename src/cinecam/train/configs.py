@@ -78,13 +78,28 @@ class TrainConfig:
 
 @dataclass(frozen=True)
 class RunConfig:
-    """Everything that defines a training run and the model it produces."""
+    """Everything that defines a training run and the model it produces.
+
+    ``text_clauses`` is how a description becomes condition tokens
+    (:data:`cinecam.text.clauses.CLAUSE_MODES`): "sentences" (one token per sentence; the
+    checkpoints that predate the field) or "transitions" (a change "from A to B" is also cut
+    into its two ends, for training and for every prompt the model is given).
+    """
 
     name: str
     denoiser: DenoiserConfig
     diffusion: DiffusionSettings = field(default_factory=DiffusionSettings)
     train: TrainConfig = field(default_factory=TrainConfig)
     text_encoder: str = "minilm"
+    text_clauses: str = "sentences"
+
+    def __post_init__(self):
+        from cinecam.text.clauses import CLAUSE_MODES
+
+        if self.text_clauses not in CLAUSE_MODES:
+            raise InputError(
+                f"text_clauses {self.text_clauses!r}: expected one of {', '.join(CLAUSE_MODES)}"
+            )
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -102,6 +117,7 @@ class RunConfig:
                 ),
                 train=_train_config(d.get("train", {})),
                 text_encoder=d.get("text_encoder", "minilm"),
+                text_clauses=d.get("text_clauses", "sentences"),
             )
         except (KeyError, TypeError) as exc:
             raise InputError(f"run config is malformed: {exc}") from None

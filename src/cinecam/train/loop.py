@@ -44,7 +44,7 @@ class PreparedData:
 
     features: torch.Tensor  # (N, T, C) standardised
     sentence_index: torch.Tensor  # (N, S) long, -1 padded
-    vocab: torch.Tensor  # (V, E) standardised sentence embeddings
+    vocab: torch.Tensor  # (V, E) standardised clause embeddings (one per distinct clause)
     normaliser: Normaliser
     text_mean: np.ndarray
     text_std: np.ndarray
@@ -58,6 +58,7 @@ def prepare_data(data_dir: str | Path, cfg: RunConfig, encoder=None, cache=None)
     from cinecam.data.dataset import load_dataset
     from cinecam.text import get_encoder
     from cinecam.text.cache import EmbeddingCache
+    from cinecam.text.clauses import condition_clauses
 
     ds = load_dataset(data_dir)
     if ds.frames != cfg.denoiser.frames:
@@ -71,12 +72,13 @@ def prepare_data(data_dir: str | Path, cfg: RunConfig, encoder=None, cache=None)
             f"text encoder {encoder.id} is {encoder.dim}-d; config {cfg.name} expects {cfg.denoiser.text_dim}"
         )
     cache = cache if cache is not None else EmbeddingCache()
-    vocabulary = sorted({s for sents in ds.sentences for s in sents})
-    lookup = {s: i for i, s in enumerate(vocabulary)}
-    slots = max(len(s) for s in ds.sentences)
-    index = np.full((len(ds.sentences), slots), -1, dtype=np.int64)
-    for i, sents in enumerate(ds.sentences):
-        index[i, : len(sents)] = [lookup[s] for s in sents]
+    clauses = [condition_clauses(sents, cfg.text_clauses) for sents in ds.sentences]
+    vocabulary = sorted({c for cs in clauses for c in cs})
+    lookup = {c: i for i, c in enumerate(vocabulary)}
+    slots = max(len(cs) for cs in clauses)
+    index = np.full((len(clauses), slots), -1, dtype=np.int64)
+    for i, cs in enumerate(clauses):
+        index[i, : len(cs)] = [lookup[c] for c in cs]
     raw = np.asarray(cache.encode(encoder, vocabulary), dtype=np.float32)  # (V, E)
     mean, std = standardisation(raw)
     normaliser = Normaliser.fit(ds.local)
@@ -173,7 +175,9 @@ class Trainer:
             data.features,
             data.sentence_index,
             data.vocab,
-            cfg.denoiser.max_sentences,
+            # every clause of a description gets a slot (the denoiser has no per-slot weights;
+            # the config's max_sentences would drop the 9th sentence, or a split's second half)
+            max(cfg.denoiser.max_sentences, data.sentence_index.shape[1]),
             cfg.train.augmentation,
             cfg.train.cond_drop,
             cfg.train.keyframe_prob,

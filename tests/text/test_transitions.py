@@ -1,0 +1,145 @@
+"""Cutting a stated change ("from A to B") into its start and its end clause."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import pytest
+
+from cinecam.data.synthetic.captions import read_sentence
+from cinecam.errors import InputError
+from cinecam.text.clauses import CLAUSE_MODES, condition_clauses, split_transition
+
+
+@pytest.mark.parametrize(
+    "clause, parts",
+    [
+        (
+            "The camera moves from a long shot to a close-up.",
+            ["The camera moves from a long shot.", "to a close-up."],
+        ),
+        ("From the front round to the left side.", ["From the front.", "to the left side."]),
+        (
+            "It starts from the front and ends on the right side.",
+            ["It starts from the front.", "ends on the right side."],
+        ),
+        (
+            "Starting from behind, it ends up head-on.",
+            ["Starting from behind.", "it ends up head-on."],
+        ),
+        ("An ELS going to a CU.", ["An ELS.", "to a CU."]),
+        ("a full shot to an extreme wide shot", ["a full shot", "to an extreme wide shot"]),
+        (
+            "slow push in from a long shot to a close-up",
+            ["slow push in from a long shot", "to a close-up"],
+        ),
+        (
+            "The shot starts on a head-and-shoulders shot and ends on a CU.",
+            ["The shot starts on a head-and-shoulders shot.", "ends on a CU."],
+        ),
+    ],
+)
+def test_changes_are_cut_in_two(clause, parts):
+    assert split_transition(clause) == parts
+
+
+@pytest.mark.parametrize(
+    "clause",
+    [
+        "The camera pans to the left.",
+        "The cam swivels to the left with him.",  # "swivELS" is not a shot name
+        "It turns to follow him.",
+        "The camera pulls back from the character.",
+        "The actor sits in the central third, left to right.",
+        "It begins as a head-and-shoulders shot.",
+        "The camera pushes in to the person.",
+    ],
+)
+def test_other_clauses_stay_whole(clause):
+    assert split_transition(clause) == [clause]
+
+
+def test_exactly_the_change_sentences_of_the_captions_are_cut(tiny_dataset):
+    """Over every distinct caption sentence: cut iff it states a scale or view change."""
+    from cinecam.data.dataset import load_dataset
+
+    vocab = sorted({s for sents in load_dataset(tiny_dataset).sentences for s in sents})
+    changes = 0
+    for s in vocab:
+        is_change = any("->" in v for p in ("scale", "view") for v in read_sentence(p, s))
+        parts = split_transition(s)
+        assert (len(parts) == 2) == is_change, s
+        if is_change:
+            changes += 1
+            assert condition_clauses(parts, "transitions") == parts  # idempotent
+    assert changes > 50
+
+
+def test_condition_clauses_modes():
+    clauses = ["The camera pushes in.", "It goes from a long shot to a CU."]
+    assert condition_clauses(clauses, "sentences") == clauses
+    assert condition_clauses(clauses, "transitions") == [
+        "The camera pushes in.",
+        "It goes from a long shot.",
+        "to a CU.",
+    ]
+    assert set(CLAUSE_MODES) == {"sentences", "transitions"}
+    with pytest.raises(InputError, match="text clause mode 'words'"):
+        condition_clauses(clauses, "words")
+
+
+def test_run_config_records_the_mode():
+    from cinecam.train.configs import RunConfig, get_config
+
+    cfg = dataclasses.replace(get_config("tiny"), text_clauses="transitions")
+    assert RunConfig.from_dict(json.loads(json.dumps(cfg.to_dict()))).text_clauses == "transitions"
+    old = cfg.to_dict()
+    del old["text_clauses"]  # checkpoints written before the field
+    assert RunConfig.from_dict(old).text_clauses == "sentences"
+    with pytest.raises(InputError, match="text_clauses 'bag'"):
+        dataclasses.replace(cfg, text_clauses="bag")
+
+
+def test_training_and_generation_use_the_cut(
+    tmp_path, tiny_dataset, tiny_run, embedding_cache, monkeypatch, capsys
+):
+    """A transitions model trains on the parts and cuts a user's prompt the same way."""
+    from cinecam.cli import main as cli_main
+    from cinecam.pipeline import CameraPipeline
+    from cinecam.train.configs import get_config
+    from cinecam.train.loop import prepare_data
+
+    cfg = dataclasses.replace(get_config("tiny"), text_clauses="transitions")
+    data = prepare_data(tiny_dataset, cfg, cache=embedding_cache)
+    assert not any(len(split_transition(c)) > 1 for c in data.vocabulary)
+    assert "to a close-up." in data.vocabulary or "to a closeup." in data.vocabulary
+    plain = prepare_data(tiny_dataset, get_config("tiny"), cache=embedding_cache)
+    assert data.sentence_index.shape[1] > plain.sentence_index.shape[1]
+
+    monkeypatch.setenv("CINECAM_CACHE", str(embedding_cache.root))
+    run = tmp_path / "run"
+    argv = ["train", "--config", "tiny", "--data", str(tiny_dataset), "--out", str(run)]
+    assert cli_main([*argv, "--steps", "4", "--text-clauses", "transitions", "--quiet"]) == 0
+    pipe = CameraPipeline.from_pretrained(run)
+    assert pipe.config.text_clauses == "transitions"
+    prompt = "slow push in from a long shot to a close-up, low angle"
+    assert pipe.prompt_clauses(prompt) == [
+        "slow push in from a long shot.",
+        "to a close-up.",
+        "low angle.",
+    ]
+    (shot,) = pipe(prompt, steps=2, generator=__import__("torch").Generator().manual_seed(0))
+    shot.validate()
+    # a model trained on whole sentences (the default) keeps the change as one token
+    old = CameraPipeline.from_pretrained(tiny_run)
+    assert old.config.text_clauses == "sentences"
+    assert old.prompt_clauses(prompt) == [
+        "slow push in from a long shot to a close-up.",
+        "low angle.",
+    ]
+    # an unknown mode is refused by the command line, before anything is written
+    with pytest.raises(SystemExit) as exc:
+        cli_main([*argv[:-1], str(tmp_path / "bad"), "--text-clauses", "words"])
+    assert exc.value.code == 2 and not (tmp_path / "bad").exists()
+    assert "invalid choice: 'words'" in capsys.readouterr().err
