@@ -32,10 +32,11 @@ def cpu_name() -> str:
 
 
 def _stage_settings(meta: dict) -> dict:
-    """What differs between stages: the null condition, the peak lr, the difference strides."""
+    """What differs between stages: null condition, condition tokens, peak lr, strides."""
     cfg = meta["config"]
     return {
         "keyframes_in_null": cfg["denoiser"].get("keyframes_in_null", False),
+        "text_clauses": cfg.get("text_clauses", "sentences"),
         "lr": cfg["train"].get("lr"),
         "smooth_strides": cfg["train"].get("smooth_strides", [1]),
     }

@@ -5,7 +5,8 @@
 # (STAGE=drift) from runs/cpu60-ft, a fourth (STAGE=hold) from runs/cpu60-drift, and a fifth
 # (STAGE=orbit: orbits drawn 3x as often) from runs/cpu60-hold and a sixth (STAGE=clauses: a change
 # "from A to B" cut into two condition tokens) from runs/cpu60-hold; cinecam-300 a second
-# (STAGE=hold300) from runs/cpu300 and a third (STAGE=long300) from runs/cpu300-hold.
+# (STAGE=hold300) from runs/cpu300, a third (STAGE=long300) from runs/cpu300-hold and a fourth
+# (STAGE=clauses300, the same text front end as STAGE=clauses) from runs/cpu300-long.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -42,6 +43,15 @@ if [ "${STAGE:-}" = clauses ]; then
     --steps "${STEPSC:-14000}" --lr 3e-4 --seed 4 --smooth-strides 1,4,16 --threads 2 --quiet $R \
     > runs/cpu60-clauses.log 2>&1 &
   echo "fine-tuning in the background: tail -f runs/cpu60-clauses/loss.jsonl"
+  exit 0
+fi
+if [ "${STAGE:-}" = clauses300 ]; then
+  # stage 4 of cinecam-300: STAGE=clauses's change of condition tokens, from stage 3's EMA
+  nohup cinecam train --config cpu --data data/paper300 --out runs/cpu300-clauses \
+    --init-from runs/cpu300-long/checkpoint.safetensors --hold-channel --text-clauses transitions \
+    --steps "${STEPS300C:-8000}" --lr 3e-4 --seed 5 --smooth-strides 1,4,16 \
+    --threads "${THREADS:-2}" --quiet $R > runs/cpu300-clauses.log 2>&1 &
+  echo "fine-tuning in the background: tail -f runs/cpu300-clauses/loss.jsonl"
   exit 0
 fi
 if [ "${STAGE:-}" = orbit ]; then

@@ -164,6 +164,7 @@ def test_ship_model_card_follows_every_fine_tuning_stage(
     tmp_path, tiny_run, tiny_dataset, embedding_cache
 ):
     """scripts/ship_model.py walks a run's ``init_from`` chain: stage 1 -> 2 -> 3 in the card."""
+    import dataclasses
     import importlib.util
     from pathlib import Path
 
@@ -177,7 +178,9 @@ def test_ship_model_card_follows_every_fine_tuning_stage(
     cfg = get_config("tiny").replace_train(steps=2)
     data = prepare_data(tiny_dataset, cfg, cache=embedding_cache)
     Trainer(cfg, data, tmp_path / "s2", init_from=tiny_run / "checkpoint.safetensors").run()
-    cfg3 = cfg.replace_train(steps=3, smooth_strides=(1, 4), lr=5e-4)
+    cfg3 = dataclasses.replace(
+        cfg.replace_train(steps=3, smooth_strides=(1, 4), lr=5e-4), text_clauses="transitions"
+    )
     s2 = tmp_path / "s2" / "checkpoint.safetensors"
     Trainer(cfg3, data, tmp_path / "s3", init_from=s2).run()
     ship.main([str(tmp_path / "s3"), "tiny-shipped", "--out-dir", str(tmp_path / "assets")])
@@ -185,6 +188,7 @@ def test_ship_model_card_follows_every_fine_tuning_stage(
     assert [st["steps"] for st in card["stages"]] == [60, 2, 3] and card["steps"] == 65
     assert card["stages"][0]["run"] == str(tiny_run / "checkpoint.safetensors")
     assert card["stages"][2]["smooth_strides"] == [1, 4] and card["stages"][2]["lr"] == 5e-4
+    assert [st["text_clauses"] for st in card["stages"]] == ["sentences"] * 2 + ["transitions"]
     assert card["train_seconds"] == pytest.approx(
         sum(st["train_seconds"] for st in card["stages"]), abs=0.05
     )
