@@ -49,7 +49,7 @@ if [ "${STAGE:-}" = clauses300 ]; then
   # stage 4 of cinecam-300: STAGE=clauses's change of condition tokens, from stage 3's EMA
   nohup cinecam train --config cpu --data data/paper300 --out runs/cpu300-clauses \
     --init-from runs/cpu300-long/checkpoint.safetensors --hold-channel --text-clauses transitions \
-    --steps "${STEPS300C:-8000}" --lr 3e-4 --seed 5 --smooth-strides 1,4,16 \
+    --steps "${STEPS300C:-6000}" --lr 3e-4 --seed 5 --smooth-strides 1,4,16 \
     --threads "${THREADS:-2}" --quiet $R > runs/cpu300-clauses.log 2>&1 &
   echo "fine-tuning in the background: tail -f runs/cpu300-clauses/loss.jsonl"
   exit 0

@@ -43,6 +43,27 @@ def test_orbit_prompt_orbits(pipe):
     assert np.median(np.abs(theta[:, -1] - theta[:, 0])) > np.pi / 4  # it really turns
 
 
+def test_orbit_starts_and_ends_on_the_named_views(pipe):
+    """The shipped model reads which view an orbit starts on and which it ends on."""
+    from cinecam.data.synthetic.properties import classify_view
+    from cinecam.geometry.conventions import cartesian_to_spherical
+
+    assert pipe.config.text_clauses == "transitions"
+    prompt = "The camera orbits around him. The view changes from the front to the left side."
+    assert pipe.prompt_clauses(prompt)[1:] == [
+        "The view changes from the front.",
+        "to the left side.",
+    ]
+    trajs = pipe(prompt, num_samples=8, steps=8, generator=torch.Generator().manual_seed(3))
+    starts, ends = [], []
+    for t in trajs:
+        _, _, theta = cartesian_to_spherical(t.local[:, :3])
+        last = max(t.motion_length, 1) - 1
+        starts.append(classify_view(theta[0], tol=np.pi))  # the nearest named view
+        ends.append(classify_view(theta[last], tol=np.pi))
+    assert starts.count("front") >= 6 and ends.count("left") >= 6, (starts, ends)
+
+
 def test_push_in_gets_closer(pipe):
     trajs = pipe(
         "The camera pushes in from a long shot to a close-up.",
