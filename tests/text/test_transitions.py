@@ -30,10 +30,16 @@ from cinecam.text.clauses import CLAUSE_MODES, condition_clauses, split_transiti
         ),
         ("An ELS going to a CU.", ["An ELS.", "to a CU."]),
         ("a full shot to an extreme wide shot", ["a full shot", "to an extreme wide shot"]),
+        # a user's movement and start framing in one clause: the movement becomes its own
         (
             "slow push in from a long shot to a close-up",
-            ["slow push in from a long shot", "to a close-up"],
+            ["slow push in", "From a long shot", "to a close-up"],
         ),
+        (
+            "The camera pushes in from a long shot to a close-up.",
+            ["The camera pushes in.", "From a long shot.", "to a close-up."],
+        ),
+        ("Orbit from the front to the left side", ["Orbit", "From the front", "to the left side"]),
         (
             "The shot starts on a head-and-shoulders shot and ends on a CU.",
             ["The shot starts on a head-and-shoulders shot.", "ends on a CU."],
@@ -125,7 +131,8 @@ def test_training_and_generation_use_the_cut(
     assert pipe.config.text_clauses == "transitions"
     prompt = "slow push in from a long shot to a close-up, low angle"
     assert pipe.prompt_clauses(prompt) == [
-        "slow push in from a long shot.",
+        "slow push in.",
+        "From a long shot.",
         "to a close-up.",
         "low angle.",
     ]

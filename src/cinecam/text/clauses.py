@@ -52,6 +52,14 @@ _SHOT_TO = re.compile(
     flags=re.IGNORECASE,
 )
 _TERMINAL = re.compile(r"[.!?]+$")
+# A user's "The camera pushes in from a long shot": a movement and a start framing in one
+# clause. The captions never say both in one sentence, so the movement becomes its own clause.
+_MOVEMENT_HEAD = re.compile(
+    r"^(?P<m>.*\b(?:push(?:es|ing)?\s+in|pull(?:s|ing)?\s+(?:out|back)|dolly|dollies|"
+    r"dollying|orbit(?:s|ing)?|circl(?:e|es|ing)|pan(?:s|ning)?|boom(?:s|ing)?|cran(?:e|es|ing)|"
+    r"track(?:s|ing)?\s+(?:in|out)|zoom(?:s|ing)?)\b[\w\s-]*?)\s+(?P<f>from\s+\S.*)$",
+    flags=re.IGNORECASE,
+)
 
 
 def split_clauses(prompt: str) -> list[str]:
@@ -82,7 +90,10 @@ def split_clauses(prompt: str) -> list[str]:
 def split_transition(clause: str) -> list[str]:
     """Cut a clause that states a change into its start and its end; others come back whole.
 
-    The two parts keep the clause's final punctuation. Sentences that merely contain "to"
+    The parts keep the clause's final punctuation. A user's clause that also names the movement
+    ("The camera pushes in from a long shot to a close-up.") gives three: the movement, the
+    start, the end; no training caption does (the captions state each property in its own
+    sentence), which a test checks. Sentences that merely contain "to"
     ("The camera pans to the left.", "It turns to follow him.") have no "from" or leading
     framing and are left alone.
 
@@ -102,6 +113,10 @@ def split_transition(clause: str) -> list[str]:
         m = rule.match(body)
         if m:
             a, b = m.group("a").strip(" ,"), m.group("b").strip()
+            head = _MOVEMENT_HEAD.match(a) if rule is _FROM_TO else None
+            if head:
+                f = head.group("f")
+                return [head.group("m").strip() + end, f[0].upper() + f[1:] + end, lead + b + end]
             return [a + end, lead + b + end]
     return [clause]
 
