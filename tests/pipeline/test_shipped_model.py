@@ -64,6 +64,25 @@ def test_orbit_starts_and_ends_on_the_named_views(pipe):
     assert starts.count("front") >= 6 and ends.count("left") >= 6, (starts, ends)
 
 
+def test_quick_start_prompt_starts_on_a_long_shot(pipe):
+    """The README's prompt names the movement and the change in one sentence."""
+    from cinecam.data.synthetic.properties import SCALES
+
+    prompt = (
+        "The camera pushes in from a long shot to a close-up. Low angle. "
+        "The character is on the left of the frame."
+    )
+    assert pipe.prompt_clauses(prompt)[:3] == [
+        "The camera pushes in.",
+        "From a long shot.",
+        "to a close-up.",
+    ]
+    trajs = pipe(prompt, num_samples=16, steps=8, generator=torch.Generator().manual_seed(0))
+    d0 = np.array([np.linalg.norm(t.local[0, :3]) for t in trajs])
+    lo, hi = SCALES["long"]
+    assert np.mean((d0 >= lo * 0.9) & (d0 <= hi * 1.1)) >= 0.75, d0
+
+
 def test_push_in_gets_closer(pipe):
     trajs = pipe(
         "The camera pushes in from a long shot to a close-up.",
