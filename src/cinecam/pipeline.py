@@ -489,12 +489,13 @@ class CameraPipeline:
         )
         ekf = check_keyframe(end_keyframe, "end keyframe") if end_keyframe is not None else None
         n = num_samples
-        tokens = None
         if text_embeddings is not None:  # (k, E) standardised, e.g. a reference image
             from cinecam.model.prompt import pack_tokens
 
             slots = self.clause_slots
             tokens = pack_tokens(text_embeddings.repeat(n, 1), [len(text_embeddings)] * n, slots)
+        else:  # the clauses are already cut for this model: embed them, do not cut them again
+            tokens = self.embedder.tokens([clauses] * n)
         cond = self.conditioning(
             [clauses] * n,
             None if skf is None else np.repeat(skf[None], n, 0),

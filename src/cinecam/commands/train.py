@@ -7,6 +7,8 @@ import sys
 
 
 def register(sub) -> None:
+    from cinecam.text.clauses import CLAUSE_MODES
+
     p = sub.add_parser(
         "train",
         help="train a camera diffusion model",
@@ -49,7 +51,7 @@ def register(sub) -> None:
     )
     p.add_argument(
         "--text-clauses",
-        choices=("sentences", "transitions"),
+        choices=CLAUSE_MODES,
         help="condition tokens: one per sentence, or also cut a change 'from A to B' into its "
         "start and its end (transitions; see docs/MODEL.md). Default: the config's (sentences)",
     )

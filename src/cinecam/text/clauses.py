@@ -121,10 +121,15 @@ def split_transition(clause: str) -> list[str]:
     return [clause]
 
 
+def check_clause_mode(mode: str, what: str = "text clause mode") -> str:
+    """``mode`` if it is one of :data:`CLAUSE_MODES`; else InputError naming ``what``."""
+    if mode not in CLAUSE_MODES:
+        raise InputError(f"{what} {mode!r}: expected one of {', '.join(CLAUSE_MODES)}")
+    return mode
+
+
 def condition_clauses(clauses: list[str], mode: str) -> list[str]:
     """The clauses a model of clause ``mode`` (:data:`CLAUSE_MODES`) embeds, one token each."""
-    if mode not in CLAUSE_MODES:
-        raise InputError(f"text clause mode {mode!r}: expected one of {', '.join(CLAUSE_MODES)}")
-    if mode == "sentences":
+    if check_clause_mode(mode) == "sentences":
         return list(clauses)
     return [part for c in clauses for part in split_transition(c)]

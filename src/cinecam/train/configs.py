@@ -94,12 +94,9 @@ class RunConfig:
     text_clauses: str = "sentences"
 
     def __post_init__(self):
-        from cinecam.text.clauses import CLAUSE_MODES
+        from cinecam.text.clauses import check_clause_mode
 
-        if self.text_clauses not in CLAUSE_MODES:
-            raise InputError(
-                f"text_clauses {self.text_clauses!r}: expected one of {', '.join(CLAUSE_MODES)}"
-            )
+        check_clause_mode(self.text_clauses, "text_clauses")
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
