@@ -6,7 +6,8 @@
 # (STAGE=orbit: orbits drawn 3x as often) from runs/cpu60-hold and a sixth (STAGE=clauses: a change
 # "from A to B" cut into two condition tokens) from runs/cpu60-hold; cinecam-300 a second
 # (STAGE=hold300) from runs/cpu300, a third (STAGE=long300) from runs/cpu300-hold and a fourth
-# (STAGE=clauses300, the same text front end as STAGE=clauses) from runs/cpu300-long.
+# (STAGE=clauses300, the same text front end as STAGE=clauses) from runs/cpu300-long and a fifth
+# (STAGE=more300, stage 4 continued) from the shipped cinecam-300.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -52,6 +53,19 @@ if [ "${STAGE:-}" = clauses300 ]; then
     --steps "${STEPS300C:-6000}" --lr 3e-4 --seed 5 --smooth-strides 1,4,16 \
     --threads "${THREADS:-2}" --quiet $R > runs/cpu300-clauses.log 2>&1 &
   echo "fine-tuning in the background: tail -f runs/cpu300-clauses/loss.jsonl"
+  exit 0
+fi
+if [ "${STAGE:-}" = more300 ]; then
+  # stage 5 of cinecam-300: stage 4's recipe continued from the shipped weights (stage 4 ended
+  # with the loss still falling); the shipped file is copied first, so that shipping the new
+  # model cannot overwrite the weights it started from
+  [ -f runs/cinecam-300-stage4.safetensors ] \
+    || cp src/cinecam/assets/models/cinecam-300.safetensors runs/cinecam-300-stage4.safetensors
+  nohup cinecam train --config cpu --data data/paper300 --out runs/cpu300-more \
+    --init-from runs/cinecam-300-stage4.safetensors --hold-channel --text-clauses transitions \
+    --steps "${STEPS300M:-6000}" --lr 3e-4 --seed 6 --smooth-strides 1,4,16 \
+    --threads "${THREADS:-2}" --quiet $R > runs/cpu300-more.log 2>&1 &
+  echo "fine-tuning in the background: tail -f runs/cpu300-more/loss.jsonl"
   exit 0
 fi
 if [ "${STAGE:-}" = orbit ]; then

@@ -19,6 +19,7 @@ if str(ROOT) not in sys.path:  # `benchmarks` lives beside `src`, not in the pac
 
 from benchmarks import (  # noqa: E402
     bench_attribute_steps,
+    bench_direction_prompts,
     bench_memory_coldstart,
     bench_orbit_views,
     bench_quality_steps,
@@ -255,6 +256,33 @@ def test_bench_orbit_views_scores_the_real_shots_right(tmp_path, tiny_run, tiny_
     assert r["real"]["start_view"] == r["real"]["end_view"] == r["real"]["arc_within_45deg"] == 100
     for v in r["models"][str(tiny_run)].values():
         assert 0.0 <= v <= 100.0
+
+
+def test_bench_direction_prompts_smoke(tmp_path, tiny_run):
+    out = tmp_path / "directions.json"
+    argv = ["--models", str(tiny_run), "--k", "2", "--steps", "2", "--threads", "1"]
+    assert bench_direction_prompts.main([*argv, "--out", str(out)]) == 0
+    r = _read(out)["models"][str(tiny_run)]
+    assert [row["prompt"] for row in r["rows"]] == [
+        p for p, _, _ in bench_direction_prompts.PROMPTS
+    ]
+    for row in r["rows"]:
+        assert 0.0 <= row["direction"] <= 100.0 and 0.0 <= row["movement"] <= 100.0
+        assert sum(row["directions"].values()) == 2
+
+
+def test_direction_prompts_as_views_is_the_cut_without_the_pan_rule():
+    from cinecam.text.clauses import condition_clauses, split_clauses
+
+    class Front:  # the pipeline's text front end of a "transitions" model
+        def prompt_clauses(self, prompt):
+            return condition_clauses(split_clauses(prompt), "transitions")
+
+    prompt = "The camera pans from left to right."
+    assert Front().prompt_clauses(prompt) == ["The camera pans to the right"]
+    views = bench_direction_prompts.clauses_as_views(Front(), prompt)
+    assert views == ["The camera pans", "From left", "to right"]
+    assert Front().prompt_clauses(prompt) == ["The camera pans to the right"]  # restored
 
 
 def test_bench_attribute_steps_scores_every_setting(tmp_path, tiny_run, tiny_dataset):

@@ -11,9 +11,11 @@ from cinecam.data.synthetic.generator import generate_sequences
 from cinecam.errors import InputError
 from cinecam.eval.attributes import (
     ATTRIBUTES,
+    MIN_ORBIT_TURN,
     attribute_accuracy,
     motion_length,
     scale_overshoot,
+    turn_direction,
 )
 
 
@@ -65,9 +67,13 @@ def _wrong(meta: list[dict]) -> list[dict]:
         "screen_y": list(P.SCREEN_Y),
         "velocity": list(P.VELOCITIES),
     }
+    other_way = {"clockwise": "counter_clockwise", "counter_clockwise": "clockwise"}
+    other_way.update(left="right", right="left")
     out = []
     for m in meta:
         w = dict(m)
+        if m.get("direction") is not None:
+            w["direction"] = other_way[m["direction"]]
         for key, names in tables.items():
             if m.get(key) is not None:
                 w[key] = names[(names.index(m[key]) + 1) % len(names)]
@@ -92,6 +98,13 @@ def test_attribute_accuracy_catches_wrong_geometry(real60):
     assert acc["view_start"]["accuracy"] == 0.0
     assert acc["angle"]["accuracy"] == 1.0
     assert acc["scale_start"]["accuracy"] == 1.0
+    orbits = [i for i, m in enumerate(real60.meta) if m["movement"] == "orbit"]
+    turned = attribute_accuracy(x[orbits], [real60.meta[i] for i in orbits])
+    assert turned["direction"]["accuracy"] == 1.0  # a rotation keeps an orbit's sense
+    # A mirror image (x -> -x) turns every orbit and every pan the other way.
+    m = real60.local.astype(np.float64).copy()
+    m[..., 0] *= -1.0
+    assert attribute_accuracy(m, real60.meta)["direction"]["accuracy"] == 0.0
     # Halve every distance: the scales move down one or more steps for most sequences.
     y = real60.local.astype(np.float64).copy()
     y[..., :3] *= 0.5
@@ -134,3 +147,27 @@ def test_scale_overshoot_is_zero_on_real_data_and_measures_a_scaled_camera(real6
         scale_overshoot(y, real60.meta, "view_start")
     with pytest.raises(InputError, match="label rows"):
         scale_overshoot(y[:3], real60.meta[:2])
+
+
+def test_turn_direction_of_hand_made_moves():
+    from cinecam.geometry.conventions import spherical_to_cartesian
+
+    f = 30
+    theta = np.linspace(0.2, 1.4, f)  # azimuth increasing: clockwise seen from above
+    orbit = np.zeros((1, f, 5))
+    orbit[0, :, :3] = spherical_to_cartesian(np.full(f, 2.0), np.full(f, math.pi / 2), theta)
+    pan = np.zeros((1, f, 5))
+    pan[0, :, 0] = 1.0  # start at local x = 1, travel +z: the view turns left (x * Z > 0)
+    pan[0, :, 2] = np.linspace(0.0, 0.8, f)
+    still = np.repeat(orbit[:, :1], f, axis=1)
+    x = np.concatenate([orbit, orbit[:, ::-1], pan, pan[:, ::-1], still, still, orbit])
+    got = turn_direction(x, ["orbit", "orbit", "pan", "pan", "orbit", "pan", "push_in"])
+    assert list(got) == ["clockwise", "counter_clockwise", "left", "right", None, None, None]
+    # a turn just under the minimum names no direction
+    small = orbit.copy()
+    small[0, :, :3] = spherical_to_cartesian(
+        np.full(f, 2.0), np.full(f, math.pi / 2), np.linspace(0.0, 0.9 * MIN_ORBIT_TURN, f)
+    )
+    assert turn_direction(small, ["orbit"])[0] is None
+    with pytest.raises(InputError, match="2 movements for 1 trajectories"):
+        turn_direction(orbit, ["orbit", "pan"])

@@ -66,6 +66,33 @@ def test_other_clauses_stay_whole(clause):
     assert split_transition(clause) == [clause]
 
 
+@pytest.mark.parametrize(
+    "clause, rewritten",
+    [
+        ("The camera pans from left to right.", "The camera pans to the right."),
+        ("slow pan from the right to the left", "slow pan to the left"),
+        ("Whip pan left to right.", "Whip pan to the right."),
+        (
+            "The camera swivels from right to left to follow him.",
+            "The camera swivels to the left to follow him.",
+        ),
+        ("Panning from the left side over to the right side.", "Panning to the right."),
+    ],
+)
+def test_a_pan_from_one_side_to_the_other_names_its_direction(clause, rewritten):
+    # not two views ("From left." / "to right."): the captions' way of saying it, one clause
+    assert split_transition(clause) == [rewritten]
+    assert split_transition(rewritten) == [rewritten]
+
+
+def test_an_orbit_from_side_to_side_is_still_two_views():
+    assert split_transition("The camera orbits from the left side to the right side.") == [
+        "The camera orbits.",
+        "From the left side.",
+        "to the right side.",
+    ]
+
+
 def test_exactly_the_change_sentences_of_the_captions_are_cut(tiny_dataset):
     """Over every distinct caption sentence: cut iff it states a scale or view change."""
     from cinecam.data.dataset import load_dataset
@@ -76,6 +103,8 @@ def test_exactly_the_change_sentences_of_the_captions_are_cut(tiny_dataset):
         is_change = any("->" in v for p in ("scale", "view") for v in read_sentence(p, s))
         parts = split_transition(s)
         assert (len(parts) == 2) == is_change, s
+        if not is_change:
+            assert parts == [s]  # nothing rewritten either
         if is_change:
             changes += 1
             assert condition_clauses(parts, "transitions") == parts  # idempotent

@@ -11,6 +11,8 @@ describes. The quantities:
     screen_x, screen_y       px, py
     velocity                 the motion length (:func:`motion_length`): frames of motion before
                              the static padding, scaled to 30 fps frames of a 300-frame sequence
+    direction                the way an orbit goes round or a pan turns (:func:`turn_direction`),
+                             from the first frame to the last
 
 The frames come from the label's ``at`` entry (the synthetic metadata's ``meta["at"]``):
 ``"all"`` every frame must be in range, ``"first"`` the first frame, ``"end"`` the frames from
@@ -23,6 +25,7 @@ Labels are per-sequence dicts with the metadata keys above (value: the property'
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -40,7 +43,7 @@ class AttributeSpec:
     key: str  # metadata key holding the requested name
     quantity: str  # "phi", "d", "theta", "px", "py" or "motion_length"
     frame: str  # default frames: "first", "end" or "all" (unused for motion_length)
-    classify: Callable  # quantity values -> names (None outside every range)
+    classify: Callable | None  # quantity values -> names (None outside every range)
 
 
 ATTRIBUTES: dict[str, AttributeSpec] = {
@@ -52,7 +55,14 @@ ATTRIBUTES: dict[str, AttributeSpec] = {
     "screen_x": AttributeSpec("screen_x", "px", "first", P.classify_screen_x),
     "screen_y": AttributeSpec("screen_y", "py", "first", P.classify_screen_y),
     "velocity": AttributeSpec("velocity", "motion_length", "", P.classify_velocity),
+    "direction": AttributeSpec("direction", "direction", "", None),  # turn_direction
 }
+
+#: The least turn that names a direction: an orbit's azimuth change (radians) and a pan's travel
+#: along the camera's local z relative to its start distance. Of 2,000 generated sequences the
+#: smallest orbit turns 29 degrees and the shortest pan travels 0.33 of its distance.
+MIN_ORBIT_TURN = math.radians(10.0)
+MIN_PAN_TRAVEL = 0.1
 
 
 def _check(local) -> np.ndarray:
@@ -116,6 +126,42 @@ def motion_length(local, tol: float = 0.01, rest_frames: int = 5) -> np.ndarray:
     return np.where(moving, length, 0)
 
 
+def turn_direction(local, movements: Sequence[str | None]) -> np.ndarray:
+    """The way each sequence turns, read as its requested movement, first frame to last.
+
+    An orbit's direction is the sign of its unwrapped azimuth change (> 0: "clockwise" seen
+    from above, the generator's convention); a pan's is the side its view turns towards, from
+    the start position's local x and the travel along local z
+    (:func:`cinecam.data.synthetic.movements.pan_direction`). A turn smaller than
+    :data:`MIN_ORBIT_TURN` / :data:`MIN_PAN_TRAVEL` names no direction (None), so a camera that
+    stays put never passes; other movements give None.
+
+    Args:
+        local: (N, F, 5) trajectories in character heights.
+        movements: N movement names ("orbit", "pan", ...), the movement each was asked for.
+
+    Returns:
+        (N,) object array of "clockwise" / "counter_clockwise" / "left" / "right" / None.
+    """
+    from cinecam.data.synthetic.movements import pan_direction
+
+    x = _check(local)
+    if len(movements) != x.shape[0]:
+        raise InputError(f"{len(movements)} movements for {x.shape[0]} trajectories")
+    d, _, theta = cartesian_to_spherical(x[..., :3])
+    turn = np.unwrap(theta, axis=1)
+    turn = turn[:, -1] - turn[:, 0]
+    travel = x[:, -1, 2] - x[:, 0, 2]
+    pan = pan_direction(x[:, 0, 0], travel)
+    out = np.full(x.shape[0], None, dtype=object)
+    for i, m in enumerate(movements):
+        if m == "orbit" and abs(turn[i]) >= MIN_ORBIT_TURN:
+            out[i] = "clockwise" if turn[i] > 0 else "counter_clockwise"
+        elif m == "pan" and abs(travel[i]) >= MIN_PAN_TRAVEL * max(d[i, 0], 1e-6):
+            out[i] = pan[i]
+    return out
+
+
 def _values(x: np.ndarray, quantity: str) -> np.ndarray:
     """(N, F) values of a geometric quantity of (N, F, 5) frames."""
     if quantity in ("px", "py"):
@@ -149,6 +195,8 @@ def _matches(x, labels, rows, spec, lengths, tol) -> np.ndarray:
     if spec.quantity == "motion_length":
         got = np.atleast_1d(np.asarray(spec.classify(lengths[rows], frames=x.shape[1]), object))
         return got == want
+    if spec.quantity == "direction":
+        return turn_direction(x[rows], [labels[i].get("movement") for i in rows]) == want
     values = _values(x[rows], spec.quantity)  # (R, F)
     got = np.asarray(spec.classify(values, tol=tol), dtype=object).reshape(values.shape)
     ok = np.empty(len(rows), bool)

@@ -62,6 +62,17 @@ _MOVEMENT_HEAD = re.compile(
 )
 
 
+# A user's "The camera pans from left to right": for a pan, "from left to right" names the way
+# the view turns (the captions' "It pans to the right."), not a start and an end view; without
+# this rule _FROM_TO would cut it into "From left." / "to right.", which the model reads as views.
+_PAN_FROM_TO = re.compile(
+    r"^(?P<m>.*?\b(?:pan(?:s|ning|ned)?|swivel(?:s|s?ing|led|ed)?|whip(?:s|ping|ped)?)\b.*?)"
+    r"\s+(?:from\s+)?(?:the\s+)?(?P<a>left|right)(?:\s+side)?\s+(?:over\s+)?to\s+(?:the\s+)?"
+    r"(?P<b>left|right)(?:\s+side)?\b(?P<rest>.*)$",
+    flags=re.IGNORECASE,
+)
+
+
 def split_clauses(prompt: str) -> list[str]:
     """Split ``prompt`` into clauses, in order, stripped, empties dropped.
 
@@ -97,7 +108,12 @@ def split_transition(clause: str) -> list[str]:
     ("The camera pans to the left.", "It turns to follow him.") have no "from" or leading
     framing and are left alone.
 
+    A pan "from left to right" (or "right to left") names the way it turns, and becomes one
+    clause: "The camera pans to the right.".
+
     Example:
+        >>> split_transition("The camera pans from left to right.")
+        ['The camera pans to the right.']
         >>> split_transition("The camera moves from a long shot to a close-up.")
         ['The camera moves from a long shot.', 'to a close-up.']
         >>> split_transition("We begin from behind and finish from the front.")
@@ -109,6 +125,9 @@ def split_transition(clause: str) -> list[str]:
     stop = _TERMINAL.search(text)
     end = stop.group(0) if stop else ""
     body = text[: len(text) - len(end)].rstrip()
+    pan = _PAN_FROM_TO.match(body)
+    if pan and pan.group("a").lower() != pan.group("b").lower():
+        return [f"{pan.group('m').strip()} to the {pan.group('b').lower()}{pan.group('rest')}{end}"]
     for rule, lead in ((_AND_END, ""), (_FROM_TO, "to "), (_SHOT_TO, "to ")):
         m = rule.match(body)
         if m:
