@@ -19,9 +19,9 @@ if str(ROOT) not in sys.path:  # `benchmarks` lives beside `src`, not in the pac
 
 from benchmarks import (  # noqa: E402
     bench_attribute_steps,
-    bench_direction_prompts,
     bench_memory_coldstart,
     bench_orbit_views,
+    bench_prompt_cuts,
     bench_quality_steps,
     bench_same_keyframes,
     bench_sampling,
@@ -258,31 +258,42 @@ def test_bench_orbit_views_scores_the_real_shots_right(tmp_path, tiny_run, tiny_
         assert 0.0 <= v <= 100.0
 
 
-def test_bench_direction_prompts_smoke(tmp_path, tiny_run):
-    out = tmp_path / "directions.json"
+def test_bench_prompt_cuts_smoke(tmp_path, tiny_run):
+    out = tmp_path / "cuts.json"
     argv = ["--models", str(tiny_run), "--k", "2", "--steps", "2", "--threads", "1"]
-    assert bench_direction_prompts.main([*argv, "--out", str(out)]) == 0
+    assert bench_prompt_cuts.main([*argv, "--out", str(out)]) == 0
     r = _read(out)["models"][str(tiny_run)]
-    assert [row["prompt"] for row in r["rows"]] == [
-        p for p, _, _ in bench_direction_prompts.PROMPTS
-    ]
-    for row in r["rows"]:
-        assert 0.0 <= row["direction"] <= 100.0 and 0.0 <= row["movement"] <= 100.0
-        assert sum(row["directions"].values()) == 2
+    # the tiny run embeds whole sentences: no rule changes its cut, one row per prompt
+    assert [row["prompt"] for row in r["rows"]] == [p for p, _ in bench_prompt_cuts.PROMPTS]
+    for row, (_, labels) in zip(r["rows"], bench_prompt_cuts.PROMPTS, strict=True):
+        assert set(labels) <= set(row)  # every named property is scored
+        assert all(0.0 <= row[p] <= 100.0 for p in labels)
+        if "direction" in labels:
+            assert sum(row["directions"].values()) == 2
 
 
-def test_direction_prompts_as_views_is_the_cut_without_the_pan_rule():
+def test_prompt_cuts_without_a_rule_is_the_cut_before_it():
     from cinecam.text.clauses import condition_clauses, split_clauses
 
     class Front:  # the pipeline's text front end of a "transitions" model
         def prompt_clauses(self, prompt):
             return condition_clauses(split_clauses(prompt), "transitions")
 
-    prompt = "The camera pans from left to right."
-    assert Front().prompt_clauses(prompt) == ["The camera pans to the right"]
-    views = bench_direction_prompts.clauses_as_views(Front(), prompt)
+    pan = "The camera pans from left to right."
+    assert Front().prompt_clauses(pan) == ["The camera pans to the right"]
+    views = bench_prompt_cuts.clauses_without(Front(), pan, "the pan rule")
     assert views == ["The camera pans", "From left", "to right"]
-    assert Front().prompt_clauses(prompt) == ["The camera pans to the right"]  # restored
+    assert Front().prompt_clauses(pan) == ["The camera pans to the right"]  # restored
+    push = "slow push in from a long shot to a close-up"
+    assert bench_prompt_cuts.clauses_without(Front(), push, "the movement rule") == [
+        "slow push in from a long shot",
+        "to a close-up",
+    ]
+    assert bench_prompt_cuts.clauses_without(Front(), push, "the pan rule") == [
+        "slow push in",
+        "From a long shot",
+        "to a close-up",
+    ]
 
 
 def test_bench_attribute_steps_scores_every_setting(tmp_path, tiny_run, tiny_dataset):

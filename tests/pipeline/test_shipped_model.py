@@ -83,6 +83,23 @@ def test_quick_start_prompt_starts_on_a_long_shot(pipe):
     assert np.mean((d0 >= lo * 0.9) & (d0 <= hi * 1.1)) >= 0.75, d0
 
 
+@pytest.mark.parametrize(
+    "prompt, clause, way",
+    [
+        ("The camera pans from left to right.", "The camera pans to the right.", "right"),
+        ("Pan right to left.", "Pan to the left.", "left"),
+    ],
+)
+def test_a_pan_from_side_to_side_turns_that_way(pipe, prompt, clause, way):
+    """ "from left to right" is a pan's direction, not a start and an end view."""
+    from cinecam.eval.attributes import turn_direction
+
+    assert pipe.prompt_clauses(prompt) == [clause]
+    trajs = pipe(prompt, num_samples=8, steps=8, generator=torch.Generator().manual_seed(0))
+    got = turn_direction(np.stack([t.local for t in trajs]), ["pan"] * 8)
+    assert list(got).count(way) >= 6, got
+
+
 def test_push_in_gets_closer(pipe):
     trajs = pipe(
         "The camera pushes in from a long shot to a close-up.",

@@ -1,0 +1,161 @@
+"""How the text front end cuts a user's prompt, and what the model then does with it.
+
+    python benchmarks/bench_prompt_cuts.py --models cinecam-60 cinecam-300
+
+For plain user prompts ("The camera pans from left to right.", the README's quick-start
+prompt, ...), ``--k`` samples each at the model's defaults (20 DPM-Solver++ steps, its
+guidance), this checks every property the prompt names with the evaluator's geometric
+attribute accuracy (:func:`cinecam.eval.attributes.attribute_accuracy`; for pans and orbits
+also their direction, :func:`~cinecam.eval.attributes.turn_direction`) and the movement with
+the shipped classifier. Where a rule of :func:`cinecam.text.clauses.split_transition` changes
+how a prompt is cut, the prompt is also run cut without that rule ("without ..." rows):
+
+- the pan rule: "pans from left to right" names a direction ("pans to the right"); without it
+  the cut reads "From left." / "to right." as a start and an end view;
+- the movement rule: a clause that names the movement and a change ("pushes in from a long
+  shot to a close-up") is cut in three; without it the movement stays in the start clause.
+
+Writes benchmarks/results/prompt_cuts.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+from pathlib import Path
+
+import numpy as np
+import torch
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from benchmarks.common import header, write_result  # noqa: E402
+
+_QUICK = {"movement": "push_in", "scale_start": "long", "scale_end": "close_up"}
+_QUICK.update(angle="low", screen_x="left")
+#: (prompt, the labels its words name: movement and properties, as the synthetic metadata)
+PROMPTS = (
+    ("The camera pans to the left.", {"movement": "pan", "direction": "left"}),
+    ("The camera pans to the right.", {"movement": "pan", "direction": "right"}),
+    ("The camera pans from right to left.", {"movement": "pan", "direction": "left"}),
+    ("The camera pans from left to right.", {"movement": "pan", "direction": "right"}),
+    (
+        "Slow pan from the left to the right, long shot.",
+        {"movement": "pan", "direction": "right", "scale_start": "long", "velocity": "slow"},
+    ),
+    (
+        "The camera orbits clockwise around the character.",
+        {"movement": "orbit", "direction": "clockwise"},
+    ),
+    (
+        "The camera orbits counter-clockwise around the character.",
+        {"movement": "orbit", "direction": "counter_clockwise"},
+    ),
+    ("The camera circles to the left around him.", {"movement": "orbit", "direction": "clockwise"}),
+    (
+        "The camera circles to the right around him.",
+        {"movement": "orbit", "direction": "counter_clockwise"},
+    ),
+    (
+        "The camera pushes in from a long shot to a close-up. Low angle. "
+        "The character is on the left of the frame.",
+        _QUICK,
+    ),
+    (
+        "slow push in from a long shot to a close-up, low angle, character on the left of the "
+        "frame",
+        {**_QUICK, "velocity": "slow"},
+    ),
+)
+#: the rules of text.clauses a row can be cut without: name -> module attribute
+RULES = {"the pan rule": "_PAN_FROM_TO", "the movement rule": "_MOVEMENT_HEAD"}
+
+
+def clauses_without(pipe, prompt: str, rule: str) -> list[str]:
+    """The prompt's condition clauses as the front end cuts them with ``rule`` (a key of
+    :data:`RULES`) switched off."""
+    import cinecam.text.clauses as C
+
+    attr = RULES[rule]
+    saved = getattr(C, attr)
+    setattr(C, attr, re.compile(r"(?!)"))  # matches nothing
+    try:
+        return pipe.prompt_clauses(prompt)
+    finally:
+        setattr(C, attr, saved)
+
+
+def score(pipe, clf, clauses, labels: dict, k: int, steps: int, seed: int) -> dict:
+    """Per named property: the share of ``k`` samples that match (percent)."""
+    from cinecam.data.synthetic.properties import MOVEMENT_CLASSES, MOVEMENTS
+    from cinecam.eval.attributes import attribute_accuracy, turn_direction
+    from cinecam.eval.classifier import predict
+
+    tokens = pipe.embedder.tokens([clauses] * k)
+    cond = pipe.conditioning([clauses] * k, text_tokens=tokens)
+    gen = torch.Generator().manual_seed(seed)
+    local = pipe.sample_local(cond, steps, "dpmpp", pipe.default_guidance, generator=gen).local
+    local = local.astype(np.float64)
+    acc = attribute_accuracy(local, [labels] * k)
+    out = {p: 100.0 * a["accuracy"] for p, a in acc.items() if a["count"]}
+    movement = labels["movement"]
+    if movement not in MOVEMENTS:
+        raise ValueError(f"unknown movement {movement!r}")
+    cls = MOVEMENT_CLASSES.index(movement if movement in MOVEMENT_CLASSES else "boom")
+    out["movement"] = 100.0 * float(np.mean(predict(clf, local) == cls))
+    if "direction" in labels:
+        got = turn_direction(local, [movement] * k)
+        out["directions"] = {str(v): int(np.sum(got == v)) for v in sorted(set(got), key=str)}
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    from cinecam.eval.classifier import load_classifier
+    from cinecam.pipeline import CameraPipeline
+    from cinecam.text.cache import EmbeddingCache
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--models", nargs="+", default=["cinecam-60", "cinecam-300"])
+    ap.add_argument("--k", type=int, default=32)
+    ap.add_argument("--steps", type=int, default=20)
+    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--out", default="benchmarks/results/prompt_cuts.json")
+    args = ap.parse_args(argv)
+    torch.set_num_threads(args.threads)
+    clf = load_classifier()
+    result = header("prompt cuts", argv if argv is not None else sys.argv[1:])
+    result.update({"k": args.k, "steps": args.steps, "models": {}})
+    for name in args.models:
+        pipe = CameraPipeline.from_pretrained(name, cache=EmbeddingCache())
+        rows = []
+        for j, (prompt, labels) in enumerate(PROMPTS):
+            clauses = pipe.prompt_clauses(prompt)
+            variants = [("", clauses)]
+            for rule in RULES:
+                other = clauses_without(pipe, prompt, rule)
+                if other != clauses:
+                    variants.append((f" (without {rule})", other))
+            for tag, cut in variants:
+                r = score(pipe, clf, cut, labels, args.k, args.steps, seed=j)
+                rows.append({"prompt": prompt + tag, "clauses": cut, "labels": labels, **r})
+                named = ", ".join(f"{p} {v:.0f}%" for p, v in r.items() if p != "directions")
+                print(f"{name:12s} {(prompt + tag)[:70]:70s} {named}")
+        plain = [r for r in rows if "(without" not in r["prompt"]]
+        dirs = [r["direction"] for r in plain if "direction" in r]
+        result["models"][name] = {
+            "rows": rows,
+            "direction_mean": float(np.mean(dirs)),
+            "movement_mean": float(np.mean([r["movement"] for r in plain])),
+        }
+        print(
+            f"{name}: direction {result['models'][name]['direction_mean']:.1f}% (mean of "
+            f"{len(dirs)} prompts), movement {result['models'][name]['movement_mean']:.1f}%"
+        )
+    write_result(args.out, result)
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
