@@ -69,7 +69,7 @@ PROMPTS = (
     ),
 )
 #: the rules of text.clauses a row can be cut without: name -> module attribute
-RULES = {"the pan rule": "_PAN_FROM_TO", "the movement rule": "_MOVEMENT_HEAD"}
+RULES = {"the pan rule": ("_PAN_FROM_TO",), "the movement rule": ("_MOVEMENT_HEAD",)}
 
 
 def clauses_without(pipe, prompt: str, rule: str) -> list[str]:
@@ -77,13 +77,14 @@ def clauses_without(pipe, prompt: str, rule: str) -> list[str]:
     :data:`RULES`) switched off."""
     import cinecam.text.clauses as C
 
-    attr = RULES[rule]
-    saved = getattr(C, attr)
-    setattr(C, attr, re.compile(r"(?!)"))  # matches nothing
+    saved = {attr: getattr(C, attr) for attr in RULES[rule]}
+    for attr in saved:
+        setattr(C, attr, re.compile(r"(?!)"))  # matches nothing
     try:
         return pipe.prompt_clauses(prompt)
     finally:
-        setattr(C, attr, saved)
+        for attr, value in saved.items():
+            setattr(C, attr, value)
 
 
 def score(pipe, clf, clauses, labels: dict, k: int, steps: int, seed: int) -> dict:
@@ -104,6 +105,9 @@ def score(pipe, clf, clauses, labels: dict, k: int, steps: int, seed: int) -> di
         raise ValueError(f"unknown movement {movement!r}")
     cls = MOVEMENT_CLASSES.index(movement if movement in MOVEMENT_CLASSES else "boom")
     out["movement"] = 100.0 * float(np.mean(predict(clf, local) == cls))
+    if "scale_start" in labels or "scale_end" in labels:  # where a miss lands
+        d = np.linalg.norm(local[..., :3], axis=-1)
+        out["distance_first_last_median"] = [float(np.median(d[:, 0])), float(np.median(d[:, -1]))]
     if "direction" in labels:
         got = turn_direction(local, [movement] * k)
         out["directions"] = {str(v): int(np.sum(got == v)) for v in sorted(set(got), key=str)}
@@ -139,7 +143,7 @@ def main(argv: list[str] | None = None) -> int:
             for tag, cut in variants:
                 r = score(pipe, clf, cut, labels, args.k, args.steps, seed=j)
                 rows.append({"prompt": prompt + tag, "clauses": cut, "labels": labels, **r})
-                named = ", ".join(f"{p} {v:.0f}%" for p, v in r.items() if p != "directions")
+                named = ", ".join(f"{p} {v:.0f}%" for p, v in r.items() if isinstance(v, float))
                 print(f"{name:12s} {(prompt + tag)[:70]:70s} {named}")
         plain = [r for r in rows if "(without" not in r["prompt"]]
         dirs = [r["direction"] for r in plain if "direction" in r]

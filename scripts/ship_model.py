@@ -52,6 +52,9 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--command", default="bash scripts/train_shipped.sh")
     ap.add_argument("--note", help="free text recorded in the card (e.g. how the run was paused)")
     ap.add_argument("--out-dir", default=str(ASSETS), help="where the model and card go")
+    ap.add_argument(
+        "--machine", help="the machine text of the card, when the stages ran on different CPUs"
+    )
     args = ap.parse_args(argv)
     src = Path(args.run) / "checkpoint.safetensors"
     meta = read_metadata(src)
@@ -66,7 +69,8 @@ def main(argv: list[str] | None = None) -> None:
         "planned_steps": cfg["train"]["steps"],
         "seed": cfg["train"]["seed"],
         "train_seconds": meta["info"].get("train_seconds"),
-        "machine": f"{cpu_name()}, {os.cpu_count()} cores, {meta['info'].get('device', 'cpu')}, "
+        "machine": args.machine
+        or f"{cpu_name()}, {os.cpu_count()} cores, {meta['info'].get('device', 'cpu')}, "
         f"{meta['info'].get('threads')} torch thread(s) per run",
         "text_encoder": meta["text_encoder_id"],
         "default_guidance": args.guidance,
@@ -84,6 +88,9 @@ def main(argv: list[str] | None = None) -> None:
         try:
             while init:
                 first = read_metadata(init["path"])
+                if first["info"].get("stages"):  # a shipped model: its card lists its stages
+                    stages[:0] = [dict(st) for st in first["info"]["stages"]]
+                    break
                 stage = {
                     "run": init["path"],
                     "steps": int(init["step"]),

@@ -194,3 +194,16 @@ def test_ship_model_card_follows_every_fine_tuning_stage(
     )
     pipe = CameraPipeline.from_pretrained(tmp_path / "assets" / "tiny-shipped.safetensors")
     assert pipe.info["steps"] == 65 and pipe.frames == 60
+    # a stage fine-tuned from the shipped file itself (STAGE=more300): the shipped card's stages,
+    # then the new one; --machine names CPUs that differed between stages
+    shipped = tmp_path / "assets" / "tiny-shipped.safetensors"
+    Trainer(cfg3.replace_train(steps=4), data, tmp_path / "s4", init_from=shipped).run()
+    ship.main(
+        [str(tmp_path / "s4"), "tiny-shipped", "--out-dir", str(tmp_path / "assets")]
+        + ["--machine", "CPU A (stages 1-3), CPU B (stage 4)"]
+    )
+    card4 = json.loads((tmp_path / "assets" / "tiny-shipped.json").read_text())
+    assert [st["steps"] for st in card4["stages"]] == [60, 2, 3, 4] and card4["steps"] == 69
+    assert card4["stages"][:3] == card["stages"]
+    assert card4["stages"][3]["run"] == str(tmp_path / "s4" / "checkpoint.safetensors")
+    assert card4["machine"] == "CPU A (stages 1-3), CPU B (stage 4)"
