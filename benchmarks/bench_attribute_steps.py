@@ -51,7 +51,8 @@ def miss_report(local: np.ndarray, meta: list[dict]) -> dict:
 
 
 def by_movement(local: np.ndarray, meta: list[dict]) -> dict:
-    """scale_start and view_start accuracy (%) for each movement."""
+    """scale_start and view_start accuracy (%) for each movement, and direction for those
+    that name one (pans, orbits)."""
     from cinecam.eval.attributes import attribute_accuracy
 
     out = {}
@@ -62,6 +63,8 @@ def by_movement(local: np.ndarray, meta: list[dict]) -> dict:
             "n": len(rows),
             **{k: 100.0 * acc[k]["accuracy"] for k in ("scale_start", "view_start")},
         }
+        if acc["direction"]["count"]:
+            out[mv]["direction"] = 100.0 * acc["direction"]["accuracy"]
     return out
 
 
