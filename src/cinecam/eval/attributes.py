@@ -41,9 +41,9 @@ class AttributeSpec:
     """How one property word is checked: the quantity, the frame, and the range classifier."""
 
     key: str  # metadata key holding the requested name
-    quantity: str  # "phi", "d", "theta", "px", "py" or "motion_length"
-    frame: str  # default frames: "first", "end" or "all" (unused for motion_length)
-    classify: Callable | None  # quantity values -> names (None outside every range)
+    quantity: str  # "phi", "d", "theta", "px", "py", "motion_length" or "direction"
+    frame: str  # default frames: "first", "end" or "all" (unused for the last two)
+    classify: Callable | None  # values -> names (None outside every range); None: direction
 
 
 ATTRIBUTES: dict[str, AttributeSpec] = {
