@@ -89,7 +89,7 @@ def clauses_without(pipe, prompt: str, rule: str) -> list[str]:
 
 def score(pipe, clf, clauses, labels: dict, k: int, steps: int, seed: int) -> dict:
     """Per named property: the share of ``k`` samples that match (percent)."""
-    from cinecam.data.synthetic.properties import MOVEMENT_CLASSES, MOVEMENTS
+    from cinecam.data.synthetic.properties import movement_class
     from cinecam.eval.attributes import attribute_accuracy, turn_direction
     from cinecam.eval.classifier import predict
 
@@ -101,10 +101,7 @@ def score(pipe, clf, clauses, labels: dict, k: int, steps: int, seed: int) -> di
     acc = attribute_accuracy(local, [labels] * k)
     out = {p: 100.0 * a["accuracy"] for p, a in acc.items() if a["count"]}
     movement = labels["movement"]
-    if movement not in MOVEMENTS:
-        raise ValueError(f"unknown movement {movement!r}")
-    cls = MOVEMENT_CLASSES.index(movement if movement in MOVEMENT_CLASSES else "boom")
-    out["movement"] = 100.0 * float(np.mean(predict(clf, local) == cls))
+    out["movement"] = 100.0 * float(np.mean(predict(clf, local) == movement_class(movement)))
     if "scale_start" in labels or "scale_end" in labels:  # where a miss lands
         d = np.linalg.norm(local[..., :3], axis=-1)
         out["distance_first_last_median"] = [float(np.median(d[:, 0])), float(np.median(d[:, -1]))]

@@ -273,26 +273,24 @@ def test_bench_prompt_cuts_smoke(tmp_path, tiny_run):
 
 
 def test_prompt_cuts_without_a_rule_is_the_cut_before_it():
-    from cinecam.text.clauses import condition_clauses, split_clauses
+    from cinecam.pipeline import CameraPipeline
 
-    class Front:  # the pipeline's text front end of a "transitions" model
-        def prompt_clauses(self, prompt):
-            return condition_clauses(split_clauses(prompt), "transitions")
-
+    front = CameraPipeline.from_pretrained()  # the shipped model cuts its prompts in "transitions"
+    assert front.config.text_clauses == "transitions"
     pan = "The camera pans from left to right."
-    assert Front().prompt_clauses(pan) == ["The camera pans to the right"]
-    views = bench_prompt_cuts.clauses_without(Front(), pan, "the pan rule")
-    assert views == ["The camera pans", "From left", "to right"]
-    assert Front().prompt_clauses(pan) == ["The camera pans to the right"]  # restored
+    assert front.prompt_clauses(pan) == ["The camera pans to the right."]
+    views = bench_prompt_cuts.clauses_without(front, pan, "the pan rule")
+    assert views == ["The camera pans.", "From left.", "to right."]
+    assert front.prompt_clauses(pan) == ["The camera pans to the right."]  # restored
     push = "slow push in from a long shot to a close-up"
-    assert bench_prompt_cuts.clauses_without(Front(), push, "the movement rule") == [
-        "slow push in from a long shot",
-        "to a close-up",
+    assert bench_prompt_cuts.clauses_without(front, push, "the movement rule") == [
+        "slow push in from a long shot.",
+        "to a close-up.",
     ]
-    assert bench_prompt_cuts.clauses_without(Front(), push, "the pan rule") == [
-        "slow push in",
-        "From a long shot",
-        "to a close-up",
+    assert bench_prompt_cuts.clauses_without(front, push, "the pan rule") == [
+        "slow push in.",
+        "From a long shot.",
+        "to a close-up.",
     ]
 
 

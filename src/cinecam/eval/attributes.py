@@ -59,8 +59,8 @@ ATTRIBUTES: dict[str, AttributeSpec] = {
 }
 
 #: The least turn that names a direction: an orbit's azimuth change (radians) and a pan's travel
-#: along the camera's local z relative to its start distance. Of 2,000 generated sequences the
-#: smallest orbit turns 29 degrees and the shortest pan travels 0.33 of its distance.
+#: along the camera's local z relative to its start distance; every generated orbit and pan turns
+#: more (real data scores 100%, tests/eval/test_attributes.py).
 MIN_ORBIT_TURN = math.radians(10.0)
 MIN_PAN_TRAVEL = 0.1
 
