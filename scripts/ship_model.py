@@ -6,6 +6,11 @@
 Writes src/cinecam/assets/models/<name>.safetensors (generation-only: EMA weights, config,
 normaliser, text statistics; no optimiser) and <name>.json (training command, seed, steps,
 training time and machine).
+
+A shipped model's sampling defaults can be changed later without touching its weights:
+
+    python scripts/ship_model.py --defaults cinecam-60 --guidance-interval 0.1,0.9 \
+        --why "benchmarks/results/guidance_interval.json"
 """
 
 from __future__ import annotations
@@ -42,12 +47,44 @@ def _stage_settings(meta: dict) -> dict:
     }
 
 
+def set_defaults(name: str, folder: Path, guidance=None, interval=None, why=None) -> Path:
+    """Rewrite shipped model ``name``'s default guidance / guidance interval in both its
+    weights file's card and its .json card; the weights are copied unchanged."""
+    from cinecam.diffusion.guidance import parse_guidance_interval
+
+    weights, card_path = folder / f"{name}.safetensors", folder / f"{name}.json"
+    if not weights.is_file() or not card_path.is_file():
+        raise SystemExit(f"no shipped model {name!r} in {folder}")
+    update = {}
+    if guidance is not None:
+        update["default_guidance"] = float(guidance)
+    if interval is not None:
+        update["default_guidance_interval"] = list(parse_guidance_interval(interval))
+    if why:
+        update["defaults_chosen_by"] = why
+    if not update:
+        raise SystemExit("--defaults: give --guidance and/or --guidance-interval")
+    card = {**json.loads(card_path.read_text()), **update}
+    out = export_for_inference(weights, weights, info=update)
+    atomic_write_text(card_path, json.dumps(card, indent=2) + "\n")
+    return out
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("run")
-    ap.add_argument("name")
+    ap.add_argument("run", help="the run folder (with --defaults: the shipped model's name)")
+    ap.add_argument("name", nargs="?")
     ap.add_argument(
-        "--guidance", type=float, default=2.0, help="default guidance recorded in the model"
+        "--defaults", action="store_true", help="only change a shipped model's sampling defaults"
+    )
+    ap.add_argument(
+        "--guidance-interval",
+        metavar="LO,HI",
+        help="noise levels t/T at which guidance applies, recorded in the model (default 0,1)",
+    )
+    ap.add_argument("--why", help="with --defaults: the measurement that chose them")
+    ap.add_argument(
+        "--guidance", type=float, default=None, help="default guidance recorded in the model (2)"
     )
     ap.add_argument("--command", default="bash scripts/train_shipped.sh")
     ap.add_argument("--note", help="free text recorded in the card (e.g. how the run was paused)")
@@ -56,6 +93,14 @@ def main(argv: list[str] | None = None) -> None:
         "--machine", help="the machine text of the card, when the stages ran on different CPUs"
     )
     args = ap.parse_args(argv)
+    if args.defaults:
+        out = set_defaults(
+            args.run, Path(args.out_dir), args.guidance, args.guidance_interval, args.why
+        )
+        print(f"updated the defaults of {out}")
+        return
+    if args.name is None:
+        ap.error("the name of the shipped model is required")
     src = Path(args.run) / "checkpoint.safetensors"
     meta = read_metadata(src)
     cfg = meta["config"]
@@ -73,11 +118,15 @@ def main(argv: list[str] | None = None) -> None:
         or f"{cpu_name()}, {os.cpu_count()} cores, {meta['info'].get('device', 'cpu')}, "
         f"{meta['info'].get('threads')} torch thread(s) per run",
         "text_encoder": meta["text_encoder_id"],
-        "default_guidance": args.guidance,
+        "default_guidance": 2.0 if args.guidance is None else args.guidance,
         "training_command": args.command,
         "data": "cinecam data generate --preset paper --seed 0 --frames "
         + str(cfg["denoiser"]["frames"]),
     }
+    if args.guidance_interval:
+        from cinecam.diffusion.guidance import parse_guidance_interval
+
+        card["default_guidance_interval"] = list(parse_guidance_interval(args.guidance_interval))
     if args.note:
         card["note"] = args.note
     if meta["info"].get("init_from"):

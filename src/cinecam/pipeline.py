@@ -22,7 +22,11 @@ import numpy as np
 import torch
 
 from cinecam.data.representation import N_FEATURES, Normaliser
-from cinecam.diffusion.guidance import make_guided_denoiser
+from cinecam.diffusion.guidance import (
+    FULL_INTERVAL,
+    check_guidance_interval,
+    make_guided_denoiser,
+)
 from cinecam.diffusion.loop import sample
 from cinecam.diffusion.projection import (
     default_window,
@@ -199,6 +203,13 @@ class CameraPipeline:
         return float(self.info.get("default_guidance", 2.0))
 
     @property
+    def default_guidance_interval(self) -> tuple[float, float]:
+        """The noise levels t / T at which guidance applies, recorded with the model (chosen by
+        ``benchmarks/bench_guidance_interval.py``), else every level (plain guidance)."""
+        value = self.info.get("default_guidance_interval", FULL_INTERVAL)
+        return check_guidance_interval(value, f"model {Path(self.source).name}: guidance interval")
+
+    @property
     def accepts_images(self) -> bool:
         """Whether the model's text space is CLIP's, shared with CLIP image embeddings."""
         return self.embedder is not None and self.embedder.encoder.id.startswith("clip")
@@ -336,6 +347,7 @@ class CameraPipeline:
         snap_keyframes: bool = True,
         keyframe_projection: int | None = None,
         seam_filter: float | None = None,
+        guidance_interval: tuple[float, float] | None = None,
     ) -> GenerationResult:
         """Sample one sequence per row of ``cond``: local frames (B, T, 5).
 
@@ -353,6 +365,9 @@ class CameraPipeline:
         sampled features that removes the steps between the denoiser's patches
         (:mod:`cinecam.model.seams`; ends held, so keyframes are untouched). ``None`` takes
         ``patch / 5``; 0 turns it off.
+        ``guidance_interval`` (lo, hi): the noise levels t / T at which ``guidance`` applies;
+        elsewhere the conditional prediction alone (:mod:`cinecam.diffusion.guidance`). ``None``
+        takes the model's (:attr:`default_guidance_interval`); (0, 1) is plain guidance.
         """
         if keyframe_mode not in KEYFRAME_MODES:
             raise InputError(
@@ -365,6 +380,9 @@ class CameraPipeline:
             )
         if not math.isfinite(guidance) or guidance < 0:
             raise InputError(f"guidance must be a finite number >= 0, got {guidance}")
+        if guidance_interval is None:
+            guidance_interval = self.default_guidance_interval
+        guidance_interval = check_guidance_interval(guidance_interval)
         cfg = self.config.denoiser
         seam_filter = self.seam_filter_frames(seam_filter)
         b = cond.batch_size
@@ -384,6 +402,8 @@ class CameraPipeline:
             cond.null(),
             float(guidance),
             concat_fn=lambda a, c: Conditioning.cat([a, c]),
+            interval=guidance_interval,
+            num_train_steps=self.schedule.num_train_steps,
         )
         prediction = self.config.diffusion.prediction
         if keyframe_projection is None:
@@ -453,6 +473,7 @@ class CameraPipeline:
         trim: bool = False,
         keyframe_projection: int | None = None,
         seam_filter: float | None = None,
+        guidance_interval: tuple[float, float] | None = None,
     ) -> list:
         """Generate ``num_samples`` trajectories for one prompt (see the module docstring).
 
@@ -464,7 +485,8 @@ class CameraPipeline:
         A shot that never moves keeps its frames. ``keyframe_projection`` is the window, in the
         model's frames, over which keyframes are imposed during sampling (:meth:`sample_local`;
         None = T // 5, 0 = off); ``seam_filter`` the time scale, in the model's frames, of the
-        correction of the patch seams (None = patch / 5, 0 = off).
+        correction of the patch seams (None = patch / 5, 0 = off); ``guidance_interval`` the
+        noise levels at which ``guidance`` applies (None = the model's, :meth:`sample_local`).
         """
         from cinecam.data.trajectory import Trajectory
 
@@ -511,6 +533,10 @@ class CameraPipeline:
             generator,
             keyframe_projection=keyframe_projection,
             seam_filter=seam_filter,
+            guidance_interval=guidance_interval,
+        )
+        interval = list(
+            self.default_guidance_interval if guidance_interval is None else guidance_interval
         )
         out = []
         t_model = self.frames
@@ -539,6 +565,7 @@ class CameraPipeline:
                     sampler=sampler,
                     steps=steps,
                     guidance=guidance,
+                    guidance_interval=interval,
                     keyframe_mode=keyframe_mode,
                     keyframe_projection=(
                         default_window(t_model)
@@ -717,6 +744,7 @@ def as_generate_fn(
     snap_keyframes: bool = True,
     keyframe_projection: int | None = None,
     seam_filter: float | None = None,
+    guidance_interval: tuple[float, float] | None = None,
 ):
     """Wrap a pipeline in the evaluator's ``GenerateFn`` signature (cinecam.eval.protocols).
 
@@ -745,6 +773,7 @@ def as_generate_fn(
                 snap_keyframes,
                 keyframe_projection,
                 seam_filter,
+                guidance_interval,
             )
             out.append(res.local)
         return np.concatenate(out, axis=0).astype(np.float32)

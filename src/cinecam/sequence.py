@@ -184,12 +184,15 @@ def generate_sequence(
     sampler: str = "dpmpp",
     guidance: float | None = None,
     track=None,
+    guidance_interval: tuple[float, float] | None = None,
 ):
-    """Generate and chain the segments; returns one Trajectory and per-segment frame ranges."""
+    """Generate and chain the segments; returns one Trajectory and per-segment frame ranges.
+    ``guidance_interval`` None takes the model's (:meth:`CameraPipeline.sample_local`)."""
     from cinecam.data.trajectory import Trajectory
 
     guidance = pipe.default_guidance if guidance is None else guidance
     kw = dict(steps=steps, sampler=sampler, guidance=guidance, generator=generator, fps=shots.fps)
+    kw["guidance_interval"] = guidance_interval
     pieces: list[np.ndarray] = []
     for shot in shots.shots:
         start = shot.start_keyframe

@@ -19,6 +19,7 @@ if str(ROOT) not in sys.path:  # `benchmarks` lives beside `src`, not in the pac
 
 from benchmarks import (  # noqa: E402
     bench_attribute_steps,
+    bench_guidance_interval,
     bench_memory_coldstart,
     bench_orbit_views,
     bench_prompt_cuts,
@@ -333,3 +334,41 @@ def test_clause_probe_accuracy_is_leave_one_out():
     assert probe_accuracy(x, labels) == 1.0
     # a row cannot vote for itself: every label held by one row only gives no right answer
     assert probe_accuracy(x[[0, 10, 20]], ["0", "1", "2"]) == 0.0
+
+
+def test_bench_guidance_interval_scores_both_prompt_sets(tmp_path, tiny_run, tiny_dataset):
+    out = tmp_path / "gi.json"
+    argv = ["--model", str(tiny_run), "--data", str(tiny_dataset), "--n", "10", "--batch", "4"]
+    argv += ["--steps", "2", "--settings", "2", "2@0.1,0.9", "--threads", "1", "--out", str(out)]
+    assert bench_guidance_interval.main(argv) == 0
+    r = _read(out)  # the file's head is the last run's: benchmark / date / command / machine
+    entry = r["models"][str(tiny_run)]
+    assert set(entry["settings"]) == {"2", "2@0.1,0.9"}
+    assert entry["settings"]["2@0.1,0.9"]["interval"] == [0.1, 0.9]
+    for row in entry["settings"].values():
+        full, short = row["full"], row["short"]
+        assert 0.0 <= full["movement"] <= 100.0 and 0.0 <= short["attribute_mean"] <= 100.0
+        # a short prompt names fewer properties than its full description
+        assert sum(short["counts"].values()) < sum(full["counts"].values())
+
+
+def test_short_prompt_keeps_the_movement_and_labels_only_what_it_names(tiny_dataset):
+    from cinecam.data.dataset import load_dataset
+    from cinecam.text.clauses import condition_clauses
+
+    ds = load_dataset(tiny_dataset)
+    rng = np.random.default_rng(0)
+    for sentences, meta in zip(ds.sentences, ds.meta):
+        clauses, labels = bench_guidance_interval.short_prompt(sentences, meta, "transitions", rng)
+        move = sentences[meta["sentence_properties"].index("movement")]
+        assert clauses[: len(condition_clauses([move], "transitions"))] == condition_clauses(
+            [move], "transitions"
+        )
+        every = [c for s in sentences for c in condition_clauses([s], "transitions")]
+        assert set(clauses) <= set(every) and 2 <= len(clauses) <= 1 + 4 * 2
+        assert labels["movement"] == meta["movement"]
+        for key, value in labels.items():
+            if key not in ("movement", "at"):
+                assert meta[key] == value
+        named = {k for k in labels if k not in ("movement", "at")}
+        assert len(named) <= 2 * 4  # at most 4 kept clauses, each naming at most two properties

@@ -105,3 +105,66 @@ def test_default_concat_handles_tensors_only():
     assert calls == [(8, 3)] and out.shape == x.shape
     with pytest.raises(TypeError, match="concat_fn"):
         guided_model_output(CountingNet(), x, t, cond, null, 2.0)
+
+
+def test_interval_guides_only_the_rows_whose_noise_level_is_inside():
+    # t = [999, 10, 500, 0]; interval (0.1, 0.9) of T = 1000 holds only t = 500
+    x, t, cond, null = _inputs()
+    net = CountingNet()
+    out = guided_model_output(net, x, t, cond, null, 2.0, Cond.cat, interval=(0.1, 0.9))
+    assert net.batches == [8]
+    ref = CountingNet()
+    c, u = ref(x, t, cond), ref(x, t, null)
+    assert torch.allclose(out[2], (u + 2.0 * (c - u))[2], atol=1e-6)
+    for row in (0, 1, 3):  # outside: the conditional prediction alone
+        assert torch.allclose(out[row], c[row], atol=1e-6)
+    assert not torch.allclose(out[2], c[2], atol=1e-3)
+
+
+def test_interval_with_no_row_inside_is_one_conditional_pass():
+    x, _, cond, null = _inputs()
+    t = torch.full((4,), 999)
+    net = CountingNet()
+    guided = make_guided_denoiser(net, cond, null, 2.0, Cond.cat, interval=(0.1, 0.9))
+    out = guided(x, t)
+    assert net.batches == [4] and torch.equal(out, CountingNet()(x, t, cond))
+    t_in = torch.full((4,), 500)  # every row inside: plain guidance, one doubled pass
+    inside = guided(x, t_in)
+    assert net.batches == [4, 8]
+    assert torch.allclose(
+        inside, guided_model_output(CountingNet(), x, t_in, cond, null, 2.0, Cond.cat)
+    )
+
+
+def test_interval_at_w0_keeps_the_conditional_rows_outside():
+    x, t, cond, null = _inputs()
+    out = guided_model_output(CountingNet(), x, t, cond, null, 0.0, Cond.cat, interval=(0.1, 0.9))
+    ref = CountingNet()
+    assert torch.allclose(out[2], ref(x, t, null)[2], atol=1e-6)
+    assert torch.allclose(out[0], ref(x, t, cond)[0], atol=1e-6)
+
+
+@pytest.mark.parametrize("bad", [(0.9, 0.1), (-0.1, 0.5), (0.2, 1.5), (0.5, 0.5), ("a", 1), (0.1,)])
+def test_bad_intervals_are_refused(bad):
+    from cinecam.diffusion.guidance import check_guidance_interval
+    from cinecam.errors import InputError
+
+    with pytest.raises(InputError, match="guidance interval"):
+        check_guidance_interval(bad)
+
+
+@pytest.mark.parametrize("text", ["0.1", "a,b", "0.1,0.9,1", "0.9,0.1", "nan,1"])
+def test_bad_interval_text_is_one_line(text):
+    from cinecam.diffusion.guidance import parse_guidance_interval
+    from cinecam.errors import InputError
+
+    with pytest.raises(InputError, match="--guidance-interval") as err:
+        parse_guidance_interval(text)
+    assert "\n" not in str(err.value)
+
+
+def test_interval_text_parses():
+    from cinecam.diffusion.guidance import parse_guidance_interval
+
+    assert parse_guidance_interval("0.1,0.9") == (0.1, 0.9)
+    assert parse_guidance_interval(" 0 , 1 ") == (0.0, 1.0)

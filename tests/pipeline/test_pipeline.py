@@ -49,6 +49,34 @@ def test_samplers_and_guidance(pipe, sampler):
     assert np.isfinite(out[0].local).all()
 
 
+def test_guidance_interval_default_comes_from_the_model_card(pipe):
+    prompt = "The camera pushes in. Low angle."
+    kw = dict(steps=4, guidance=2.5)
+    g = lambda: torch.Generator().manual_seed(5)  # noqa: E731
+    assert pipe.default_guidance_interval == (0.0, 1.0)  # a run folder records none: plain CFG
+    plain = pipe(prompt, generator=g(), **kw)[0]
+    assert plain.extra["guidance_interval"] == [0.0, 1.0]
+    np.testing.assert_array_equal(
+        plain.local, pipe(prompt, generator=g(), guidance_interval=(0, 1), **kw)[0].local
+    )
+    narrow = pipe(prompt, generator=g(), guidance_interval=(0.1, 0.9), **kw)[0]
+    assert narrow.extra["guidance_interval"] == [0.1, 0.9]
+    assert not np.allclose(narrow.local, plain.local)  # the first step is no longer guided
+    saved = dict(pipe.info)
+    try:
+        pipe.info["default_guidance_interval"] = [0.1, 0.9]
+        card = pipe(prompt, generator=g(), **kw)[0]
+        np.testing.assert_array_equal(card.local, narrow.local)
+        pipe.info["default_guidance_interval"] = [0.9, 0.1]
+        with pytest.raises(InputError, match="guidance interval"):
+            pipe(prompt, **kw)
+    finally:
+        pipe.info.clear()
+        pipe.info.update(saved)
+    with pytest.raises(InputError, match="guidance interval"):
+        pipe(prompt, guidance_interval=(0.5, 2.0), **kw)
+
+
 def test_inpaint_keyframes_are_exact(pipe):
     start = np.array([0.0, 0.1, 1.5, 0.3, -0.2])
     end = np.array([0.5, 0.2, 0.6, -0.4, 0.1])
@@ -234,13 +262,17 @@ def test_cli_generate_and_errors(tiny_run, tmp_path, monkeypatch):
         ),
         (["generate", "x", "-o", str(out)], "exists"),
         (["generate", "x", "-o", str(tmp_path / "f.xyz")], "unknown output format"),
+        (
+            ["generate", "x", "-o", str(tmp_path / "a2.json"), "--guidance-interval", "0.9,0.1"],
+            "--guidance-interval",
+        ),
     ]
     for args, msg in cases:
         r = run_cli(*args, "--model", str(tiny_run), "--steps", "2", env=env)
         assert r.returncode == 2, (args, r.stderr)
         assert msg in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert not any(
-        p.name.startswith(("a.", "b.", "c.", "d.", "e.", "f.")) for p in tmp_path.iterdir()
+        p.name.startswith(("a.", "a2.", "b.", "c.", "d.", "e.", "f.")) for p in tmp_path.iterdir()
     )
     frames = run_cli(
         "generate",

@@ -207,3 +207,37 @@ def test_ship_model_card_follows_every_fine_tuning_stage(
     assert card4["stages"][:3] == card["stages"]
     assert card4["stages"][3]["run"] == str(tmp_path / "s4" / "checkpoint.safetensors")
     assert card4["machine"] == "CPU A (stages 1-3), CPU B (stage 4)"
+
+
+def test_ship_model_defaults_change_the_card_not_the_weights(tmp_path, tiny_run):
+    """``ship_model.py --defaults`` rewrites a shipped model's guidance interval in both cards;
+    the pipeline then samples with it, and the weights are unchanged."""
+    import importlib.util
+    from pathlib import Path
+
+    from safetensors.torch import load_file
+
+    from cinecam.pipeline import CameraPipeline
+
+    spec = importlib.util.spec_from_file_location(
+        "ship_model", Path(__file__).resolve().parents[2] / "scripts" / "ship_model.py"
+    )
+    ship = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(ship)
+    assets = tmp_path / "assets"
+    ship.main([str(tiny_run), "tiny", "--out-dir", str(assets), "--guidance", "1.5"])
+    weights = assets / "tiny.safetensors"
+    before = load_file(weights)
+    assert CameraPipeline.from_pretrained(weights).default_guidance_interval == (0.0, 1.0)
+    argv = ["tiny", "--defaults", "--guidance-interval", "0.1,0.9", "--out-dir", str(assets)]
+    ship.main([*argv, "--why", "a benchmark"])
+    card = json.loads((assets / "tiny.json").read_text())
+    assert card["default_guidance_interval"] == [0.1, 0.9] and card["default_guidance"] == 1.5
+    assert card["defaults_chosen_by"] == "a benchmark"
+    pipe = CameraPipeline.from_pretrained(weights)
+    assert pipe.default_guidance_interval == (0.1, 0.9) and pipe.default_guidance == 1.5
+    after = load_file(weights)
+    assert before.keys() == after.keys()
+    assert all(torch.equal(before[k], after[k]) for k in before)
+    with pytest.raises(SystemExit, match="no shipped model"):
+        ship.main(["missing", "--defaults", "--guidance-interval", "0,1", "--out-dir", str(assets)])

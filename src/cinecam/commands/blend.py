@@ -69,6 +69,7 @@ def run(args: argparse.Namespace) -> int:
         steps=args.steps,
         sampler=args.sampler,
         guidance=pipe.default_guidance if args.guidance is None else args.guidance,
+        guidance_interval=args.guidance_interval,
         fps=args.fps,
         character_height=args.character_height,
     )

@@ -100,6 +100,13 @@ def register(subparsers) -> None:
         help="guidance scale for --checkpoint (default: the model's)",
     )
     p.add_argument(
+        "--guidance-interval",
+        default=None,
+        metavar="LO,HI",
+        help="noise levels t/T at which guidance applies, e.g. 0,1 for every step "
+        "(default: the model's)",
+    )
+    p.add_argument(
         "--keyframe-mode",
         choices=("condition", "inpaint"),
         default="condition",
@@ -182,6 +189,7 @@ def pipeline_generate_fn(
     snap_keyframes: bool = True,
     keyframe_projection: int | None = None,
     seam_filter: float | None = None,
+    guidance_interval: tuple[float, float] | None = None,
 ):
     """A :class:`cinecam.eval.protocols.GenerateFn` sampling a trained cinecam model.
 
@@ -195,6 +203,8 @@ def pipeline_generate_fn(
     pipe = CameraPipeline.from_pretrained(checkpoint, device=device, cache=EmbeddingCache())
     if guidance is not None:
         pipe.info["default_guidance"] = float(guidance)
+    if guidance_interval is not None:
+        pipe.info["default_guidance_interval"] = list(guidance_interval)
     steps = DEFAULT_STEPS if steps is None else steps
     if not 1 <= steps <= pipe.schedule.num_train_steps:  # before the classifier and data load
         raise InputError(f"--steps must be in [1, {pipe.schedule.num_train_steps}], got {steps}")
@@ -214,6 +224,7 @@ def pipeline_generate_fn(
         "sampler": sampler,
         "steps": steps,
         "guidance": pipe.default_guidance,
+        "guidance_interval": list(pipe.default_guidance_interval),
         "seam_filter": seam_filter,
         "keyframe_mode": keyframe_mode,
         "snap_keyframes": snap_keyframes,
@@ -266,6 +277,7 @@ def run(args: argparse.Namespace) -> int:
     sizes = _sizes(args)
     if args.labels is not None:
         raise InputError("--labels applies to --trajectories only")
+    from cinecam.diffusion.guidance import parse_guidance_interval
     from cinecam.eval.protocols import run_protocol
 
     generate_fn = pipeline_generate_fn(
@@ -278,6 +290,11 @@ def run(args: argparse.Namespace) -> int:
         snap_keyframes=not args.raw_keyframes,
         keyframe_projection=_projection(args),
         seam_filter=args.seam_filter,
+        guidance_interval=(
+            None
+            if args.guidance_interval is None
+            else parse_guidance_interval(args.guidance_interval)
+        ),
     )
     if args.raw_keyframes:
         generate_fn.name += ", raw keyframes"

@@ -25,6 +25,13 @@ def add_model_args(p: argparse.ArgumentParser) -> None:
         default=None,
         help="classifier-free guidance scale (default: the model's)",
     )
+    p.add_argument(
+        "--guidance-interval",
+        default=None,
+        metavar="LO,HI",
+        help="noise levels t/T at which guidance applies, e.g. 0,1 for every step "
+        "(default: the model's)",
+    )
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument(
         "--fps", type=float, default=30.0, help="frames per second of the output (default 30)"
@@ -207,6 +214,10 @@ def validate_common(args) -> None:
         raise InputError(f"--seed must be an integer in [0, 2**63), got {args.seed}")
     if args.guidance is not None and (not math.isfinite(args.guidance) or args.guidance < 0):
         raise InputError(f"--guidance must be a finite number >= 0, got {args.guidance}")
+    if getattr(args, "guidance_interval", None) is not None:
+        from cinecam.diffusion.guidance import parse_guidance_interval
+
+        args.guidance_interval = parse_guidance_interval(args.guidance_interval)
     if not (math.isfinite(args.fps) and 0 < args.fps <= 1000):
         raise InputError(f"--fps must be in (0, 1000], got {args.fps}")
     if not (math.isfinite(args.character_height) and 0.05 <= args.character_height <= 100):
@@ -313,6 +324,7 @@ def run(args: argparse.Namespace) -> int:
         trim=args.trim,
         keyframe_projection=args.keyframe_projection,
         seam_filter=args.seam_filter,
+        guidance_interval=args.guidance_interval,
     )
     if args.reference_image:
         trajs = pipe.from_reference_images(args.reference_image, prompt=args.prompt, **kw)

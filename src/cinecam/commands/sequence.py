@@ -53,6 +53,7 @@ def run(args: argparse.Namespace) -> int:
         steps=shots.steps or args.steps,
         sampler=args.sampler,
         guidance=shots.guidance if shots.guidance is not None else args.guidance,
+        guidance_interval=args.guidance_interval,
     )
     track = track_from_args(args, traj.n_frames, shots.fps, shots.character_height)
     if track is not None:

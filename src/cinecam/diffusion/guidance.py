@@ -6,14 +6,25 @@ applied to whatever the network predicts (eps, x0 or v: all are affine in the ou
 combination means the same for each). w = 1 (the paper's sweet spot) is the conditional
 prediction alone, and the unconditional pass is skipped; otherwise both passes run as one doubled
 batch. The conditioning is opaque here: the caller says how to stack two of them.
+
+Guidance interval (Kynkaanniemi et al., "Applying guidance in a limited interval improves sample
+and distribution quality in diffusion models", NeurIPS 2024): w > 1 is applied only at the noise
+levels t / T inside ``interval``; elsewhere the conditional prediction is used alone (one network
+pass, as at w = 1). On cinecam the first step matters most: at t = 999 the x0 estimate is the
+condition's mean, and extrapolating it past the data sets framings (distance, angle, screen
+position) that the later steps never pull back; ``benchmarks/bench_guidance_interval.py``
+measures it.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Any
 
 import torch
+
+from cinecam.errors import InputError
 
 #: denoise_fn(x (N, T, D), t (N,) long, cond) -> model output (N, T, D).
 DenoiseFn = Callable[[torch.Tensor, torch.Tensor, Any], torch.Tensor]
@@ -46,6 +57,40 @@ def concat_conditions(a: Any, b: Any) -> Any:
     )
 
 
+#: Guidance at every noise level (plain classifier-free guidance).
+FULL_INTERVAL = (0.0, 1.0)
+
+
+def check_guidance_interval(interval, what: str = "guidance interval") -> tuple[float, float]:
+    """``interval`` as a (lo, hi) pair of floats with 0 <= lo < hi <= 1; else InputError."""
+    try:
+        lo, hi = (float(v) for v in interval)
+    except (TypeError, ValueError):
+        raise InputError(f"{what} {interval!r}: expected two numbers LO,HI in [0, 1]") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 <= lo < hi <= 1.0):
+        raise InputError(f"{what} {interval!r}: expected 0 <= LO < HI <= 1 (fractions of t / T)")
+    return lo, hi
+
+
+def parse_guidance_interval(text: str, what: str = "--guidance-interval") -> tuple[float, float]:
+    """A command line's "LO,HI" as a checked interval (:func:`check_guidance_interval`)."""
+    parts = str(text).split(",")
+    try:
+        values = [float(v) for v in parts]
+    except ValueError:
+        raise InputError(f"{what} {text!r}: expected two numbers LO,HI in [0, 1]") from None
+    if len(values) != 2:
+        raise InputError(f"{what} {text!r}: expected two numbers LO,HI in [0, 1]")
+    return check_guidance_interval(values, what)
+
+
+def in_interval(t: torch.Tensor, interval: tuple[float, float], num_train_steps: int):
+    """(B,) bool: whether each timestep's noise level t / T lies in ``interval`` (ends included)."""
+    lo, hi = interval
+    frac = t.double() / float(num_train_steps)
+    return (frac >= lo) & (frac <= hi)
+
+
 def guided_model_output(
     denoise_fn: DenoiseFn,
     x_t: torch.Tensor,
@@ -55,6 +100,8 @@ def guided_model_output(
     w: float,
     concat_fn: ConcatFn = concat_conditions,
     cond_both: Any = None,
+    interval: tuple[float, float] = FULL_INTERVAL,
+    num_train_steps: int = 1000,
 ) -> torch.Tensor:
     """Guided network output at one step, with one network call.
 
@@ -69,13 +116,24 @@ def guided_model_output(
             with batch 2B: ``x`` = [x_t; x_t], ``t`` = [t; t], cond = concat_fn(cond, null_cond).
         concat_fn: stacks two conditionings along the batch.
         cond_both: ``concat_fn(cond, null_cond)`` computed in advance (skips the concat).
+        interval: noise levels t / ``num_train_steps`` (lo, hi) at which ``w`` applies; a row
+            outside it gets the conditional output (w = 1). When no row is inside, the network
+            is called once with batch B.
+        num_train_steps: T of the training schedule.
 
     Returns:
         Guided output (B, T, D).
     """
+    inside = None
+    if w != 1.0 and tuple(interval) != FULL_INTERVAL:
+        inside = in_interval(t, interval, num_train_steps)  # (B,)
+        if not bool(inside.any()):
+            return denoise_fn(x_t, t, cond)
+        if bool(inside.all()):
+            inside = None
     if w == 1.0:
         return denoise_fn(x_t, t, cond)
-    if w == 0.0:
+    if w == 0.0 and inside is None:
         return denoise_fn(x_t, t, null_cond)
     if cond_both is None:
         cond_both = concat_fn(cond, null_cond)
@@ -83,7 +141,10 @@ def guided_model_output(
     t_both = torch.cat([t, t], dim=0)  # (2B,)
     out = denoise_fn(x_both, t_both, cond_both)  # (2B, T, D)
     cond_out, uncond_out = out.chunk(2, dim=0)  # (B, T, D) each
-    return classifier_free_guidance(cond_out, uncond_out, w)
+    guided = classifier_free_guidance(cond_out, uncond_out, w)
+    if inside is not None:  # rows at a noise level outside the interval: conditional alone
+        guided = torch.where(inside.to(guided.device)[:, None, None], guided, cond_out)
+    return guided
 
 
 def make_guided_denoiser(
@@ -92,16 +153,29 @@ def make_guided_denoiser(
     null_cond: Any,
     w: float,
     concat_fn: ConcatFn = concat_conditions,
+    interval: tuple[float, float] = FULL_INTERVAL,
+    num_train_steps: int = 1000,
 ) -> Callable[[torch.Tensor, torch.Tensor], torch.Tensor]:
-    """Bind conditioning and scale: returns ``f(x_t, t) -> guided output`` for the sampling loop.
+    """Bind conditioning, scale and interval: returns ``f(x_t, t) -> guided output`` for the
+    sampling loop (``interval`` and ``num_train_steps`` as in :func:`guided_model_output`).
 
     The doubled conditioning is built once here, not at every step.
     """
+    interval = check_guidance_interval(interval)
     cond_both = None if w in (0.0, 1.0) else concat_fn(cond, null_cond)
 
     def guided(x_t: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
         return guided_model_output(
-            denoise_fn, x_t, t, cond, null_cond, w, concat_fn, cond_both=cond_both
+            denoise_fn,
+            x_t,
+            t,
+            cond,
+            null_cond,
+            w,
+            concat_fn,
+            cond_both=cond_both,
+            interval=interval,
+            num_train_steps=num_train_steps,
         )
 
     return guided
