@@ -26,6 +26,18 @@ def test_default_model_gives_300_frames_at_30_fps(pipe):
     assert (ASSETS / "cinecam-60.safetensors").stat().st_size < 30e6
 
 
+def test_shipped_cards_hold_the_measured_guidance_interval(pipe):
+    """The weights' card and the .json card agree (ship_model.py --defaults writes both)."""
+    import json
+
+    for name, interval in (("cinecam-60", (0.1, 0.9)), ("cinecam-300", (0.0, 0.95))):
+        model = pipe if name == "cinecam-60" else CameraPipeline.from_pretrained(name)
+        card = json.loads((ASSETS / f"{name}.json").read_text())
+        assert model.default_guidance_interval == interval
+        assert tuple(card["default_guidance_interval"]) == interval
+        assert "bench_guidance_interval" in card["defaults_chosen_by"]
+
+
 def test_orbit_prompt_orbits(pipe):
     from cinecam.eval.classifier import load_classifier, predict
 
