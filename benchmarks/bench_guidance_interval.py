@@ -35,7 +35,7 @@ import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from benchmarks.common import header, write_result  # noqa: E402
+from benchmarks.common import header, sample_descriptions, write_result  # noqa: E402
 
 DEFAULT_SETTINGS = ("2", "2@0,0.95", "2@0.1,0.9", "2.5@0.1,0.9", "1")
 #: a description's sentence property -> the label keys its clause names (scale / view: below)
@@ -99,14 +99,9 @@ def score(pipe, clf, prompts, labels, setting, steps: int, batch: int) -> dict:
     from cinecam.eval.classifier import predict
 
     w, interval = setting
-    out = []
-    for a in range(0, len(prompts), batch):
-        chunk = prompts[a : a + batch]
-        cond = pipe.conditioning(chunk, text_tokens=pipe.embedder.tokens(chunk))
-        gen = torch.Generator().manual_seed(a)
-        res = pipe.sample_local(cond, steps, "dpmpp", w, generator=gen, guidance_interval=interval)
-        out.append(res.local.astype(np.float64))
-    local = np.concatenate(out)
+    local = sample_descriptions(
+        pipe, prompts, batch, steps, w, cut=True, guidance_interval=interval
+    ).astype(np.float64)
     acc = attribute_accuracy(local, labels)
     row = {p: 100.0 * a["accuracy"] for p, a in acc.items() if a["count"]}
     row["counts"] = {p: a["count"] for p, a in acc.items() if a["count"]}

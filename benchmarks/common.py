@@ -224,20 +224,29 @@ def load_pipeline(spec: str, frames: int | None = None, device: str = "cpu", cac
 
 
 def sample_descriptions(
-    pipe, sentences: list[list[str]], batch: int, steps: int = 10, guidance=None, **sample_kw
+    pipe,
+    sentences: list[list[str]],
+    batch: int,
+    steps: int = 10,
+    guidance=None,
+    cut: bool = False,
+    **sample_kw,
 ):
     """(N, T, 5) local frames, one sample per description: ``steps`` DPM-Solver++ steps (10)
     at ``guidance`` (None: the model's), ``batch`` descriptions per call, the chunk starting at
     row ``a`` seeded with ``a`` (so a setting compared with another sees the same noise).
-    ``sample_kw`` goes to :meth:`cinecam.pipeline.CameraPipeline.sample_local` (e.g.
-    ``seam_filter``)."""
+    ``cut``: the descriptions are already the model's condition clauses (embedded as given,
+    not cut again by the pipeline's front end). ``sample_kw`` goes to
+    :meth:`cinecam.pipeline.CameraPipeline.sample_local` (e.g. ``seam_filter``)."""
     import numpy as np
     import torch
 
     w = pipe.default_guidance if guidance is None else guidance
     out = []
     for a in range(0, len(sentences), batch):
-        cond = pipe.conditioning(sentences[a : a + batch])
+        chunk = sentences[a : a + batch]
+        tokens = pipe.embedder.tokens(chunk) if cut else None
+        cond = pipe.conditioning(chunk, text_tokens=tokens)
         gen = torch.Generator().manual_seed(a)
         res = pipe.sample_local(cond, steps, "dpmpp", w, generator=gen, **sample_kw)
         out.append(res.local)

@@ -524,6 +524,8 @@ class CameraPipeline:
             None if ekf is None else np.repeat(ekf[None], n, 0),
             text_tokens=tokens,
         )
+        if guidance_interval is None:
+            guidance_interval = self.default_guidance_interval
         res = self.sample_local(
             cond,
             steps,
@@ -534,9 +536,6 @@ class CameraPipeline:
             keyframe_projection=keyframe_projection,
             seam_filter=seam_filter,
             guidance_interval=guidance_interval,
-        )
-        interval = list(
-            self.default_guidance_interval if guidance_interval is None else guidance_interval
         )
         out = []
         t_model = self.frames
@@ -565,7 +564,7 @@ class CameraPipeline:
                     sampler=sampler,
                     steps=steps,
                     guidance=guidance,
-                    guidance_interval=interval,
+                    guidance_interval=list(guidance_interval),
                     keyframe_mode=keyframe_mode,
                     keyframe_projection=(
                         default_window(t_model)

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 
+from cinecam.commands.generate import add_guidance_interval_arg
 from cinecam.errors import InputError
 
 
@@ -99,13 +100,7 @@ def register(subparsers) -> None:
         default=None,
         help="guidance scale for --checkpoint (default: the model's)",
     )
-    p.add_argument(
-        "--guidance-interval",
-        default=None,
-        metavar="LO,HI",
-        help="noise levels t/T at which guidance applies, e.g. 0,1 for every step "
-        "(default: the model's)",
-    )
+    add_guidance_interval_arg(p)
     p.add_argument(
         "--keyframe-mode",
         choices=("condition", "inpaint"),

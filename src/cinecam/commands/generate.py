@@ -10,6 +10,18 @@ from pathlib import Path
 SAMPLERS = ("dpmpp", "ddim", "ddpm")
 
 
+def add_guidance_interval_arg(p: argparse.ArgumentParser) -> None:
+    """``--guidance-interval LO,HI`` (generate, blend, sequence and evaluate); parsed later by
+    :func:`cinecam.diffusion.guidance.parse_guidance_interval` for a one-line error."""
+    p.add_argument(
+        "--guidance-interval",
+        default=None,
+        metavar="LO,HI",
+        help="noise levels t/T at which guidance applies, e.g. 0,1 for every step "
+        "(default: the model's)",
+    )
+
+
 def add_model_args(p: argparse.ArgumentParser) -> None:
     """Flags shared by generate, blend and sequence."""
     p.add_argument(
@@ -25,13 +37,7 @@ def add_model_args(p: argparse.ArgumentParser) -> None:
         default=None,
         help="classifier-free guidance scale (default: the model's)",
     )
-    p.add_argument(
-        "--guidance-interval",
-        default=None,
-        metavar="LO,HI",
-        help="noise levels t/T at which guidance applies, e.g. 0,1 for every step "
-        "(default: the model's)",
-    )
+    add_guidance_interval_arg(p)
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument(
         "--fps", type=float, default=30.0, help="frames per second of the output (default 30)"

@@ -124,15 +124,15 @@ def guided_model_output(
     Returns:
         Guided output (B, T, D).
     """
-    inside = None
-    if w != 1.0 and tuple(interval) != FULL_INTERVAL:
-        inside = in_interval(t, interval, num_train_steps)  # (B,)
+    if w == 1.0:
+        return denoise_fn(x_t, t, cond)
+    inside = None  # (B,) bool where the interval holds some rows but not all
+    if tuple(interval) != FULL_INTERVAL:
+        inside = in_interval(t, interval, num_train_steps)
         if not bool(inside.any()):
             return denoise_fn(x_t, t, cond)
         if bool(inside.all()):
             inside = None
-    if w == 1.0:
-        return denoise_fn(x_t, t, cond)
     if w == 0.0 and inside is None:
         return denoise_fn(x_t, t, null_cond)
     if cond_both is None:
