@@ -37,14 +37,18 @@ def cpu_name() -> str:
 
 
 def _stage_settings(meta: dict) -> dict:
-    """What differs between stages: null condition, condition tokens, peak lr, strides."""
+    """What differs between stages: null condition, condition tokens, peak lr, strides, and
+    (where a stage drew them) the high-noise share of its timesteps."""
     cfg = meta["config"]
-    return {
+    out = {
         "keyframes_in_null": cfg["denoiser"].get("keyframes_in_null", False),
         "text_clauses": cfg.get("text_clauses", "sentences"),
         "lr": cfg["train"].get("lr"),
         "smooth_strides": cfg["train"].get("smooth_strides", [1]),
     }
+    if cfg["train"].get("high_noise_share", 0.0) > 0:
+        out["high_noise"] = [cfg["train"]["high_noise_share"], cfg["train"]["high_noise_from"]]
+    return out
 
 
 def set_defaults(name: str, folder: Path, guidance=None, interval=None, why=None) -> Path:

@@ -6,8 +6,9 @@
 # (STAGE=orbit: orbits drawn 3x as often) from runs/cpu60-hold and a sixth (STAGE=clauses: a change
 # "from A to B" cut into two condition tokens) from runs/cpu60-hold; cinecam-300 a second
 # (STAGE=hold300) from runs/cpu300, a third (STAGE=long300) from runs/cpu300-hold and a fourth
-# (STAGE=clauses300, the same text front end as STAGE=clauses) from runs/cpu300-long and a fifth
-# (STAGE=more300, stage 4 continued) from the shipped cinecam-300.
+# (STAGE=clauses300, the same text front end as STAGE=clauses) from runs/cpu300-long, a fifth
+# (STAGE=more300, stage 4 continued) from the shipped stage-4 cinecam-300 and a sixth
+# (STAGE=noise300: half the timesteps from the top 5% of the schedule) from the stage-5 one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -66,6 +67,21 @@ if [ "${STAGE:-}" = more300 ]; then
     --steps "${STEPS300M:-6000}" --lr 3e-4 --seed 6 --smooth-strides 1,4,16 \
     --threads "${THREADS:-2}" --quiet $R > runs/cpu300-more.log 2>&1 &
   echo "fine-tuning in the background: tail -f runs/cpu300-more/loss.jsonl"
+  exit 0
+fi
+if [ "${STAGE:-}" = noise300 ]; then
+  # stage 6 of cinecam-300: at pure noise stage 5 ignored the text's orbit direction (an orbit's
+  # turn is readable from x_t by t / T = 0.95 on 300 frames, so uniform timesteps taught it to
+  # read x_t); half of each batch's timesteps now come from t / T in [0.95, 1). The shipped
+  # stage-5 file is copied first, as in STAGE=more300
+  [ -f runs/cinecam-300-stage5.safetensors ] \
+    || cp src/cinecam/assets/models/cinecam-300.safetensors runs/cinecam-300-stage5.safetensors
+  nohup cinecam train --config cpu --data data/paper300 --out runs/cpu300-noise \
+    --init-from runs/cinecam-300-stage5.safetensors --hold-channel --text-clauses transitions \
+    --steps "${STEPS300N:-3000}" --lr 3e-4 --seed 7 --smooth-strides 1,4,16 \
+    --high-noise-share 0.5 --high-noise-from 0.95 --threads "${THREADS:-2}" --quiet $R \
+    > runs/cpu300-noise.log 2>&1 &
+  echo "fine-tuning in the background: tail -f runs/cpu300-noise/loss.jsonl"
   exit 0
 fi
 if [ "${STAGE:-}" = orbit ]; then

@@ -168,3 +168,24 @@ def test_velocity_words_set_the_motion_length_and_the_padding_holds(pipe):
     held = [t.local for t in slow if t.motion_length < 290]
     for x in held:  # after the move: exactly the same camera
         assert np.ptp(x[-5:], axis=0).max() < 1e-9
+
+
+def test_cinecam_300_orbits_the_way_the_words_say():
+    """Stage 5 of cinecam-300 took an orbit's direction from the starting noise (the same seed
+    turned the same way whatever the text); stage 6 (high-noise timesteps) reads the words."""
+    from cinecam.eval.attributes import turn_direction
+
+    long = CameraPipeline.from_pretrained("cinecam-300")
+    got = {}
+    for way in ("clockwise", "counter-clockwise"):
+        trajs = long(
+            f"The camera orbits around the character. It turns {way}.",
+            num_samples=16,
+            steps=8,
+            generator=torch.Generator().manual_seed(0),
+        )
+        local = np.stack([t.local for t in trajs])
+        got[way] = list(turn_direction(local, ["orbit"] * 16))
+    # stage 6 here: 15 and 14 of 16; stage 5 (runs/cinecam-300-stage5.safetensors): 4 and 12
+    assert got["clockwise"].count("clockwise") >= 12, got
+    assert got["counter-clockwise"].count("counter_clockwise") >= 12, got

@@ -232,6 +232,18 @@ def test_blend_refuses(scratch, tiny_run, capsys, argv, expect):
             "--keyframe-noise",
         ),
         (
+            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--high-noise-share", "2"],
+            "--high-noise-share",
+        ),
+        (
+            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--high-noise-share", "nan"],
+            "--high-noise-share",
+        ),
+        (
+            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--high-noise-from", "1"],
+            "--high-noise-from",
+        ),
+        (
             ["train", "--config", "tiny", "--data", "d", "--out", "r", "--oversample", "orbit:3"],
             "KEY=VALUE:FACTOR",
         ),

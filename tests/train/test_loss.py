@@ -79,3 +79,31 @@ def test_strides_survive_the_checkpoint_config_and_old_configs_default_to_one():
     del old["train"]["smooth_strides"]
     assert RunConfig.from_dict(old).train.smooth_strides == (1,)
     assert dataclasses.replace(cfg.train, smooth_strides=(1,)) == get_config("tiny").train
+
+
+def test_high_noise_share_draws_from_the_top_and_share_zero_is_the_old_draw():
+    from cinecam.train.loop import sample_timesteps
+
+    # share 0 is exactly the uniform draw every earlier run made (same generator state after)
+    g1, g2 = torch.Generator().manual_seed(3), torch.Generator().manual_seed(3)
+    assert torch.equal(sample_timesteps(64, 1000, g1), torch.randint(0, 1000, (64,), generator=g2))
+    assert torch.equal(torch.rand(4, generator=g1), torch.rand(4, generator=g2))
+    # share 1: every timestep in [ceil(0.95 T), T)
+    t = sample_timesteps(5000, 1000, torch.Generator().manual_seed(0), (1.0, 0.95))
+    assert int(t.min()) >= 950 and int(t.max()) <= 999
+    # share 0.5 from 0.9: half from the top tenth, plus the uniform half's own tenth
+    t = sample_timesteps(20000, 1000, torch.Generator().manual_seed(0), (0.5, 0.9))
+    assert float((t >= 900).float().mean()) == pytest.approx(0.55, abs=0.02)
+    assert int(t.min()) == 0
+    # a start at the very top still draws a valid timestep
+    t = sample_timesteps(10, 1000, torch.Generator().manual_seed(0), (1.0, 0.9999))
+    assert bool((t == 999).all())
+
+
+def test_high_noise_settings_survive_the_checkpoint_config_and_old_configs_default_to_uniform():
+    cfg = get_config("tiny").replace_train(high_noise_share=0.5, high_noise_from=0.95)
+    back = RunConfig.from_dict(json.loads(json.dumps(cfg.to_dict())))
+    assert back.train.high_noise_share == 0.5 and back.train.high_noise_from == 0.95
+    old = cfg.to_dict()
+    del old["train"]["high_noise_share"], old["train"]["high_noise_from"]
+    assert RunConfig.from_dict(old).train.high_noise_share == 0.0

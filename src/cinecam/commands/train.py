@@ -41,6 +41,17 @@ def register(sub) -> None:
         help="draw sequences whose metadata KEY is VALUE FACTOR times as often, e.g. "
         "movement=orbit:3 (comma-separated rules multiply)",
     )
+    p.add_argument(
+        "--high-noise-share",
+        type=float,
+        help="share of training timesteps drawn from the top of the schedule (default 0: "
+        "uniform); see --high-noise-from and docs/MODEL.md",
+    )
+    p.add_argument(
+        "--high-noise-from",
+        type=float,
+        help="where that top starts, as t / T in [0, 1) (default 0.9)",
+    )
     p.add_argument("--max-steps", type=int, help="stop after this many steps in this invocation")
     p.add_argument("--checkpoint-every", type=float, help="seconds between checkpoints")
     p.add_argument(
@@ -107,6 +118,8 @@ def run(args: argparse.Namespace) -> int:
             "smooth_strides": _strides(args.smooth_strides),
             "keyframe_noise": args.keyframe_noise,
             "oversample": None if args.oversample is None else parse_oversample(args.oversample),
+            "high_noise_share": args.high_noise_share,
+            "high_noise_from": args.high_noise_from,
         }.items()
         if v is not None
     }
@@ -116,6 +129,12 @@ def run(args: argparse.Namespace) -> int:
     noise = changes.get("keyframe_noise", 0.0)
     if not (math.isfinite(noise) and noise >= 0):
         raise InputError(f"--keyframe-noise must be a finite number >= 0, got {noise}")
+    share = changes.get("high_noise_share", 0.0)
+    if not (math.isfinite(share) and 0.0 <= share <= 1.0):
+        raise InputError(f"--high-noise-share must be a number in [0, 1], got {share}")
+    start = changes.get("high_noise_from", 0.9)
+    if not (math.isfinite(start) and 0.0 <= start < 1.0):
+        raise InputError(f"--high-noise-from must be a number in [0, 1), got {start}")
     cfg = cfg.replace_train(**changes)
     if args.text_encoder:
         cfg = dataclasses.replace(cfg, text_encoder=args.text_encoder)

@@ -50,6 +50,9 @@ class TrainConfig:
         smooth_strides: frame strides k of that loss's differences x[n + k] - x[n]; stride k > 1
             is weighted ``smooth_weight / k``. Strides beyond 1 penalise slow drift (a static
             padding that creeps), which first differences barely see.
+        high_noise_share, high_noise_from: the share of training timesteps drawn uniformly
+            from the top of the schedule, t / T in [high_noise_from, 1), instead of from all of
+            it (:func:`cinecam.train.loop.sample_timesteps`); 0 = uniform, as every earlier run.
         checkpoint_every_s: seconds between checkpoints.
         sample_every: steps between sample dumps (0 = never).
         log_every: steps between loss-log lines.
@@ -70,6 +73,8 @@ class TrainConfig:
     augmentation: str = "1-to-N"
     smooth_weight: float = 2.0
     smooth_strides: tuple[int, ...] = (1,)
+    high_noise_share: float = 0.0
+    high_noise_from: float = 0.9
     checkpoint_every_s: float = 180.0
     sample_every: int = 2000
     log_every: int = 50

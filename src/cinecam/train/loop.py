@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import os
 import signal
 import threading
@@ -99,8 +100,36 @@ def prepare_data(data_dir: str | Path, cfg: RunConfig, encoder=None, cache=None)
     )
 
 
+def sample_timesteps(b: int, num_train_steps: int, g, high_noise=(0.0, 0.9)) -> torch.Tensor:
+    """(b,) training timesteps: uniform, except a share drawn from the top of the schedule.
+
+    ``high_noise = (share, start)``: each timestep is, with probability ``share``, uniform in
+    ``[ceil(start * T), T)`` instead of ``[0, T)``. Share 0 draws exactly what every earlier run
+    drew (one ``randint``, the same generator state). Why: a model of long sequences reads its
+    coarse structure off x_t already at high noise (an orbit's direction is readable from x_t at
+    t / T = 0.95 on 300 frames; the noise averages out over many frames), so uniform timesteps
+    spend little gradient on the few levels where only the text can say it, and sampling from
+    pure noise then ignores the text (docs/MODEL.md).
+    """
+    share, start = high_noise
+    t = torch.randint(0, num_train_steps, (b,), generator=g)
+    if share > 0:
+        lo = min(num_train_steps - 1, math.ceil(start * num_train_steps))
+        high = torch.randint(lo, num_train_steps, (b,), generator=g)
+        t = torch.where(torch.rand(b, generator=g) < share, high, t)
+    return t
+
+
 def diffusion_loss(
-    model, x0, cond, schedule: NoiseSchedule, prediction: str, g, smooth_weight, strides=(1,)
+    model,
+    x0,
+    cond,
+    schedule: NoiseSchedule,
+    prediction: str,
+    g,
+    smooth_weight,
+    strides=(1,),
+    high_noise=(0.0, 0.9),
 ):
     """The paper's simple loss in the chosen parameterisation, plus a smoothness term.
 
@@ -109,10 +138,10 @@ def diffusion_loss(
     frame-to-frame jitter an MSE on frames alone leaves in close-ups. Each further stride k
     of ``strides`` adds the same term on differences ``x[n + k] - x[n]`` with weight
     ``smooth_weight / k``: a slow drift of the static padding is small per frame but large
-    over k frames.
+    over k frames. Timesteps come from :func:`sample_timesteps` (``high_noise``).
     """
     b = x0.shape[0]
-    t = torch.randint(0, schedule.num_train_steps, (b,), generator=g)
+    t = sample_timesteps(b, schedule.num_train_steps, g, high_noise)
     noise = torch.randn(x0.shape, generator=g)
     x_t = schedule.q_sample(x0, t, noise)
     out = model(x_t, t, cond)
@@ -309,6 +338,7 @@ class Trainer:
                     self.g,
                     tc.smooth_weight,
                     tc.smooth_strides,
+                    (tc.high_noise_share, tc.high_noise_from),
                 )
             if not torch.isfinite(loss):
                 raise FloatingPointError(
@@ -428,6 +458,7 @@ __all__ = [
     "Trainer",
     "prepare_data",
     "diffusion_loss",
+    "sample_timesteps",
     "lr_at",
     "remove_stale_temps",
     "close_distributed",
