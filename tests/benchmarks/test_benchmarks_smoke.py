@@ -27,6 +27,7 @@ from benchmarks import (  # noqa: E402
     bench_same_keyframes,
     bench_sampling,
     bench_seams,
+    bench_text_at_noise,
     bench_training,
     bench_velocity,
     run_all,
@@ -372,3 +373,27 @@ def test_short_prompt_keeps_the_movement_and_labels_only_what_it_names(tiny_data
                 assert meta[key] == value
         named = {k for k in labels if k not in ("movement", "at")}
         assert len(named) <= 2 * 4  # at most 4 kept clauses, each naming at most two properties
+
+
+def test_bench_text_at_noise_reads_out_every_level_and_samples(tmp_path, tiny_run, tiny_dataset):
+    out = tmp_path / "tan.json"
+    argv = ["--models", str(tiny_run), "--data", str(tiny_dataset), "--n", "6", "--steps", "2"]
+    assert bench_text_at_noise.main([*argv, "--threads", "1", "--out", str(out)]) == 0
+    entry = _read(out)["models"][str(tiny_run)]
+    assert entry["n"] >= 1 and set(entry["readout"]) == {str(t) for t in bench_text_at_noise.LEVELS}
+    for row in [*entry["readout"].values(), entry["sampled"]]:
+        assert all(0.0 <= v <= 100.0 for v in row.values())
+
+
+def test_text_at_noise_flips_only_the_direction_clause(tiny_dataset):
+    from cinecam.data.dataset import load_dataset
+
+    meta = load_dataset(tiny_dataset).meta
+    idx, own, flipped = bench_text_at_noise.orbit_descriptions(meta, 5)
+    assert idx and all(meta[i]["movement"] == "orbit" for i in idx)
+    for i, a, b in zip(idx, own, flipped):
+        assert a != b and bench_text_at_noise.FLIP[meta[i]["direction"]] in b
+        # every other sentence is kept, in order
+        direction = meta[i]["sentence_properties"].index("direction")
+        kept = [s for k, s in enumerate(meta[i]["sentences"]) if k != direction]
+        assert all(bench_text_at_noise._sentence(s) in b for s in kept)
