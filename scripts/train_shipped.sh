@@ -8,7 +8,8 @@
 # (STAGE=hold300) from runs/cpu300, a third (STAGE=long300) from runs/cpu300-hold and a fourth
 # (STAGE=clauses300, the same text front end as STAGE=clauses) from runs/cpu300-long, a fifth
 # (STAGE=more300, stage 4 continued) from the shipped stage-4 cinecam-300 and a sixth
-# (STAGE=noise300: half the timesteps from the top 5% of the schedule) from the stage-5 one.
+# (STAGE=noise300: half the timesteps from the top 5% of the schedule) from the stage-5 one and
+# a seventh (STAGE=settle300: a fifth of them, at a lower peak) from the stage-6 one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -82,6 +83,19 @@ if [ "${STAGE:-}" = noise300 ]; then
     --high-noise-share 0.5 --high-noise-from 0.95 --threads "${THREADS:-2}" --quiet $R \
     > runs/cpu300-noise.log 2>&1 &
   echo "fine-tuning in the background: tail -f runs/cpu300-noise/loss.jsonl"
+  exit 0
+fi
+if [ "${STAGE:-}" = settle300 ]; then
+  # stage 7 of cinecam-300: stage 6 read the direction from the words but lost start-view
+  # precision; 2,000 steps more at peak lr 2e-4 with a fifth of the timesteps from the top 5%
+  [ -f runs/cinecam-300-stage6.safetensors ] \
+    || cp src/cinecam/assets/models/cinecam-300.safetensors runs/cinecam-300-stage6.safetensors
+  nohup cinecam train --config cpu --data data/paper300 --out runs/cpu300-settle \
+    --init-from runs/cinecam-300-stage6.safetensors --hold-channel --text-clauses transitions \
+    --steps "${STEPS300S:-2000}" --lr 2e-4 --seed 8 --smooth-strides 1,4,16 \
+    --high-noise-share 0.2 --high-noise-from 0.95 --threads "${THREADS:-2}" --quiet $R \
+    > runs/cpu300-settle.log 2>&1 &
+  echo "fine-tuning in the background: tail -f runs/cpu300-settle/loss.jsonl"
   exit 0
 fi
 if [ "${STAGE:-}" = orbit ]; then
