@@ -129,13 +129,12 @@ def run(args: argparse.Namespace) -> int:
     noise = changes.get("keyframe_noise", 0.0)
     if not (math.isfinite(noise) and noise >= 0):
         raise InputError(f"--keyframe-noise must be a finite number >= 0, got {noise}")
-    share = changes.get("high_noise_share", 0.0)
+    cfg = cfg.replace_train(**changes)
+    share, start = cfg.train.high_noise_share, cfg.train.high_noise_from
     if not (math.isfinite(share) and 0.0 <= share <= 1.0):
         raise InputError(f"--high-noise-share must be a number in [0, 1], got {share}")
-    start = changes.get("high_noise_from", 0.9)
     if not (math.isfinite(start) and 0.0 <= start < 1.0):
         raise InputError(f"--high-noise-from must be a number in [0, 1), got {start}")
-    cfg = cfg.replace_train(**changes)
     if args.text_encoder:
         cfg = dataclasses.replace(cfg, text_encoder=args.text_encoder)
     if args.hold_channel:
