@@ -13,7 +13,9 @@ how a prompt is cut, the prompt is also run cut without that rule ("without ..."
 - the pan rule: "pans from left to right" names a direction ("pans to the right"); without it
   the cut reads "From left." / "to right." as a start and an end view;
 - the movement rule: a clause that names the movement and a change ("pushes in from a long
-  shot to a close-up") is cut in three; without it the movement stays in the start clause.
+  shot to a close-up") is cut in three; without it the movement stays in the start clause;
+- the end rule: a movement that names only its end framing ("pushes in to a close-up") is cut
+  into the movement and "to a close-up."; whole, it reads as a shot held on that framing.
 
 Writes benchmarks/results/prompt_cuts.json.
 """
@@ -67,9 +69,15 @@ PROMPTS = (
         "frame",
         {**_QUICK, "velocity": "slow"},
     ),
+    ("The camera pushes in to a close-up.", {"movement": "push_in", "scale_end": "close_up"}),
+    ("The camera pulls out to a long shot.", {"movement": "pull_out", "scale_end": "long"}),
 )
 #: the rules of text.clauses a row can be cut without: name -> module attribute
-RULES = {"the pan rule": ("_PAN_FROM_TO",), "the movement rule": ("_MOVEMENT_HEAD",)}
+RULES = {
+    "the pan rule": ("_PAN_FROM_TO",),
+    "the movement rule": ("_MOVEMENT_HEAD",),
+    "the end rule": ("_MOVEMENT_TO",),
+}
 
 
 def clauses_without(pipe, prompt: str, rule: str) -> list[str]:

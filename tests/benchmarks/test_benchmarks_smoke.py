@@ -294,6 +294,9 @@ def test_prompt_cuts_without_a_rule_is_the_cut_before_it():
         "From a long shot.",
         "to a close-up.",
     ]
+    end = "The camera pushes in to a close-up."
+    assert front.prompt_clauses(end) == ["The camera pushes in.", "to a close-up."]
+    assert bench_prompt_cuts.clauses_without(front, end, "the end rule") == [end]
 
 
 def test_bench_attribute_steps_scores_every_setting(tmp_path, tiny_run, tiny_dataset):
@@ -392,8 +395,8 @@ def test_text_at_noise_flips_only_the_direction_clause(tiny_dataset):
     idx, own, flipped = bench_text_at_noise.orbit_descriptions(meta, 5)
     assert idx and all(meta[i]["movement"] == "orbit" for i in idx)
     for i, a, b in zip(idx, own, flipped):
-        assert a != b and bench_text_at_noise.FLIP[meta[i]["direction"]] in b
-        # every other sentence is kept, in order
+        assert a == meta[i]["sentences"] and len(b) == len(a)
+        # only the direction sentence differs, and it names the other way
         direction = meta[i]["sentence_properties"].index("direction")
-        kept = [s for k, s in enumerate(meta[i]["sentences"]) if k != direction]
-        assert all(bench_text_at_noise._sentence(s) in b for s in kept)
+        assert [k for k in range(len(a)) if a[k] != b[k]] == [direction]
+        assert b[direction] == bench_text_at_noise.FLIP[meta[i]["direction"]]

@@ -40,6 +40,11 @@ from cinecam.text.clauses import CLAUSE_MODES, condition_clauses, split_transiti
             ["The camera pushes in.", "From a long shot.", "to a close-up."],
         ),
         ("Orbit from the front to the left side", ["Orbit", "From the front", "to the left side"]),
+        # a movement that names only its end framing: the movement, then the end
+        ("The camera pushes in to a close-up.", ["The camera pushes in.", "to a close-up."]),
+        ("slow push in into an extreme close-up", ["slow push in", "to an extreme close-up"]),
+        ("The camera pulls back to a wide shot.", ["The camera pulls back.", "to a wide shot."]),
+        ("It dollies in to a MCU", ["It dollies in", "to a MCU"]),
         (
             "The shot starts on a head-and-shoulders shot and ends on a CU.",
             ["The shot starts on a head-and-shoulders shot.", "ends on a CU."],
@@ -60,6 +65,8 @@ def test_changes_are_cut_in_two(clause, parts):
         "The actor sits in the central third, left to right.",
         "It begins as a head-and-shoulders shot.",
         "The camera pushes in to the person.",
+        "The camera moves closer to the character.",
+        "The camera orbits to the back.",
     ],
 )
 def test_other_clauses_stay_whole(clause):

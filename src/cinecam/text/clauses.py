@@ -61,6 +61,17 @@ _MOVEMENT_HEAD = re.compile(
     flags=re.IGNORECASE,
 )
 
+# A user's "The camera pushes in to a close-up": a movement and the framing it ends on in one
+# clause, with no start. Whole, the model read it as a shot held on that framing (a push-in "to a
+# close-up" started on one); the captions say the end in a clause of its own ("to a close-up.").
+_MOVEMENT_TO = re.compile(
+    r"^(?P<m>.*\b(?:push(?:es|ing)?\s+in|pull(?:s|ing)?\s+(?:out|back)|dolly|dollies|"
+    r"dollying|track(?:s|ing)?\s+(?:in|out)|zoom(?:s|ing)?(?:\s+(?:in|out))?|"
+    r"mov(?:e|es|ing)\s+(?:in|out|closer|away|back))\b[\w\s-]*?)\s+(?:in)?to\s+"
+    r"(?P<b>(?:an?|the)\s+[\w\s-]*?\b(?:shot|close-?up|closeup|ECU|MCU|CU|ELS|LS|MS|wide))$",
+    flags=re.IGNORECASE,
+)
+
 
 # A user's "The camera pans from left to right": for a pan, "from left to right" names the way
 # the view turns (the captions' "It pans to the right."), not a start and an end view; without
@@ -104,7 +115,9 @@ def split_transition(clause: str) -> list[str]:
     The parts keep the clause's final punctuation. A user's clause that also names the movement
     ("The camera pushes in from a long shot to a close-up.") gives three: the movement, the
     start, the end; no training caption does (the captions state each property in its own
-    sentence), which a test checks. Sentences that merely contain "to"
+    sentence), which a test checks. A movement that names only where it ends ("The camera pushes
+    in to a close-up.") gives two: the movement and "to a close-up.". Sentences that merely
+    contain "to"
     ("The camera pans to the left.", "It turns to follow him.") have no "from" or leading
     framing and are left alone.
 
@@ -118,6 +131,8 @@ def split_transition(clause: str) -> list[str]:
         ['The camera moves from a long shot.', 'to a close-up.']
         >>> split_transition("We begin from behind and finish from the front.")
         ['We begin from behind.', 'finish from the front.']
+        >>> split_transition("The camera pushes in to a close-up.")
+        ['The camera pushes in.', 'to a close-up.']
         >>> split_transition("The camera pans to the left.")
         ['The camera pans to the left.']
     """
@@ -137,6 +152,9 @@ def split_transition(clause: str) -> list[str]:
                 f = head.group("f")
                 return [head.group("m").strip() + end, f[0].upper() + f[1:] + end, lead + b + end]
             return [a + end, lead + b + end]
+    move = _MOVEMENT_TO.match(body)
+    if move:
+        return [move.group("m").strip() + end, "to " + move.group("b").strip() + end]
     return [clause]
 
 
