@@ -40,27 +40,26 @@ FLIP = {"clockwise": "It turns counter-clockwise.", "counter_clockwise": "It tur
 OTHER = {"clockwise": "counter_clockwise", "counter_clockwise": "clockwise"}
 
 
-def orbit_descriptions(meta: list[dict], n: int) -> tuple[list[int], list[str], list[str]]:
-    """Indices of the first ``n`` orbits with one direction clause, their descriptions, and the
-    same descriptions with that clause flipped."""
+def orbit_descriptions(
+    meta: list[dict], n: int
+) -> tuple[list[int], list[list[str]], list[list[str]]]:
+    """Indices of the first ``n`` orbits with one direction clause, their descriptions (sentence
+    lists, as the evaluator feeds them to the pipeline), and the same descriptions with that
+    clause flipped."""
     idx, own, flipped = [], [], []
     for i, m in enumerate(meta):
         props = m.get("sentence_properties") or []
         if m.get("movement") != "orbit" or props.count("direction") != 1:
             continue
-        sents = m["sentences"]
-        alt = [FLIP[m["direction"]] if p == "direction" else s for s, p in zip(sents, props)]
+        sents = list(m["sentences"])
         idx.append(i)
-        own.append(" ".join(_sentence(s) for s in sents))
-        flipped.append(" ".join(_sentence(s) for s in alt))
+        own.append(sents)
+        flipped.append(
+            [FLIP[m["direction"]] if p == "direction" else s for s, p in zip(sents, props)]
+        )
         if len(idx) == n:
             break
     return idx, own, flipped
-
-
-def _sentence(s: str) -> str:
-    s = s.strip()
-    return s if s.endswith((".", "!", "?")) else s + "."
 
 
 def readout(pipe, x0: torch.Tensor, cond, t: int, noise: torch.Tensor) -> np.ndarray:
@@ -91,8 +90,7 @@ def measure(pipe, data: str, n: int, steps: int, seed: int) -> dict:
     other = np.array([OTHER[w] for w in want], dtype=object)
     conds = {}
     for tag, texts in (("own", own), ("flipped", flipped)):
-        clauses = [pipe.prompt_clauses(t) for t in texts]
-        conds[tag] = pipe.conditioning(clauses, text_tokens=pipe.embedder.tokens(clauses))
+        conds[tag] = pipe.conditioning(texts)
     local = np.asarray(ds.local)[idx]
     x0 = torch.as_tensor(pipe.normaliser.encode(local), dtype=torch.float32)
     if pipe.config.denoiser.hold_channel:

@@ -38,7 +38,7 @@ def cpu_name() -> str:
 
 def _stage_settings(meta: dict) -> dict:
     """What differs between stages: null condition, condition tokens, peak lr, strides, and
-    (where a stage drew them) the high-noise share of its timesteps."""
+    (where a stage set them) the high-noise share of its timesteps and its start weight."""
     cfg = meta["config"]
     out = {
         "keyframes_in_null": cfg["denoiser"].get("keyframes_in_null", False),
@@ -48,6 +48,8 @@ def _stage_settings(meta: dict) -> dict:
     }
     if cfg["train"].get("high_noise_share", 0.0) > 0:
         out["high_noise"] = [cfg["train"]["high_noise_share"], cfg["train"]["high_noise_from"]]
+    if cfg["train"].get("start_weight", 0.0) > 0:
+        out["start_weight"] = cfg["train"]["start_weight"]
     return out
 
 

@@ -9,7 +9,9 @@
 # (STAGE=clauses300, the same text front end as STAGE=clauses) from runs/cpu300-long, a fifth
 # (STAGE=more300, stage 4 continued) from the shipped stage-4 cinecam-300 and a sixth
 # (STAGE=noise300: half the timesteps from the top 5% of the schedule) from the stage-5 one and
-# a seventh (STAGE=settle300: a fifth of them, at a lower peak) from the stage-6 one.
+# a seventh (STAGE=settle300: a fifth of them, at a lower peak) from the stage-6 one and an eighth
+# (STAGE=start300: the first frames weighted more, where a prompt names the start framing) from
+# the stage-7 one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -96,6 +98,19 @@ if [ "${STAGE:-}" = settle300 ]; then
     --high-noise-share 0.2 --high-noise-from 0.95 --threads "${THREADS:-2}" --quiet $R \
     > runs/cpu300-settle.log 2>&1 &
   echo "fine-tuning in the background: tail -f runs/cpu300-settle/loss.jsonl"
+  exit 0
+fi
+if [ "${STAGE:-}" = start300 ]; then
+  # stage 8 of cinecam-300: stage 7 started push-ins too far away (its start framing is one frame,
+  # its end framing the whole held padding); 3,000 steps with the first 15 frames weighted more
+  [ -f runs/cinecam-300-stage7.safetensors ] \
+    || cp src/cinecam/assets/models/cinecam-300.safetensors runs/cinecam-300-stage7.safetensors
+  nohup cinecam train --config cpu --data data/paper300 --out runs/cpu300-start \
+    --init-from runs/cinecam-300-stage7.safetensors --hold-channel --text-clauses transitions \
+    --steps "${STEPS300S:-3000}" --lr 2e-4 --seed 9 --smooth-strides 1,4,16 \
+    --high-noise-share 0.2 --high-noise-from 0.95 --start-weight 8 --threads "${THREADS:-2}" \
+    --quiet $R > runs/cpu300-start.log 2>&1 &
+  echo "fine-tuning in the background: tail -f runs/cpu300-start/loss.jsonl"
   exit 0
 fi
 if [ "${STAGE:-}" = orbit ]; then

@@ -244,6 +244,14 @@ def test_blend_refuses(scratch, tiny_run, capsys, argv, expect):
             "--high-noise-from",
         ),
         (
+            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--start-weight", "-1"],
+            "--start-weight",
+        ),
+        (
+            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--start-weight", "inf"],
+            "--start-weight",
+        ),
+        (
             ["train", "--config", "tiny", "--data", "d", "--out", "r", "--oversample", "orbit:3"],
             "KEY=VALUE:FACTOR",
         ),

@@ -24,12 +24,22 @@ class Fixed(torch.nn.Module):
         return self.out
 
 
-def _loss(err, strides, smooth_weight=2.0, x0=None):
+def _loss(err, strides, smooth_weight=2.0, x0=None, frame_weights=None):
     x0 = torch.zeros(4, F_, C_) if x0 is None else x0
     schedule = NoiseSchedule.from_config(ScheduleConfig(kind="cosine"))
     g = torch.Generator().manual_seed(0)
     return float(
-        diffusion_loss(Fixed(x0, err), x0, None, schedule, "x0", g, smooth_weight, strides)
+        diffusion_loss(
+            Fixed(x0, err),
+            x0,
+            None,
+            schedule,
+            "x0",
+            g,
+            smooth_weight,
+            strides,
+            frame_weights=frame_weights,
+        )
     )
 
 
@@ -107,3 +117,35 @@ def test_high_noise_settings_survive_the_checkpoint_config_and_old_configs_defau
     old = cfg.to_dict()
     del old["train"]["high_noise_share"], old["train"]["high_noise_from"]
     assert RunConfig.from_dict(old).train.high_noise_share == 0.0
+
+
+def test_start_weight_weighs_the_first_frames_and_zero_is_the_old_loss():
+    from cinecam.train.loop import start_frame_weights
+
+    assert start_frame_weights(300, 0.0) is None  # every earlier run's loss
+    w = start_frame_weights(300, 8.0)
+    assert w.shape == (300,) and float(w.mean()) == pytest.approx(1.0, rel=1e-6)
+    # the ramp covers the first 15 frames (a 20th), frame 0 weighs 9 times a later frame
+    assert float(w[0] / w[20]) == pytest.approx(9.0, rel=1e-5)
+    assert float(w[14] / w[20]) > 1.0 and float(w[15]) == pytest.approx(float(w[299]))
+    assert bool((w[1:16] <= w[:15]).all())
+    assert float(start_frame_weights(60, 8.0)[0] / start_frame_weights(60, 8.0)[10]) == 9.0
+    # an error on frame 0 costs more than the same error on a held frame; uniform weights
+    # reproduce the plain MSE
+    w60 = start_frame_weights(F_, 8.0)
+    early, late = torch.zeros(4, F_, C_), torch.zeros(4, F_, C_)
+    early[:, 0], late[:, 40] = 0.3, 0.3
+    assert _loss(early, (1,), 0.0, frame_weights=w60) > 5 * _loss(
+        late, (1,), 0.0, frame_weights=w60
+    )
+    err = 0.1 * torch.randn(4, F_, C_, generator=torch.Generator().manual_seed(5))
+    assert _loss(err, (1, 4), frame_weights=torch.ones(F_)) == pytest.approx(_loss(err, (1, 4)))
+
+
+def test_start_weight_survives_the_checkpoint_config_and_old_configs_default_to_zero():
+    cfg = get_config("tiny").replace_train(start_weight=8.0)
+    back = RunConfig.from_dict(json.loads(json.dumps(cfg.to_dict())))
+    assert back.train.start_weight == 8.0
+    old = cfg.to_dict()
+    del old["train"]["start_weight"]
+    assert RunConfig.from_dict(old).train.start_weight == 0.0

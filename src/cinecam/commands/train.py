@@ -52,6 +52,12 @@ def register(sub) -> None:
         type=float,
         help="where that top starts, as t / T in [0, 1) (default 0.9)",
     )
+    p.add_argument(
+        "--start-weight",
+        type=float,
+        help="extra loss weight on the first frames (a 20th of the shot), where a prompt names "
+        "the start framing (default 0: every frame alike); see docs/MODEL.md",
+    )
     p.add_argument("--max-steps", type=int, help="stop after this many steps in this invocation")
     p.add_argument("--checkpoint-every", type=float, help="seconds between checkpoints")
     p.add_argument(
@@ -120,6 +126,7 @@ def run(args: argparse.Namespace) -> int:
             "oversample": None if args.oversample is None else parse_oversample(args.oversample),
             "high_noise_share": args.high_noise_share,
             "high_noise_from": args.high_noise_from,
+            "start_weight": args.start_weight,
         }.items()
         if v is not None
     }
@@ -135,6 +142,10 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--high-noise-share must be a number in [0, 1], got {share}")
     if not (math.isfinite(start) and 0.0 <= start < 1.0):
         raise InputError(f"--high-noise-from must be a number in [0, 1), got {start}")
+    if not (math.isfinite(cfg.train.start_weight) and cfg.train.start_weight >= 0):
+        raise InputError(
+            f"--start-weight must be a finite number >= 0, got {cfg.train.start_weight}"
+        )
     if args.text_encoder:
         cfg = dataclasses.replace(cfg, text_encoder=args.text_encoder)
     if args.hold_channel:

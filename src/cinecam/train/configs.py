@@ -53,6 +53,9 @@ class TrainConfig:
         high_noise_share, high_noise_from: the share of training timesteps drawn uniformly
             from the top of the schedule, t / T in [high_noise_from, 1), instead of from all of
             it (:func:`cinecam.train.loop.sample_timesteps`); 0 = uniform, as every earlier run.
+        start_weight: extra loss weight on the first frames, where a prompt's start framing is
+            named (:func:`cinecam.train.loop.start_frame_weights`); 0 = every frame alike, as
+            every earlier run.
         checkpoint_every_s: seconds between checkpoints.
         sample_every: steps between sample dumps (0 = never).
         log_every: steps between loss-log lines.
@@ -75,6 +78,7 @@ class TrainConfig:
     smooth_strides: tuple[int, ...] = (1,)
     high_noise_share: float = 0.0
     high_noise_from: float = 0.9
+    start_weight: float = 0.0
     checkpoint_every_s: float = 180.0
     sample_every: int = 2000
     log_every: int = 50

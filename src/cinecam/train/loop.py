@@ -120,6 +120,25 @@ def sample_timesteps(b: int, num_train_steps: int, g, high_noise=(0.0, 0.9)) -> 
     return t
 
 
+def start_frame_weights(frames: int, start_weight: float) -> torch.Tensor | None:
+    """(frames,) loss weight per frame: ``1 + start_weight * max(0, 1 - f / K)`` over the
+    first K = max(1, frames // 20) frames, 1 elsewhere, scaled to mean 1 (None when the weight
+    is 0: every frame alike, as every earlier run).
+
+    Why: a prompt names the start framing (scale, view, angle) of one frame, frame 0, and the
+    end framing of every frame of the held padding after the move. A fast 300-frame push-in
+    holds its end for about 200 frames, so a uniform loss weighs the end pose some hundred times
+    more than the start, and the shipped ``cinecam-300`` started push-ins too far away
+    (docs/MODEL.md, "The start pose").
+    """
+    if start_weight == 0:
+        return None
+    k = max(1, frames // 20)
+    f = torch.arange(frames, dtype=torch.float32)
+    w = 1.0 + start_weight * torch.clamp(1.0 - f / k, min=0.0)
+    return w / w.mean()
+
+
 def diffusion_loss(
     model,
     x0,
@@ -130,6 +149,7 @@ def diffusion_loss(
     smooth_weight,
     strides=(1,),
     high_noise=(0.0, 0.9),
+    frame_weights: torch.Tensor | None = None,
 ):
     """The paper's simple loss in the chosen parameterisation, plus a smoothness term.
 
@@ -139,13 +159,20 @@ def diffusion_loss(
     of ``strides`` adds the same term on differences ``x[n + k] - x[n]`` with weight
     ``smooth_weight / k``: a slow drift of the static padding is small per frame but large
     over k frames. Timesteps come from :func:`sample_timesteps` (``high_noise``).
+    ``frame_weights`` (T,) weighs the frames of the first term (:func:`start_frame_weights`;
+    None: uniform).
     """
     b = x0.shape[0]
     t = sample_timesteps(b, schedule.num_train_steps, g, high_noise)
     noise = torch.randn(x0.shape, generator=g)
     x_t = schedule.q_sample(x0, t, noise)
     out = model(x_t, t, cond)
-    loss = F.mse_loss(out, training_target(x0, noise, t, schedule, prediction))
+    target = training_target(x0, noise, t, schedule, prediction)
+    if frame_weights is None:
+        loss = F.mse_loss(out, target)
+    else:
+        w = frame_weights.to(out.device, out.dtype)[None, :, None]
+        loss = ((out - target).pow(2) * w).mean()
     if smooth_weight > 0:
         pred_x0 = model_predictions(out, x_t, t, schedule, prediction).pred_x0
         err = pred_x0 - x0
@@ -197,6 +224,7 @@ class Trainer:
             foreach=True,
         )
         self.schedule = NoiseSchedule.from_config(cfg.diffusion.schedule)
+        self.frame_weights = start_frame_weights(cfg.denoiser.frames, cfg.train.start_weight)
         self.g = torch.Generator().manual_seed(cfg.train.seed * 1000 + self.rank)
         self.step = 0
         self.elapsed = 0.0
@@ -339,6 +367,7 @@ class Trainer:
                     tc.smooth_weight,
                     tc.smooth_strides,
                     (tc.high_noise_share, tc.high_noise_from),
+                    self.frame_weights,
                 )
             if not torch.isfinite(loss):
                 raise FloatingPointError(
