@@ -11,7 +11,8 @@ scored like the evaluator. For the scale misses it also reports the relative ove
 the requested range (:func:`cinecam.eval.attributes.scale_overshoot`): the median, and the
 share of misses within 10% of the range (a camera just across a boundary) and beyond 50% (a
 different shot size). Per movement, the scale-start and view-start accuracy show where the
-misses are.
+misses are, and the share of first frames beyond the start scale's range on either side which
+way they go.
 
 Prints a table and writes benchmarks/results/attribute_steps.json. No figure is asserted.
 """
@@ -51,18 +52,27 @@ def miss_report(local: np.ndarray, meta: list[dict]) -> dict:
 
 
 def by_movement(local: np.ndarray, meta: list[dict]) -> dict:
-    """scale_start and view_start accuracy (%) for each movement, and direction for those
-    that name one (pans, orbits)."""
+    """scale_start and view_start accuracy (%) for each movement, the share (%) whose first
+    frame is farther than the requested start scale (``start_too_far``) or nearer
+    (``start_too_near``), and direction for those that name one (pans, orbits)."""
+    from cinecam.data.synthetic.properties import SCALES
     from cinecam.eval.attributes import attribute_accuracy
 
+    d0 = np.linalg.norm(local[:, 0, :3], axis=-1)
     out = {}
     for mv in sorted({m["movement"] for m in meta}):
         rows = [i for i, m in enumerate(meta) if m["movement"] == mv]
         acc = attribute_accuracy(local[rows], [meta[i] for i in rows])
+        named = [i for i in rows if meta[i].get("scale_start")]
+        lo = np.array([SCALES[meta[i]["scale_start"]][0] for i in named])
+        hi = np.array([SCALES[meta[i]["scale_start"]][1] for i in named])
         out[mv] = {
             "n": len(rows),
             **{k: 100.0 * acc[k]["accuracy"] for k in ("scale_start", "view_start")},
         }
+        if named:
+            out[mv]["start_too_far"] = 100.0 * float(np.mean(d0[named] > hi))
+            out[mv]["start_too_near"] = 100.0 * float(np.mean(d0[named] < lo))
         if acc["direction"]["count"]:
             out[mv]["direction"] = 100.0 * acc["direction"]["accuracy"]
     return out

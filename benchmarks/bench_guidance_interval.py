@@ -129,6 +129,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=0, help="seed of the short prompts' draw")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--out", default="benchmarks/results/guidance_interval.json")
+    ap.add_argument(
+        "--key",
+        help="the entry's name in --out (default: --model); e.g. 'cinecam-300 stage 7' for the "
+        "weights of an earlier stage, kept beside the shipped model's entry",
+    )
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
     settings = [(s, parse_setting(s)) for s in args.settings]
@@ -163,8 +168,9 @@ def main(argv: list[str] | None = None) -> int:
     result = json.loads(out.read_text()) if out.exists() else {}
     models = result.get("models", {})
     top = header("guidance interval", argv if argv is not None else sys.argv[1:])
-    models[args.model] = {
+    models[args.key or args.model] = {
         **{k: top[k] for k in ("date", "command", "machine")},
+        "model": args.model,
         "data": args.data,
         "n": n,
         "steps": args.steps,

@@ -311,6 +311,10 @@ def test_bench_attribute_steps_scores_every_setting(tmp_path, tiny_run, tiny_dat
         m = row["scale_misses"]["scale_start"]
         assert 0 <= m["misses"] <= row["counts"]["scale_start"]
         assert sum(v["n"] for v in row["by_movement"].values()) == 12
+        for v in row["by_movement"].values():
+            # a first frame out of range is a scale-start miss (a static shot can also miss later)
+            assert min(v["start_too_far"], v["start_too_near"]) >= 0.0
+            assert v["start_too_far"] + v["start_too_near"] <= 100.0 - v["scale_start"] + 1e-6
 
 
 def test_bench_clause_probe_smoke(tmp_path, tiny_dataset, embedding_cache, monkeypatch):
@@ -354,6 +358,12 @@ def test_bench_guidance_interval_scores_both_prompt_sets(tmp_path, tiny_run, tin
         assert 0.0 <= full["movement"] <= 100.0 and 0.0 <= short["attribute_mean"] <= 100.0
         # a short prompt names fewer properties than its full description
         assert sum(short["counts"].values()) < sum(full["counts"].values())
+    # --key keeps a second entry of the same weights beside the first
+    argv[argv.index("--settings") + 1 : argv.index("--threads")] = ["2"]
+    assert bench_guidance_interval.main([*argv, "--key", "tiny earlier stage"]) == 0
+    models = _read(out)["models"]
+    assert set(models) == {str(tiny_run), "tiny earlier stage"}
+    assert models["tiny earlier stage"]["model"] == str(tiny_run)
 
 
 def test_short_prompt_keeps_the_movement_and_labels_only_what_it_names(tiny_dataset):

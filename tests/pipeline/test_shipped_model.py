@@ -172,7 +172,7 @@ def test_velocity_words_set_the_motion_length_and_the_padding_holds(pipe):
 
 def test_cinecam_300_orbits_the_way_the_words_say():
     """Stage 5 of cinecam-300 took an orbit's direction from the starting noise (the same seed
-    turned the same way whatever the text); stages 6 and 7 (high-noise timesteps) read the words."""
+    turned the same way whatever the text); stages 6 to 8 (high-noise timesteps) read the words."""
     from cinecam.eval.attributes import turn_direction
 
     long = CameraPipeline.from_pretrained("cinecam-300")
@@ -186,7 +186,25 @@ def test_cinecam_300_orbits_the_way_the_words_say():
         )
         local = np.stack([t.local for t in trajs])
         got[way] = list(turn_direction(local, ["orbit"] * 16))
-    # stage 7 (shipped): 14 and 11 of 16; stage 6: 15 and 14; stage 5 (which went the way the
-    # noise said; runs/cinecam-300-stage5.safetensors): 4 and 12
+    # stage 8 (shipped): 13 and 14 of 16; stage 7: 14 and 11; stage 6: 15 and 14; stage 5 (which
+    # went the way the noise said; runs/cinecam-300-stage5.safetensors): 4 and 12
     right = got["clockwise"].count("clockwise"), got["counter-clockwise"].count("counter_clockwise")
     assert min(right) >= 9 and sum(right) >= 22, got
+
+
+def test_cinecam_300_push_in_starts_on_the_named_framing():
+    """Stage 7 of cinecam-300 started push-ins too far away: a prompt names the start framing in
+    one frame and the end framing in the whole held padding. Stage 8 weighs the first frames
+    more in its loss (``--start-weight 8``)."""
+    long = CameraPipeline.from_pretrained("cinecam-300")
+
+    def starts(prompt: str) -> np.ndarray:
+        trajs = long(prompt, num_samples=16, steps=8, generator=torch.Generator().manual_seed(1))
+        return np.array([np.linalg.norm(t.local[0, :3]) for t in trajs])
+
+    far = starts("The camera pushes in from a long shot to a close-up.")
+    mid = starts("The camera pushes in. The camera moves from a medium shot to a close-up.")
+    # stage 8 (shipped): 14 of 16 on a long shot (1.2-2 h) and 15 on a medium one (0.6-1.2 h);
+    # stage 7 (runs/cinecam-300-stage7.safetensors): 4 and 11, a median first distance of 2.11
+    assert np.sum((far >= 1.2) & (far <= 2.0)) >= 12, far
+    assert np.sum((mid >= 0.6) & (mid <= 1.2)) >= 12, mid
