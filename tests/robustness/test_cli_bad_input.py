@@ -215,6 +215,11 @@ def test_blend_refuses(scratch, tiny_run, capsys, argv, expect):
         (["train", "--config", "tiny", "--data", "folder", "--out", "r"], "not a cinecam dataset"),
         (["train", "--config", "tiny", "--data", "d", "--out", "exists.json"], "not a folder"),
         (["train", "--config", "tiny", "--data", "d", "--out", "r", "--steps", "0"], "--steps"),
+        (["train", "--config", "tiny", "--data", "d", "--out", "r", "--lr", "0"], "--lr"),
+        (
+            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--batch-size", "-3"],
+            "--batch-size",
+        ),
         (
             ["train", "--config", "tiny", "--data", "d", "--out", "r", "--smooth-strides", "1,0"],
             "--smooth-strides",

@@ -101,7 +101,6 @@ def _strides(text: str | None) -> tuple[int, ...] | None:
 
 def run(args: argparse.Namespace) -> int:
     import dataclasses
-    import math
     from pathlib import Path
 
     import torch
@@ -109,7 +108,7 @@ def run(args: argparse.Namespace) -> int:
 
     from cinecam.errors import InputError
     from cinecam.train.batching import parse_oversample
-    from cinecam.train.configs import get_config
+    from cinecam.train.configs import get_config, train_value_problem
     from cinecam.train.loop import CHECKPOINT_NAME, Trainer, close_distributed, prepare_data
 
     cfg = get_config(args.config)
@@ -130,22 +129,11 @@ def run(args: argparse.Namespace) -> int:
         }.items()
         if v is not None
     }
-    for key in ("steps", "batch_size"):
-        if key in changes and changes[key] <= 0:
-            raise InputError(f"--{key.replace('_', '-')} must be positive")
-    noise = changes.get("keyframe_noise", 0.0)
-    if not (math.isfinite(noise) and noise >= 0):
-        raise InputError(f"--keyframe-noise must be a finite number >= 0, got {noise}")
+    for key, value in changes.items():  # the config's own rules, named by their flags
+        must = train_value_problem(key, value)
+        if must:
+            raise InputError(f"--{key.replace('_', '-')} must be {must}, got {value}")
     cfg = cfg.replace_train(**changes)
-    share, start = cfg.train.high_noise_share, cfg.train.high_noise_from
-    if not (math.isfinite(share) and 0.0 <= share <= 1.0):
-        raise InputError(f"--high-noise-share must be a number in [0, 1], got {share}")
-    if not (math.isfinite(start) and 0.0 <= start < 1.0):
-        raise InputError(f"--high-noise-from must be a number in [0, 1), got {start}")
-    if not (math.isfinite(cfg.train.start_weight) and cfg.train.start_weight >= 0):
-        raise InputError(
-            f"--start-weight must be a finite number >= 0, got {cfg.train.start_weight}"
-        )
     if args.text_encoder:
         cfg = dataclasses.replace(cfg, text_encoder=args.text_encoder)
     if args.hold_channel:

@@ -7,6 +7,8 @@ hyperparameters (no duplication between train and generate).
 from __future__ import annotations
 
 import dataclasses
+import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from cinecam.diffusion.schedules import ScheduleConfig
@@ -20,6 +22,38 @@ class DiffusionSettings:
 
     schedule: ScheduleConfig = field(default_factory=ScheduleConfig)
     prediction: str = "x0"
+
+
+def _whole(v) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool) and v > 0
+
+
+def _finite(v) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+
+
+#: TrainConfig fields a user sets (``cinecam train`` flags of the same name): field -> (test,
+#: what a value must be). Checked when a config is made, so a Python caller gets the same checks.
+TRAIN_RULES: dict[str, tuple[Callable[[object], bool], str]] = {
+    "steps": (_whole, "a positive whole number"),
+    "batch_size": (_whole, "a positive whole number"),
+    "lr": (lambda v: _finite(v) and v > 0, "a finite number > 0"),
+    "keyframe_noise": (lambda v: _finite(v) and v >= 0, "a finite number >= 0"),
+    "smooth_strides": (
+        lambda v: isinstance(v, tuple) and len(v) > 0 and all(_whole(k) for k in v),
+        "positive whole numbers like 1,4,16",
+    ),
+    "high_noise_share": (lambda v: _finite(v) and 0 <= v <= 1, "a number in [0, 1]"),
+    "high_noise_from": (lambda v: _finite(v) and 0 <= v < 1, "a number in [0, 1)"),
+    "start_weight": (lambda v: _finite(v) and v >= 0, "a finite number >= 0"),
+}
+
+
+def train_value_problem(name: str, value) -> str | None:
+    """What ``value`` of TrainConfig field ``name`` must be, if it breaks :data:`TRAIN_RULES`;
+    None if it is fine (or the field has no rule)."""
+    rule = TRAIN_RULES.get(name)
+    return None if rule is None or rule[0](value) else rule[1]
 
 
 @dataclass(frozen=True)
@@ -83,6 +117,13 @@ class TrainConfig:
     sample_every: int = 2000
     log_every: int = 50
     seed: int = 0
+
+    def __post_init__(self):
+        for name in TRAIN_RULES:
+            value = getattr(self, name)
+            must = train_value_problem(name, value)
+            if must:
+                raise InputError(f"train config: {name} must be {must}, got {value!r}")
 
 
 @dataclass(frozen=True)
