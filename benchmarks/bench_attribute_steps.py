@@ -54,11 +54,15 @@ def miss_report(local: np.ndarray, meta: list[dict]) -> dict:
 def by_movement(local: np.ndarray, meta: list[dict]) -> dict:
     """scale_start and view_start accuracy (%) for each movement, the share (%) whose first
     frame is farther than the requested start scale (``start_too_far``) or nearer
-    (``start_too_near``), and direction for those that name one (pans, orbits)."""
-    from cinecam.data.synthetic.properties import SCALES
+    (``start_too_near``), the median angle between the first frame's azimuth and the named
+    start view (``view_start_error_median_deg``; the evaluator's band is 9 degrees), and
+    direction for those that name one (pans, orbits)."""
+    from cinecam.data.synthetic.properties import SCALES, VIEWS
     from cinecam.eval.attributes import attribute_accuracy
+    from cinecam.geometry.conventions import cartesian_to_spherical
 
     d0 = np.linalg.norm(local[:, 0, :3], axis=-1)
+    theta0 = cartesian_to_spherical(np.asarray(local[:, 0, :3], dtype=np.float64))[2]
     out = {}
     for mv in sorted({m["movement"] for m in meta}):
         rows = [i for i, m in enumerate(meta) if m["movement"] == mv]
@@ -73,6 +77,11 @@ def by_movement(local: np.ndarray, meta: list[dict]) -> dict:
         if named:
             out[mv]["start_too_far"] = 100.0 * float(np.mean(d0[named] > hi))
             out[mv]["start_too_near"] = 100.0 * float(np.mean(d0[named] < lo))
+        viewed = [i for i in rows if meta[i].get("view_start")]
+        if viewed:  # how far the first frame's azimuth is from the named view (band: +-9 deg)
+            nominal = np.array([VIEWS[meta[i]["view_start"]] for i in viewed])
+            err = np.abs(np.mod(theta0[viewed] - nominal + np.pi, 2 * np.pi) - np.pi)
+            out[mv]["view_start_error_median_deg"] = float(np.degrees(np.median(err)))
         if acc["direction"]["count"]:
             out[mv]["direction"] = 100.0 * acc["direction"]["accuracy"]
     return out

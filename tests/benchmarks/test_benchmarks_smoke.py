@@ -315,6 +315,7 @@ def test_bench_attribute_steps_scores_every_setting(tmp_path, tiny_run, tiny_dat
             # a first frame out of range is a scale-start miss (a static shot can also miss later)
             assert min(v["start_too_far"], v["start_too_near"]) >= 0.0
             assert v["start_too_far"] + v["start_too_near"] <= 100.0 - v["scale_start"] + 1e-6
+            assert 0.0 <= v["view_start_error_median_deg"] <= 180.0
 
 
 def test_bench_clause_probe_smoke(tmp_path, tiny_dataset, embedding_cache, monkeypatch):
