@@ -59,7 +59,7 @@ def by_movement(local: np.ndarray, meta: list[dict]) -> dict:
     direction for those that name one (pans, orbits)."""
     from cinecam.data.synthetic.properties import SCALES, VIEWS
     from cinecam.eval.attributes import attribute_accuracy
-    from cinecam.geometry.conventions import cartesian_to_spherical
+    from cinecam.geometry.conventions import cartesian_to_spherical, wrap_angle
 
     d0 = np.linalg.norm(local[:, 0, :3], axis=-1)
     theta0 = cartesian_to_spherical(np.asarray(local[:, 0, :3], dtype=np.float64))[2]
@@ -80,7 +80,7 @@ def by_movement(local: np.ndarray, meta: list[dict]) -> dict:
         viewed = [i for i in rows if meta[i].get("view_start")]
         if viewed:  # how far the first frame's azimuth is from the named view (band: +-9 deg)
             nominal = np.array([VIEWS[meta[i]["view_start"]] for i in viewed])
-            err = np.abs(np.mod(theta0[viewed] - nominal + np.pi, 2 * np.pi) - np.pi)
+            err = np.abs(wrap_angle(theta0[viewed] - nominal))
             out[mv]["view_start_error_median_deg"] = float(np.degrees(np.median(err)))
         if acc["direction"]["count"]:
             out[mv]["direction"] = 100.0 * acc["direction"]["accuracy"]

@@ -34,10 +34,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from benchmarks.common import header, write_result  # noqa: E402
 
 
-def _wrap(a):
-    return np.mod(a + np.pi, 2 * np.pi) - np.pi
-
-
 def azimuths(local: np.ndarray) -> np.ndarray:
     from cinecam.geometry.conventions import cartesian_to_spherical
 
@@ -47,6 +43,7 @@ def azimuths(local: np.ndarray) -> np.ndarray:
 def score(theta: np.ndarray, real_theta: np.ndarray, meta: list[dict]) -> dict:
     """theta (P, K, F) generated azimuths, real_theta (P, F); meta: the P descriptions."""
     from cinecam.data.synthetic import properties as P
+    from cinecam.geometry.conventions import wrap_angle
 
     band = P.VIEW_JITTER + 1e-6
     start = np.array([P.VIEWS[m["view_start"]] for m in meta])[:, None]
@@ -55,10 +52,12 @@ def score(theta: np.ndarray, real_theta: np.ndarray, meta: list[dict]) -> dict:
     arc = arc[..., -1] - arc[..., 0]  # (P, K)
     real = np.unwrap(real_theta, axis=-1)
     real = (real[:, -1] - real[:, 0])[:, None]
-    spread = np.abs(_wrap(theta[..., 0] - np.angle(np.exp(1j * theta[..., 0]).mean(1))[:, None]))
+    spread = np.abs(
+        wrap_angle(theta[..., 0] - np.angle(np.exp(1j * theta[..., 0]).mean(1))[:, None])
+    )
     return {
-        "start_view": 100.0 * float(np.mean(np.abs(_wrap(theta[..., 0] - start)) <= band)),
-        "end_view": 100.0 * float(np.mean(np.abs(_wrap(theta[..., -1] - end)) <= band)),
+        "start_view": 100.0 * float(np.mean(np.abs(wrap_angle(theta[..., 0] - start)) <= band)),
+        "end_view": 100.0 * float(np.mean(np.abs(wrap_angle(theta[..., -1] - end)) <= band)),
         "arc_within_45deg": 100.0 * float(np.mean(np.abs(arc - real) <= np.radians(45))),
         "consistent_prompts": 100.0 * float(np.mean(np.all(spread <= np.radians(20), axis=1))),
     }

@@ -90,13 +90,12 @@ def _strides(text: str | None) -> tuple[int, ...] | None:
 
     if text is None:
         return None
-    try:
-        strides = tuple(int(k) for k in text.split(","))
+    try:  # that they are positive is TrainConfig's rule (TRAIN_RULES), checked with the others
+        return tuple(int(k) for k in text.split(","))
     except ValueError:
-        strides = ()
-    if not strides or min(strides) < 1:
-        raise InputError(f"--smooth-strides must be positive integers like 1,4,16, got {text!r}")
-    return strides
+        raise InputError(
+            f"--smooth-strides must be whole numbers like 1,4,16, got {text!r}"
+        ) from None
 
 
 def run(args: argparse.Namespace) -> int:

@@ -127,7 +127,7 @@ def start_frame_weights(frames: int, start_weight: float) -> torch.Tensor | None
 
     Why: a prompt names the start framing (scale, view, angle) of one frame, frame 0, and the
     end framing of every frame of the held padding after the move. A fast 300-frame push-in
-    holds its end for about 200 frames, so a uniform loss weighs the end pose some hundred times
+    holds its end for about 200 frames, so a uniform loss weighs the end pose some 200 times
     more than the start, and the shipped ``cinecam-300`` started push-ins too far away
     (docs/MODEL.md, "The start pose").
     """
