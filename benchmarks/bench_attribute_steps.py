@@ -10,9 +10,12 @@ network: the first ``--n`` full descriptions of ``--data`` are sampled once each
 scored like the evaluator. For the scale misses it also reports the relative overshoot beyond
 the requested range (:func:`cinecam.eval.attributes.scale_overshoot`): the median, and the
 share of misses within 10% of the range (a camera just across a boundary) and beyond 50% (a
-different shot size). Per movement, the scale-start and view-start accuracy show where the
-misses are, and the share of first frames beyond the start scale's range on either side which
-way they go.
+different shot size). Per movement, the scale-start, scale-end and view-start accuracy show
+where the misses are; the share of first (last) frames beyond the start (end) scale's range on
+either side which way they go; and the median ratio of the sample's first (last) camera
+distance to the held-out sequence's own shows whether a movement is exaggerated (a push-in that
+starts farther and ends nearer than its sequence: start ratio above 1, end ratio below 1).
+``--guidance 2 1`` tells the guidance's share of it from the network's.
 
 Prints a table and writes benchmarks/results/attribute_steps.json. No figure is asserted.
 """
@@ -51,32 +54,41 @@ def miss_report(local: np.ndarray, meta: list[dict]) -> dict:
     return out
 
 
-def by_movement(local: np.ndarray, meta: list[dict]) -> dict:
-    """scale_start and view_start accuracy (%) for each movement, the share (%) whose first
-    frame is farther than the requested start scale (``start_too_far``) or nearer
-    (``start_too_near``), the median angle between the first frame's azimuth and the named
-    start view (``view_start_error_median_deg``; the evaluator's band is 9 degrees), and
-    direction for those that name one (pans, orbits)."""
+def by_movement(local: np.ndarray, meta: list[dict], real: np.ndarray | None = None) -> dict:
+    """Per movement: scale_start, scale_end and view_start accuracy (%); the share (%) whose
+    first frame is farther than the requested start scale (``start_too_far``) or nearer
+    (``start_too_near``), and likewise the last frame and the end scale (``end_too_far`` /
+    ``end_too_near``); the median angle between the first frame's azimuth and the named start
+    view (``view_start_error_median_deg``; the evaluator's band is 9 degrees); direction for
+    those that name one (pans, orbits); and, given the held-out sequences ``real`` (N, T, 5),
+    the median ratio of each sample's first and last camera distance to its sequence's
+    (``start_distance_ratio`` / ``end_distance_ratio``: 1 is the sequence's own framing)."""
     from cinecam.data.synthetic.properties import SCALES, VIEWS
     from cinecam.eval.attributes import attribute_accuracy
     from cinecam.geometry.conventions import cartesian_to_spherical, wrap_angle
 
-    d0 = np.linalg.norm(local[:, 0, :3], axis=-1)
+    dist = {"start": np.linalg.norm(local[:, 0, :3], axis=-1)}
+    dist["end"] = np.linalg.norm(local[:, -1, :3], axis=-1)
     theta0 = cartesian_to_spherical(np.asarray(local[:, 0, :3], dtype=np.float64))[2]
     out = {}
     for mv in sorted({m["movement"] for m in meta}):
         rows = [i for i, m in enumerate(meta) if m["movement"] == mv]
         acc = attribute_accuracy(local[rows], [meta[i] for i in rows])
-        named = [i for i in rows if meta[i].get("scale_start")]
-        lo = np.array([SCALES[meta[i]["scale_start"]][0] for i in named])
-        hi = np.array([SCALES[meta[i]["scale_start"]][1] for i in named])
-        out[mv] = {
-            "n": len(rows),
-            **{k: 100.0 * acc[k]["accuracy"] for k in ("scale_start", "view_start")},
-        }
-        if named:
-            out[mv]["start_too_far"] = 100.0 * float(np.mean(d0[named] > hi))
-            out[mv]["start_too_near"] = 100.0 * float(np.mean(d0[named] < lo))
+        out[mv] = {"n": len(rows)}
+        for k in ("scale_start", "scale_end", "view_start"):
+            if acc[k]["count"]:
+                out[mv][k] = 100.0 * acc[k]["accuracy"]
+        for side in ("start", "end"):
+            named = [i for i in rows if meta[i].get(f"scale_{side}")]
+            if named:
+                lo, hi = np.array([SCALES[meta[i][f"scale_{side}"]] for i in named]).T
+                out[mv][f"{side}_too_far"] = 100.0 * float(np.mean(dist[side][named] > hi))
+                out[mv][f"{side}_too_near"] = 100.0 * float(np.mean(dist[side][named] < lo))
+            if real is not None:
+                frame = 0 if side == "start" else -1
+                own = np.linalg.norm(real[rows, frame, :3], axis=-1)
+                ratio = dist[side][rows] / own
+                out[mv][f"{side}_distance_ratio"] = float(np.median(ratio))
         viewed = [i for i in rows if meta[i].get("view_start")]
         if viewed:  # how far the first frame's azimuth is from the named view (band: +-9 deg)
             nominal = np.array([VIEWS[meta[i]["view_start"]] for i in viewed])
@@ -128,7 +140,7 @@ def main(argv: list[str] | None = None) -> int:
                 "accuracy": {p: 100.0 * acc[p]["accuracy"] for p in PROPS},
                 "counts": {p: acc[p]["count"] for p in PROPS},
                 "scale_misses": miss_report(local, meta),
-                "by_movement": by_movement(local, meta),
+                "by_movement": by_movement(local, meta, ds.local[:n].astype(np.float64)),
             }
             result["rows"].append(row)
             sm = row["scale_misses"]["scale_start"]

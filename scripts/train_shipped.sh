@@ -11,7 +11,8 @@
 # (STAGE=noise300: half the timesteps from the top 5% of the schedule) from the stage-5 one and
 # a seventh (STAGE=settle300: a fifth of them, at a lower peak) from the stage-6 one and an eighth
 # (STAGE=start300: the first frames weighted more, where a prompt names the start framing) from
-# the stage-7 one.
+# the stage-7 one and a ninth (STAGE=start300b: the same, with twice the weight, at a lower peak)
+# from the stage-8 one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -91,6 +92,14 @@ case "${STAGE:-}" in
     finetune cpu300-start runs/cinecam-300-stage7.safetensors "${C300[@]}" \
       --text-clauses transitions --steps "${STEPS300W:-3000}" --lr 2e-4 --seed 9 \
       --high-noise-share 0.2 --high-noise-from 0.95 --start-weight 8 "${T[@]}" ;;
+  start300b)
+    # stage 9 of cinecam-300: stage 8 still started 15% of its shots off the named scale and view
+    # (push-ins too far, pans and orbits spread around the view); the start weight doubled, at a
+    # lower peak
+    keep_shipped cinecam-300-stage8.safetensors
+    finetune cpu300-start2 runs/cinecam-300-stage8.safetensors "${C300[@]}" \
+      --text-clauses transitions --steps "${STEPS300B:-3000}" --lr 1.5e-4 --seed 10 \
+      --high-noise-share 0.2 --high-noise-from 0.95 --start-weight 16 "${T[@]}" ;;
   orbit)
     finetune cpu60-orbit runs/cpu60-hold/checkpoint.safetensors "${C60[@]}" --hold-channel \
       --steps "${STEPSO:-18000}" --lr 2e-4 --smooth-strides 1,4,16 \

@@ -316,6 +316,41 @@ def test_bench_attribute_steps_scores_every_setting(tmp_path, tiny_run, tiny_dat
             assert min(v["start_too_far"], v["start_too_near"]) >= 0.0
             assert v["start_too_far"] + v["start_too_near"] <= 100.0 - v["scale_start"] + 1e-6
             assert 0.0 <= v["view_start_error_median_deg"] <= 180.0
+            assert v["start_distance_ratio"] > 0.0 and v["end_distance_ratio"] > 0.0
+
+
+def test_by_movement_measures_an_exaggerated_push_in():
+    from cinecam.data.synthetic.properties import VIEWS
+    from cinecam.geometry.conventions import spherical_to_cartesian
+
+    # two push-ins from a long shot (d 1.6) to a close-up (d 0.25), seen from the front; the
+    # samples start farther (1.95, 1.9: still long shots) and end nearer (0.21, 0.19: one of
+    # them an extreme close-up)
+    theta = VIEWS["front"]
+
+    def shot(d0, d1):
+        d = np.linspace(d0, d1, 30)
+        pos = np.stack([spherical_to_cartesian(r, np.pi / 2, theta) for r in d])
+        return np.concatenate([pos, np.zeros((30, 2))], axis=1)
+
+    real = np.stack([shot(1.6, 0.25), shot(1.6, 0.25)])
+    local = np.stack([shot(1.95, 0.21), shot(1.9, 0.19)])
+    meta = [
+        {
+            "movement": "push_in",
+            "scale_start": "long",
+            "scale_end": "close_up",
+            "view_start": "front",
+            "at": {},
+        }
+    ] * 2
+    v = bench_attribute_steps.by_movement(local, meta, real)["push_in"]
+    assert v["n"] == 2
+    assert v["start_distance_ratio"] == pytest.approx((1.95 / 1.6 + 1.9 / 1.6) / 2)
+    assert v["end_distance_ratio"] == pytest.approx((0.21 / 0.25 + 0.19 / 0.25) / 2)
+    assert v["start_too_far"] == 0.0 and v["start_too_near"] == 0.0  # long: 1.2 to 2.0
+    assert v["end_too_near"] == 50.0 and v["end_too_far"] == 0.0  # close-up: 0.2 to 0.3
+    assert v["view_start_error_median_deg"] == pytest.approx(0.0, abs=1e-6)
 
 
 def test_bench_clause_probe_smoke(tmp_path, tiny_dataset, embedding_cache, monkeypatch):
