@@ -38,7 +38,8 @@ def cpu_name() -> str:
 
 def _stage_settings(meta: dict) -> dict:
     """What differs between stages: null condition, condition tokens, peak lr, strides, and
-    (where a stage set them) the high-noise share of its timesteps and its start weight."""
+    (where a stage set them) the high-noise share of its timesteps, its start weight and its
+    input perturbation."""
     cfg = meta["config"]
     out = {
         "keyframes_in_null": cfg["denoiser"].get("keyframes_in_null", False),
@@ -50,6 +51,8 @@ def _stage_settings(meta: dict) -> dict:
         out["high_noise"] = [cfg["train"]["high_noise_share"], cfg["train"]["high_noise_from"]]
     if cfg["train"].get("start_weight", 0.0) > 0:
         out["start_weight"] = cfg["train"]["start_weight"]
+    if cfg["train"].get("input_perturbation", 0.0) > 0:
+        out["input_perturbation"] = cfg["train"]["input_perturbation"]
     return out
 
 

@@ -257,6 +257,10 @@ def test_blend_refuses(scratch, tiny_run, capsys, argv, expect):
             "--start-weight",
         ),
         (
+            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--input-perturbation", "2"],
+            "--input-perturbation",
+        ),
+        (
             ["train", "--config", "tiny", "--data", "d", "--out", "r", "--oversample", "orbit:3"],
             "KEY=VALUE:FACTOR",
         ),

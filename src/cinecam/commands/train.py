@@ -58,6 +58,13 @@ def register(sub) -> None:
         help="extra loss weight on the first frames (a 20th of the shot), where a prompt names "
         "the start framing (default 0: every frame alike); see docs/MODEL.md",
     )
+    p.add_argument(
+        "--input-perturbation",
+        type=float,
+        help="gamma of input perturbation in [0, 1]: the network's input is noised with "
+        "eps + gamma * xi, its target keeps eps, against exposure bias (default 0: off; "
+        "Ning et al. 2023); see docs/MODEL.md",
+    )
     p.add_argument("--max-steps", type=int, help="stop after this many steps in this invocation")
     p.add_argument("--checkpoint-every", type=float, help="seconds between checkpoints")
     p.add_argument(
@@ -125,6 +132,7 @@ def run(args: argparse.Namespace) -> int:
             "high_noise_share": args.high_noise_share,
             "high_noise_from": args.high_noise_from,
             "start_weight": args.start_weight,
+            "input_perturbation": args.input_perturbation,
         }.items()
         if v is not None
     }

@@ -46,6 +46,7 @@ TRAIN_RULES: dict[str, tuple[Callable[[object], bool], str]] = {
     "high_noise_share": (lambda v: _finite(v) and 0 <= v <= 1, "a number in [0, 1]"),
     "high_noise_from": (lambda v: _finite(v) and 0 <= v < 1, "a number in [0, 1)"),
     "start_weight": (lambda v: _finite(v) and v >= 0, "a finite number >= 0"),
+    "input_perturbation": (lambda v: _finite(v) and 0 <= v <= 1, "a number in [0, 1]"),
 }
 
 
@@ -90,6 +91,10 @@ class TrainConfig:
         start_weight: extra loss weight on the first frames, where a prompt's start framing is
             named (:func:`cinecam.train.loop.start_frame_weights`); 0 = every frame alike, as
             every earlier run.
+        input_perturbation: gamma of input perturbation (Ning et al., "Input Perturbation
+            Reduces Exposure Bias in Diffusion Models", ICML 2023): the network's input is
+            noised with ``eps + gamma * xi`` while its target keeps ``eps``
+            (:func:`cinecam.train.loop.diffusion_loss`); 0 = off, as every earlier run.
         checkpoint_every_s: seconds between checkpoints.
         sample_every: steps between sample dumps (0 = never).
         log_every: steps between loss-log lines.
@@ -113,6 +118,7 @@ class TrainConfig:
     high_noise_share: float = 0.0
     high_noise_from: float = 0.9
     start_weight: float = 0.0
+    input_perturbation: float = 0.0
     checkpoint_every_s: float = 180.0
     sample_every: int = 2000
     log_every: int = 50

@@ -150,6 +150,7 @@ def diffusion_loss(
     strides=(1,),
     high_noise=(0.0, 0.9),
     frame_weights: torch.Tensor | None = None,
+    input_perturbation: float = 0.0,
 ):
     """The paper's simple loss in the chosen parameterisation, plus a smoothness term.
 
@@ -161,11 +162,21 @@ def diffusion_loss(
     over k frames. Timesteps come from :func:`sample_timesteps` (``high_noise``).
     ``frame_weights`` (T,) weighs the frames of the first term (:func:`start_frame_weights`;
     None: uniform).
+
+    ``input_perturbation`` gamma > 0 (Ning et al., ICML 2023) feeds the network
+    ``q_sample(x0, t, noise + gamma * xi)`` (xi a second standard normal draw) while the target
+    is computed from ``noise``: at sampling time x_t comes from the network's own earlier
+    estimates, not from q, and a network trained only on q's x_t carries their errors on
+    (exposure bias). 0 draws nothing extra, so the random stream is every earlier run's.
     """
     b = x0.shape[0]
     t = sample_timesteps(b, schedule.num_train_steps, g, high_noise)
     noise = torch.randn(x0.shape, generator=g)
-    x_t = schedule.q_sample(x0, t, noise)
+    if input_perturbation > 0:
+        xi = torch.randn(x0.shape, generator=g)
+        x_t = schedule.q_sample(x0, t, noise + input_perturbation * xi)
+    else:
+        x_t = schedule.q_sample(x0, t, noise)
     out = model(x_t, t, cond)
     target = training_target(x0, noise, t, schedule, prediction)
     if frame_weights is None:
@@ -368,6 +379,7 @@ class Trainer:
                     tc.smooth_strides,
                     (tc.high_noise_share, tc.high_noise_from),
                     self.frame_weights,
+                    tc.input_perturbation,
                 )
             if not torch.isfinite(loss):
                 raise FloatingPointError(
