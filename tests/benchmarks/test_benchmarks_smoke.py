@@ -19,6 +19,7 @@ if str(ROOT) not in sys.path:  # `benchmarks` lives beside `src`, not in the pac
 
 from benchmarks import (  # noqa: E402
     bench_attribute_steps,
+    bench_exposure_bias,
     bench_guidance_interval,
     bench_memory_coldstart,
     bench_orbit_views,
@@ -400,6 +401,51 @@ def test_bench_guidance_interval_scores_both_prompt_sets(tmp_path, tiny_run, tin
     models = _read(out)["models"]
     assert set(models) == {str(tiny_run), "tiny earlier stage"}
     assert models["tiny earlier stage"]["model"] == str(tiny_run)
+
+
+def test_bench_exposure_bias_reports_one_step_and_sampled_biases(tmp_path, tiny_run, tiny_dataset):
+    out = tmp_path / "eb.json"
+    argv = ["--model", str(tiny_run), "--data", str(tiny_dataset), "--n", "6", "--batch", "6"]
+    argv += ["--levels", "900", "100", "--threads", "1", "--out", str(out)]
+    assert bench_exposure_bias.main(argv) == 0
+    entry = _read(out)["models"][str(tiny_run)]
+    for mv in bench_exposure_bias.MOVEMENTS:
+        cell = entry["movements"][mv]
+        assert cell["n"] == 6 and set(cell["one_step"]) == {"900", "100"}
+        for row in [*cell["one_step"].values(), cell["sampled_w1"], cell["sampled_default"]]:
+            assert set(row) == {"start", "end"} and all(np.isfinite(v) for v in row.values())
+    with pytest.raises(SystemExit, match="--levels"):
+        bench_exposure_bias.main([*argv[:-2], "--levels", "1000", "--out", str(out)])
+
+
+def test_one_step_bias_is_the_log_ratio_of_the_estimate_to_the_sequence(tiny_run, tiny_dataset):
+    from cinecam.data.dataset import load_dataset
+    from cinecam.pipeline import CameraPipeline
+
+    pipe = CameraPipeline.from_pretrained(tiny_run)
+    ds = load_dataset(tiny_dataset)
+    local = ds.local[:5].astype(np.float64)
+    z = pipe.normaliser.encode(torch.from_numpy(local)).float()
+    std = pipe.normaliser.std[0]  # of log d
+
+    class Answers(torch.nn.Module):  # the sequence itself, its log distance moved by delta
+        def __init__(self, delta):
+            super().__init__()
+            self.delta = delta
+
+        def forward(self, x_t, t, cond):
+            out = torch.zeros_like(x_t)
+            out[..., : z.shape[-1]] = z
+            out[..., 0] += self.delta / std
+            return out
+
+    sentences = [m["sentences"] for m in ds.meta[:5]]
+    for delta in (0.0, -0.1):
+        pipe.model = Answers(delta)
+        got = bench_exposure_bias.one_step(pipe, local, sentences, (900, 100))
+        for row in got.values():
+            assert row["start"] == pytest.approx(delta, abs=1e-5)
+            assert row["end"] == pytest.approx(delta, abs=1e-5)
 
 
 def test_short_prompt_keeps_the_movement_and_labels_only_what_it_names(tiny_dataset):
