@@ -33,10 +33,20 @@ finetune() {
   echo "fine-tuning in the background: tail -f runs/$out/loss.jsonl"
   exit 0
 }
-# keep_shipped FILE: copy the shipped cinecam-300 to runs/FILE before a stage starts from it, so
-# that shipping the new model cannot overwrite the weights it started from
+# keep_shipped FILE STEPS: copy the shipped cinecam-300 to runs/FILE before a stage starts from it,
+# so that shipping the new model cannot overwrite the weights it started from. Only the stage of
+# STEPS training steps in all may be copied: in a fresh clone the shipped model is the last
+# stage, and a stage that starts from an earlier one is refused (run the stages in order,
+# shipping each, or put that stage's weights in runs/FILE).
 keep_shipped() {
-  [ -f "runs/$1" ] || cp src/cinecam/assets/models/cinecam-300.safetensors "runs/$1"
+  [ -f "runs/$1" ] && return 0
+  local have
+  have=$(python -c "import json; print(json.load(open('src/cinecam/assets/models/cinecam-300.json'))['steps'])")
+  if [ "$have" != "$2" ]; then
+    echo "runs/$1 is missing, and the shipped cinecam-300 ($have steps) is not the stage this one starts from ($2 steps): run the stages in order, shipping each" >&2
+    exit 2
+  fi
+  cp src/cinecam/assets/models/cinecam-300.safetensors "runs/$1"
 }
 C300=(--config cpu --data data/paper300 --hold-channel --smooth-strides 1,4,16)
 C60=(--config cpu60 --data data/paper60)
@@ -66,21 +76,21 @@ case "${STAGE:-}" in
   more300)
     # stage 5 of cinecam-300: stage 4's recipe continued from the shipped weights (stage 4 ended
     # with the loss still falling)
-    keep_shipped cinecam-300-stage4.safetensors
+    keep_shipped cinecam-300-stage4.safetensors 41700
     finetune cpu300-more runs/cinecam-300-stage4.safetensors "${C300[@]}" \
       --text-clauses transitions --steps "${STEPS300M:-6000}" --lr 3e-4 --seed 6 "${T[@]}" ;;
   noise300)
     # stage 6 of cinecam-300: at pure noise stage 5 ignored the text's orbit direction (an
     # orbit's turn is readable from x_t by t / T = 0.95 on 300 frames, so uniform timesteps
     # taught it to read x_t); half of each batch's timesteps now come from t / T in [0.95, 1)
-    keep_shipped cinecam-300-stage5.safetensors
+    keep_shipped cinecam-300-stage5.safetensors 47700
     finetune cpu300-noise runs/cinecam-300-stage5.safetensors "${C300[@]}" \
       --text-clauses transitions --steps "${STEPS300N:-3000}" --lr 3e-4 --seed 7 \
       --high-noise-share 0.5 --high-noise-from 0.95 "${T[@]}" ;;
   settle300)
     # stage 7 of cinecam-300: stage 6 read the direction from the words but lost start-view
     # precision; 2,000 steps more at peak lr 2e-4 with a fifth of the timesteps from the top 5%
-    keep_shipped cinecam-300-stage6.safetensors
+    keep_shipped cinecam-300-stage6.safetensors 50700
     finetune cpu300-settle runs/cinecam-300-stage6.safetensors "${C300[@]}" \
       --text-clauses transitions --steps "${STEPS300S:-2000}" --lr 2e-4 --seed 8 \
       --high-noise-share 0.2 --high-noise-from 0.95 "${T[@]}" ;;
@@ -88,7 +98,7 @@ case "${STAGE:-}" in
     # stage 8 of cinecam-300: stage 7 started push-ins too far away (its start framing is one
     # frame, its end framing the whole held padding); 3,000 steps with the first 15 frames
     # weighted more
-    keep_shipped cinecam-300-stage7.safetensors
+    keep_shipped cinecam-300-stage7.safetensors 52700
     finetune cpu300-start runs/cinecam-300-stage7.safetensors "${C300[@]}" \
       --text-clauses transitions --steps "${STEPS300W:-3000}" --lr 2e-4 --seed 9 \
       --high-noise-share 0.2 --high-noise-from 0.95 --start-weight 8 "${T[@]}" ;;
@@ -96,7 +106,7 @@ case "${STAGE:-}" in
     # stage 9 of cinecam-300: stage 8 still started 15% of its shots off the named scale and view
     # (push-ins too far, pans and orbits spread around the view); the start weight doubled, at a
     # lower peak
-    keep_shipped cinecam-300-stage8.safetensors
+    keep_shipped cinecam-300-stage8.safetensors 55700
     finetune cpu300-start2 runs/cinecam-300-stage8.safetensors "${C300[@]}" \
       --text-clauses transitions --steps "${STEPS300B:-3000}" --lr 1.5e-4 --seed 10 \
       --high-noise-share 0.2 --high-noise-from 0.95 --start-weight 16 "${T[@]}" ;;
