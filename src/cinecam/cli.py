@@ -54,6 +54,7 @@ def build_parser() -> argparse.ArgumentParser:
                 continue
             raise
         module.register(sub)
+    parser.commands = sub.choices  # name -> its parser, for errors named after the command
     return parser
 
 
@@ -61,7 +62,13 @@ def main(argv: list[str] | None = None) -> int:
     from cinecam.errors import InputError
 
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, extra = parser.parse_known_args(argv)
+    if extra:  # named after the command, as its other errors are ("cinecam generate: error: ...")
+        target = parser.commands.get(getattr(args, "command", None), parser)
+        hint = ""
+        if any(e.startswith("-") and not e.startswith("--") for e in extra):
+            hint = "; text that starts with '-' goes after --, as in: -- \"-text\""
+        target.error(f"unrecognized arguments: {' '.join(extra)}{hint}")
     if not getattr(args, "func", None):
         parser.print_help()
         return 2

@@ -392,3 +392,19 @@ def test_convert_never_leaves_partial_output(scratch, capsys):
     assert traj.n_frames == 2
     assert not list(scratch.glob(".*.tmp-*"))
     assert json.loads((scratch / "exists.json").read_text())["n_frames"] == 2
+
+
+def test_unrecognized_arguments_are_named_after_the_command(capsys):
+    """argparse reports a subcommand's unknown arguments from the top-level parser ("cinecam:
+    error"); they are named after the command, as its other errors are. A prompt that starts
+    with '-' reads as an unknown option, and the line says how to pass it (found by the flag
+    combinations test: the prompt "-:")."""
+    code, err = run_cli(["generate", "-:", "-o", "out.json"], capsys)
+    assert code == 2 and len(err) == 1, err
+    assert err[0].startswith("cinecam generate: error: unrecognized arguments: -:"), err
+    assert "goes after --" in err[0]
+    code, err = run_cli(["generate", "The camera pans.", "--bogus", "3"], capsys)
+    assert code == 2 and err[0].startswith("cinecam generate: error: "), err
+    assert "goes after --" not in err[0]
+    code, err = run_cli(["--bogus"], capsys)
+    assert code == 2 and err[0].startswith("cinecam: error: "), err
