@@ -51,14 +51,12 @@ def log_distance(local: np.ndarray, frame: int) -> np.ndarray:
 def one_step(pipe, local: np.ndarray, sentences, levels, seed: int = 0) -> dict:
     """Per level t: mean log ratio of the one-step x0 estimate's first / last distance to the
     sequence's own, from x_t drawn with q (the network's input in training)."""
-    from cinecam.data.representation import N_FEATURES, hold_flags
+    from cinecam.data.representation import N_FEATURES, model_features
 
     x = np.asarray(local, dtype=np.float64)
-    z = pipe.normaliser.encode(torch.from_numpy(x)).float()
-    if pipe.config.denoiser.channels > z.shape[-1]:  # the hold channel
-        z = torch.cat([z, torch.from_numpy(hold_flags(x)).float()[..., None]], dim=-1)
-    clauses = [pipe.prompt_clauses(s) for s in sentences]
-    cond = pipe.conditioning(clauses)
+    z = model_features(x, pipe.normaliser, pipe.config.denoiser.hold_channel)
+    z = torch.as_tensor(z, dtype=torch.float32)
+    cond = pipe.conditioning([list(s) for s in sentences])  # cut by the model's front end
     ab = pipe.schedule.alphas_cumprod
     out = {}
     for t in levels:
@@ -103,8 +101,8 @@ def main(argv: list[str] | None = None) -> int:
     pipe = CameraPipeline.from_pretrained(args.model, cache=EmbeddingCache())
     if any(not 0 <= t < pipe.schedule.num_train_steps for t in args.levels):
         raise SystemExit(f"--levels must lie in [0, {pipe.schedule.num_train_steps - 1}]")
-    entry = header("exposure bias", argv if argv is not None else sys.argv[1:])
-    entry.update({"model": args.model, "data": args.data, "movements": {}})
+    top = header("exposure bias", argv if argv is not None else sys.argv[1:])
+    entry = {**top, "model": args.model, "data": args.data, "movements": {}}
     for mv in MOVEMENTS:
         rows = [i for i, m in enumerate(ds.meta) if m["movement"] == mv][: args.n]
         local = ds.local[rows].astype(np.float64)
@@ -123,7 +121,6 @@ def main(argv: list[str] | None = None) -> int:
     out = Path(args.out)
     models = json.loads(out.read_text()).get("models", {}) if out.is_file() else {}
     models[args.key or args.model] = entry
-    top = header("exposure bias", argv if argv is not None else sys.argv[1:])
     write_result(out, {**top, "models": models})  # the head is the last run's
     print(f"wrote {out}")
     return 0

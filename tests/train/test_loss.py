@@ -142,13 +142,14 @@ def test_start_weight_weighs_the_first_frames_and_zero_is_the_old_loss():
     assert _loss(err, (1, 4), frame_weights=torch.ones(F_)) == pytest.approx(_loss(err, (1, 4)))
 
 
-def test_start_weight_survives_the_checkpoint_config_and_old_configs_default_to_zero():
-    cfg = get_config("tiny").replace_train(start_weight=8.0)
+@pytest.mark.parametrize("field, value", [("start_weight", 8.0), ("input_perturbation", 0.1)])
+def test_a_loss_setting_survives_the_checkpoint_config_and_old_configs_default_to_off(field, value):
+    cfg = get_config("tiny").replace_train(**{field: value})
     back = RunConfig.from_dict(json.loads(json.dumps(cfg.to_dict())))
-    assert back.train.start_weight == 8.0
+    assert getattr(back.train, field) == value
     old = cfg.to_dict()
-    del old["train"]["start_weight"]
-    assert RunConfig.from_dict(old).train.start_weight == 0.0
+    del old["train"][field]
+    assert getattr(RunConfig.from_dict(old).train, field) == 0.0
 
 
 class Seen(torch.nn.Module):
@@ -193,12 +194,3 @@ def test_input_perturbation_noises_the_input_not_the_target_and_zero_is_the_old_
     eps_plain, _, _ = run(0.0, "eps")
     eps_ip, _, _ = run(0.1, "eps")
     assert eps_ip == pytest.approx(eps_plain)
-
-
-def test_input_perturbation_survives_the_checkpoint_config_and_old_configs_default_to_off():
-    cfg = get_config("tiny").replace_train(input_perturbation=0.1)
-    back = RunConfig.from_dict(json.loads(json.dumps(cfg.to_dict())))
-    assert back.train.input_perturbation == 0.1
-    old = cfg.to_dict()
-    del old["train"]["input_perturbation"]
-    assert RunConfig.from_dict(old).train.input_perturbation == 0.0

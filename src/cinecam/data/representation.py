@@ -70,6 +70,16 @@ def hold_flags(local: np.ndarray) -> np.ndarray:
     return np.where(n < (length[:, None] - 1), 1.0, -1.0)
 
 
+def model_features(local: np.ndarray, normaliser: Normaliser, hold_channel: bool) -> np.ndarray:
+    """(N, F, 6 or 7) the denoiser's clean sequence x0 for (N, F, 5) local frames: the
+    standardised features, and the hold channel (:func:`hold_flags`) when the model has one.
+    What training denoises, and what a probe of the network must feed it."""
+    feats = normaliser.encode(local)  # (N, F, 6)
+    if hold_channel:
+        feats = np.concatenate([feats, hold_flags(local)[..., None]], axis=-1)  # (N, F, 7)
+    return feats
+
+
 @dataclass(frozen=True)
 class Normaliser:
     """Per-channel standardisation of the features: ``z = (f - mean) / std``."""

@@ -25,7 +25,7 @@ import torch.distributed as dist
 import torch.nn.functional as F
 
 from cinecam.atomic import atomic_path, atomic_write_text
-from cinecam.data.representation import N_FEATURES, Normaliser, hold_flags
+from cinecam.data.representation import N_FEATURES, Normaliser, model_features
 from cinecam.diffusion.prediction import model_predictions, training_target
 from cinecam.diffusion.schedules import NoiseSchedule
 from cinecam.errors import InputError
@@ -83,9 +83,7 @@ def prepare_data(data_dir: str | Path, cfg: RunConfig, encoder=None, cache=None)
     raw = np.asarray(cache.encode(encoder, vocabulary), dtype=np.float32)  # (V, E)
     mean, std = standardisation(raw)
     normaliser = Normaliser.fit(ds.local)
-    feats = normaliser.encode(ds.local)  # (N, T, 6)
-    if cfg.denoiser.hold_channel:
-        feats = np.concatenate([feats, hold_flags(ds.local)[..., None]], axis=-1)  # (N, T, 7)
+    feats = model_features(ds.local, normaliser, cfg.denoiser.hold_channel)  # (N, T, 6 or 7)
     features = torch.as_tensor(feats, dtype=torch.float32)
     return PreparedData(
         features=features,
