@@ -12,7 +12,8 @@
 # a seventh (STAGE=settle300: a fifth of them, at a lower peak) from the stage-6 one and an eighth
 # (STAGE=start300: the first frames weighted more, where a prompt names the start framing) from
 # the stage-7 one and a ninth (STAGE=start300b: the same, with twice the weight, at a lower peak)
-# from the stage-8 one.
+# from the stage-8 one and a tenth (STAGE=start300c: the same, with pans and orbits, whose
+# start views spread most, drawn more often) from the stage-9 one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -110,6 +111,15 @@ case "${STAGE:-}" in
     finetune cpu300-start2 runs/cinecam-300-stage8.safetensors "${C300[@]}" \
       --text-clauses transitions --steps "${STEPS300B:-3000}" --lr 1.5e-4 --seed 10 \
       --high-noise-share 0.2 --high-noise-from 0.95 --start-weight 16 "${T[@]}" ;;
+  start300c)
+    # stage 10 of cinecam-300: stage 9 still started pans off the named view in 42% of its
+    # shots and orbits in 30%, spread both ways around it; stage 9's recipe with pans drawn
+    # twice and orbits 1.5 times as often
+    keep_shipped cinecam-300-stage9.safetensors 58700
+    finetune cpu300-start3 runs/cinecam-300-stage9.safetensors "${C300[@]}" \
+      --text-clauses transitions --steps "${STEPS300C:-3000}" --lr 1.5e-4 --seed 11 \
+      --high-noise-share 0.2 --high-noise-from 0.95 --start-weight 16 \
+      --oversample movement=pan:2,movement=orbit:1.5 "${T[@]}" ;;
   orbit)
     finetune cpu60-orbit runs/cpu60-hold/checkpoint.safetensors "${C60[@]}" --hold-channel \
       --steps "${STEPSO:-18000}" --lr 2e-4 --smooth-strides 1,4,16 \

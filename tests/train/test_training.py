@@ -168,6 +168,7 @@ def test_ship_model_card_follows_every_fine_tuning_stage(
     import importlib.util
     from pathlib import Path
 
+    from cinecam.data.dataset import load_dataset
     from cinecam.pipeline import CameraPipeline
 
     spec = importlib.util.spec_from_file_location(
@@ -195,9 +196,13 @@ def test_ship_model_card_follows_every_fine_tuning_stage(
     pipe = CameraPipeline.from_pretrained(tmp_path / "assets" / "tiny-shipped.safetensors")
     assert pipe.info["steps"] == 65 and pipe.frames == 60
     # a stage fine-tuned from the shipped file itself (STAGE=more300): the shipped card's stages,
-    # then the new one; --machine names CPUs that differed between stages
+    # then the new one, with its oversampling rules; --machine names CPUs that differed between
+    # stages
     shipped = tmp_path / "assets" / "tiny-shipped.safetensors"
-    Trainer(cfg3.replace_train(steps=4), data, tmp_path / "s4", init_from=shipped).run()
+    movement = load_dataset(tiny_dataset).meta[0]["movement"]
+    cfg4 = cfg3.replace_train(steps=4, oversample=(("movement", movement, 2.0),))
+    data4 = prepare_data(tiny_dataset, cfg4, cache=embedding_cache)
+    Trainer(cfg4, data4, tmp_path / "s4", init_from=shipped).run()
     ship.main(
         [str(tmp_path / "s4"), "tiny-shipped", "--out-dir", str(tmp_path / "assets")]
         + ["--machine", "CPU A (stages 1-3), CPU B (stage 4)"]
@@ -206,6 +211,8 @@ def test_ship_model_card_follows_every_fine_tuning_stage(
     assert [st["steps"] for st in card4["stages"]] == [60, 2, 3, 4] and card4["steps"] == 69
     assert card4["stages"][:3] == card["stages"]
     assert card4["stages"][3]["run"] == str(tmp_path / "s4" / "checkpoint.safetensors")
+    assert card4["stages"][3]["oversample"] == [["movement", movement, 2.0]]
+    assert all("oversample" not in st for st in card4["stages"][:3])
     assert card4["machine"] == "CPU A (stages 1-3), CPU B (stage 4)"
 
 
