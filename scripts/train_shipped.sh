@@ -13,7 +13,9 @@
 # (STAGE=start300: the first frames weighted more, where a prompt names the start framing) from
 # the stage-7 one and a ninth (STAGE=start300b: the same, with twice the weight, at a lower peak)
 # from the stage-8 one and a tenth (STAGE=start300c: the same, with pans and orbits, whose
-# start views spread most, drawn more often) from the stage-9 one.
+# start views spread most, drawn more often) from the stage-9 one and an eleventh
+# (STAGE=start300d: the same with pull-outs drawn more often too, at a lower peak) from the
+# stage-10 one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -120,6 +122,15 @@ case "${STAGE:-}" in
       --text-clauses transitions --steps "${STEPS300C:-3000}" --lr 1.5e-4 --seed 11 \
       --high-noise-share 0.2 --high-noise-from 0.95 --start-weight 16 \
       --oversample movement=pan:2,movement=orbit:1.5 "${T[@]}" ;;
+  start300d)
+    # stage 11 of cinecam-300: stage 10 started pans and orbits on the named view more often
+    # but pull-outs on the named scale less (its oversampling took them from 17% to 13% of a
+    # batch); stage 10's recipe with pull-outs drawn 1.5 times as often too, at a lower peak
+    keep_shipped cinecam-300-stage10.safetensors 61700
+    finetune cpu300-start4 runs/cinecam-300-stage10.safetensors "${C300[@]}" \
+      --text-clauses transitions --steps "${STEPS300D:-3000}" --lr 1e-4 --seed 12 \
+      --high-noise-share 0.2 --high-noise-from 0.95 --start-weight 16 \
+      --oversample movement=pan:2,movement=orbit:1.5,movement=pull_out:1.5 "${T[@]}" ;;
   orbit)
     finetune cpu60-orbit runs/cpu60-hold/checkpoint.safetensors "${C60[@]}" --hold-channel \
       --steps "${STEPSO:-18000}" --lr 2e-4 --smooth-strides 1,4,16 \
