@@ -14,8 +14,8 @@
 # the stage-7 one and a ninth (STAGE=start300b: the same, with twice the weight, at a lower peak)
 # from the stage-8 one and a tenth (STAGE=start300c: the same, with pans and orbits, whose
 # start views spread most, drawn more often) from the stage-9 one and an eleventh
-# (STAGE=start300d: the same with pull-outs drawn more often too, at a lower peak) from the
-# stage-10 one.
+# (STAGE=start300d: the same with pull-outs drawn more often too, at a lower peak; tried, not
+# shipped) from the stage-10 one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -123,7 +123,9 @@ case "${STAGE:-}" in
       --high-noise-share 0.2 --high-noise-from 0.95 --start-weight 16 \
       --oversample movement=pan:2,movement=orbit:1.5 "${T[@]}" ;;
   start300d)
-    # stage 11 of cinecam-300: stage 10 started pans and orbits on the named view more often
+    # stage 11 of cinecam-300 (tried, not shipped: within a point of stage 10 on data/eval300,
+    # push-ins' start scale traded for pull-outs'; docs/MODEL.md, "The start pose"): stage 10
+    # started pans and orbits on the named view more often
     # but pull-outs on the named scale less (its oversampling took them from 17% to 13% of a
     # batch); stage 10's recipe with pull-outs drawn 1.5 times as often too, at a lower peak
     keep_shipped cinecam-300-stage10.safetensors 61700
