@@ -24,7 +24,8 @@ $E --protocol near_style_keyframes,far_to_style_keyframes --replications 1 --raw
   --out "$O-raw-keyframes.json" --out "$O-raw-keyframes.md"
 $E --protocol near_style_keyframes,far_to_style_keyframes --replications 1 --keyframe-mode inpaint \
   --out "$O-inpaint.json" --out "$O-inpaint.md"
-# the keyframe protocols at the paper's 12,000 samples (about 20 min on 2 threads): FULL=1
+# the keyframe protocols at the paper's 12,000 samples (about 20 min on 2 threads of the Intel Xeon, 46 min on
+# the AMD EPYC): FULL=1
 if [ "${FULL:-}" = 1 ]; then
   cinecam evaluate --checkpoint "$M" --data data/eval60 --threads "$T" --size n_fid=12000 \
     --size n_pairs_same_kf=2000 --replications 2 \
