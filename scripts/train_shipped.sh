@@ -53,6 +53,9 @@ keep_shipped() {
 }
 C300=(--config cpu --data data/paper300 --hold-channel --smooth-strides 1,4,16)
 C60=(--config cpu60 --data data/paper60)
+# stage 9's recipe, which stages 10 and 11 keep: the change cut, a fifth of the timesteps from the
+# top 5% of the schedule, the first frames weighted up to 17 times a later frame's
+START16=(--text-clauses transitions --high-noise-share 0.2 --high-noise-from 0.95 --start-weight 16)
 T=(--threads "${THREADS:-2}")
 case "${STAGE:-}" in
   hold300)
@@ -110,28 +113,25 @@ case "${STAGE:-}" in
     # (push-ins too far, pans and orbits spread around the view); the start weight doubled, at a
     # lower peak
     keep_shipped cinecam-300-stage8.safetensors 55700
-    finetune cpu300-start2 runs/cinecam-300-stage8.safetensors "${C300[@]}" \
-      --text-clauses transitions --steps "${STEPS300B:-3000}" --lr 1.5e-4 --seed 10 \
-      --high-noise-share 0.2 --high-noise-from 0.95 --start-weight 16 "${T[@]}" ;;
+    finetune cpu300-start2 runs/cinecam-300-stage8.safetensors "${C300[@]}" "${START16[@]}" \
+      --steps "${STEPS300B:-3000}" --lr 1.5e-4 --seed 10 "${T[@]}" ;;
   start300c)
     # stage 10 of cinecam-300: stage 9 still started pans off the named view in 42% of its
     # shots and orbits in 30%, spread both ways around it; stage 9's recipe with pans drawn
     # twice and orbits 1.5 times as often
     keep_shipped cinecam-300-stage9.safetensors 58700
-    finetune cpu300-start3 runs/cinecam-300-stage9.safetensors "${C300[@]}" \
-      --text-clauses transitions --steps "${STEPS300C:-3000}" --lr 1.5e-4 --seed 11 \
-      --high-noise-share 0.2 --high-noise-from 0.95 --start-weight 16 \
+    finetune cpu300-start3 runs/cinecam-300-stage9.safetensors "${C300[@]}" "${START16[@]}" \
+      --steps "${STEPS300C:-3000}" --lr 1.5e-4 --seed 11 \
       --oversample movement=pan:2,movement=orbit:1.5 "${T[@]}" ;;
   start300d)
     # stage 11 of cinecam-300 (tried, not shipped: within a point of stage 10 on data/eval300,
     # push-ins' start scale traded for pull-outs'; docs/MODEL.md, "The start pose"): stage 10
-    # started pans and orbits on the named view more often
-    # but pull-outs on the named scale less (its oversampling took them from 17% to 13% of a
-    # batch); stage 10's recipe with pull-outs drawn 1.5 times as often too, at a lower peak
+    # started pans and orbits on the named view more often but pull-outs on the named scale
+    # less (its oversampling took them from 16.7% to 13.4% of a batch); stage 10's recipe with
+    # pull-outs drawn 1.5 times as often too, at a lower peak
     keep_shipped cinecam-300-stage10.safetensors 61700
-    finetune cpu300-start4 runs/cinecam-300-stage10.safetensors "${C300[@]}" \
-      --text-clauses transitions --steps "${STEPS300D:-3000}" --lr 1e-4 --seed 12 \
-      --high-noise-share 0.2 --high-noise-from 0.95 --start-weight 16 \
+    finetune cpu300-start4 runs/cinecam-300-stage10.safetensors "${C300[@]}" "${START16[@]}" \
+      --steps "${STEPS300D:-3000}" --lr 1e-4 --seed 12 \
       --oversample movement=pan:2,movement=orbit:1.5,movement=pull_out:1.5 "${T[@]}" ;;
   orbit)
     finetune cpu60-orbit runs/cpu60-hold/checkpoint.safetensors "${C60[@]}" --hold-channel \

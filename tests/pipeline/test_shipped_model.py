@@ -195,8 +195,8 @@ def test_cinecam_300_orbits_the_way_the_words_say():
 def test_cinecam_300_push_in_starts_on_the_named_framing():
     """Stage 7 of cinecam-300 started push-ins too far away: a prompt names the start framing in
     one frame and the end framing in the whole held padding. Stages 8 and 9 weigh the first
-    frames more in their loss (``--start-weight 8``, then 16; stage 10 keeps 16). Sampled as users get it: the
-    default 20 steps, 32 samples per prompt."""
+    frames more in their loss (``--start-weight 8``, then 16; stage 10 keeps 16). Sampled as
+    users get it: the default 20 steps, 32 samples per prompt."""
     long = CameraPipeline.from_pretrained("cinecam-300")
 
     def starts(prompt: str) -> np.ndarray:
@@ -206,7 +206,8 @@ def test_cinecam_300_push_in_starts_on_the_named_framing():
     far = starts("The camera pushes in from a long shot to a close-up.")
     mid = starts("The camera pushes in. The camera moves from a medium shot to a close-up.")
     # stage 10 (shipped): 25 of 32 on a long shot (1.2-2 h) and 30 on a medium one (0.6-1.2 h);
-    # stage 9 (runs/cinecam-300-stage9.safetensors): 24 and 30; stage 8 (runs/cinecam-300-stage8.safetensors): 24 and 28; stage 7
+    # stage 9 (runs/cinecam-300-stage9.safetensors): 24 and 30; stage 8
+    # (runs/cinecam-300-stage8.safetensors): 24 and 28; stage 7
     # (runs/cinecam-300-stage7.safetensors): 16 and 24, a median first distance of 1.99
     assert np.sum((far >= 1.2) & (far <= 2.0)) >= 22, far
     assert np.sum((mid >= 0.6) & (mid <= 1.2)) >= 26, mid
