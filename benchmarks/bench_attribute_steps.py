@@ -15,7 +15,10 @@ where the misses are; the share of first (last) frames beyond the start (end) sc
 either side which way they go; and the median ratio of the sample's first (last) camera
 distance to the held-out sequence's own shows whether a movement is exaggerated (a push-in that
 starts farther and ends nearer than its sequence: start ratio above 1, end ratio below 1).
-``--guidance 2 1`` tells the guidance's share of it from the network's.
+``--guidance 2 1`` tells the guidance's share of it from the network's. Per named start scale,
+the scale-start accuracy and which way the misses go (``by_scale_start``) show which band is
+missed most. ``--guidance-start FRAC,W0`` samples with that start ramp of the guidance scale
+(default: the model's).
 
 Prints a table and writes benchmarks/results/attribute_steps.json. No figure is asserted.
 """
@@ -99,6 +102,36 @@ def by_movement(local: np.ndarray, meta: list[dict], real: np.ndarray | None = N
     return out
 
 
+def by_scale_start(local: np.ndarray, meta: list[dict], real: np.ndarray | None = None) -> dict:
+    """Per named start scale: how many shots name it, the share (%) whose first frame lies in
+    its range, and the shares nearer (``too_near``) and farther (``too_far``) than it. Given the
+    held-out sequences ``real``, also where their own first frames lie in the range: the 5, 25,
+    50, 75 and 95% quantiles of log(d / lo) / log(hi / lo) (0: the near edge, 1: the far one;
+    ``real_position_quantiles``)."""
+    from cinecam.data.synthetic.properties import SCALES
+
+    dist = np.linalg.norm(local[:, 0, :3], axis=-1)
+    own = None if real is None else np.linalg.norm(real[:, 0, :3], axis=-1)
+    out = {}
+    for name in SCALES:
+        rows = [i for i, m in enumerate(meta) if m.get("scale_start") == name]
+        if not rows:
+            continue
+        lo, hi = SCALES[name]
+        d = dist[rows]
+        out[name] = {
+            "n": len(rows),
+            "scale_start": 100.0 * float(np.mean((d >= lo) & (d <= hi))),
+            "too_near": 100.0 * float(np.mean(d < lo)),
+            "too_far": 100.0 * float(np.mean(d > hi)),
+        }
+        if own is not None:
+            pos = np.log(own[rows] / lo) / np.log(hi / lo)
+            q = np.quantile(pos, [0.05, 0.25, 0.5, 0.75, 0.95])
+            out[name]["real_position_quantiles"] = [round(float(v), 3) for v in q]
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     from cinecam.data.dataset import load_dataset
     from cinecam.eval.attributes import attribute_accuracy
@@ -110,6 +143,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--data", default="data/eval60")
     ap.add_argument("--steps", type=int, nargs="+", default=[10, 20, 50])
     ap.add_argument("--guidance", type=float, nargs="+", help="default: the model's")
+    ap.add_argument("--guidance-start", metavar="FRAC,W0", help="the guidance scale's start ramp")
     ap.add_argument("--n", type=int, default=2000)
     ap.add_argument("--batch", type=int, default=500)
     ap.add_argument("--threads", type=int, default=2)
@@ -121,16 +155,26 @@ def main(argv: list[str] | None = None) -> int:
     meta = [ds.meta[i] for i in range(n)]
     sentences = [m["sentences"] for m in meta]
     pipe = CameraPipeline.from_pretrained(args.model, cache=EmbeddingCache())
+    from cinecam.diffusion.guidance import parse_guidance_start
+
     guidances = args.guidance or [pipe.default_guidance]
+    start = (
+        pipe.default_guidance_start
+        if args.guidance_start is None
+        else parse_guidance_start(args.guidance_start)
+    )
     result = header("attribute accuracy against steps", argv if argv is not None else sys.argv[1:])
     result.update({"model": args.model, "data": args.data, "n": n, "sampler": "dpmpp", "rows": []})
+    result["guidance_start"] = list(start)
     print(
         "steps  w     " + "  ".join(f"{p[:11]:>11s}" for p in PROPS) + "  scale miss median / <=10%"
     )
     for w in guidances:
         for steps in args.steps:
             t0 = time.perf_counter()
-            local = sample_descriptions(pipe, sentences, args.batch, steps=steps, guidance=w)
+            local = sample_descriptions(
+                pipe, sentences, args.batch, steps=steps, guidance=w, guidance_start=start
+            )
             local = local.astype(np.float64)
             acc = attribute_accuracy(local, meta)
             row = {
@@ -141,6 +185,7 @@ def main(argv: list[str] | None = None) -> int:
                 "counts": {p: acc[p]["count"] for p in PROPS},
                 "scale_misses": miss_report(local, meta),
                 "by_movement": by_movement(local, meta, ds.local[:n].astype(np.float64)),
+                "by_scale_start": by_scale_start(local, meta, ds.local[:n].astype(np.float64)),
             }
             result["rows"].append(row)
             sm = row["scale_misses"]["scale_start"]

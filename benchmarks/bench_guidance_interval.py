@@ -15,7 +15,9 @@ Two prompt sets from the first ``--n`` held-out descriptions of ``--data``:
   description, drawn at random (seeded), cut the same way. Only the properties whose clause was
   kept are scored (:func:`short_prompt`).
 
-Each ``--settings`` entry (``W`` or ``W@LO,HI``) samples both sets at ``--steps`` DPM-Solver++
+Each ``--settings`` entry (``W``, ``W@LO,HI``, and either with ``+FRAC,W0``: the scale's ramp
+from ``W0`` at the first frame to ``W`` over the first ``FRAC`` of the frames, the sampler's
+``guidance_start``; without it, no ramp) samples both sets at ``--steps`` DPM-Solver++
 steps with the same seeds (so the settings are paired); scored by the evaluator's geometric
 attribute accuracy (:func:`cinecam.eval.attributes.attribute_accuracy`) and the share whose
 movement the shipped classifier names right. Writes benchmarks/results/guidance_interval.json
@@ -84,12 +86,22 @@ def short_prompt(sentences, meta: dict, mode: str, rng: np.random.Generator, k_r
     return clauses, labels
 
 
-def parse_setting(text: str) -> tuple[float, tuple[float, float]]:
-    """ "W" or "W@LO,HI" -> (w, interval)."""
-    from cinecam.diffusion.guidance import FULL_INTERVAL, parse_guidance_interval
+def parse_setting(text: str) -> tuple[float, tuple[float, float], tuple[float, float]]:
+    """ "W", "W@LO,HI", "W+FRAC,W0" or "W@LO,HI+FRAC,W0" -> (w, interval, start)."""
+    from cinecam.diffusion.guidance import (
+        FULL_INTERVAL,
+        NO_START,
+        parse_guidance_interval,
+        parse_guidance_start,
+    )
 
-    w, _, interval = text.partition("@")
-    return float(w), parse_guidance_interval(interval, "--settings") if interval else FULL_INTERVAL
+    head, _, start = text.partition("+")
+    w, _, interval = head.partition("@")
+    return (
+        float(w),
+        parse_guidance_interval(interval, "--settings") if interval else FULL_INTERVAL,
+        parse_guidance_start(start, "--settings") if start else NO_START,
+    )
 
 
 def score(pipe, clf, prompts, labels, setting, steps: int, batch: int) -> dict:
@@ -98,9 +110,9 @@ def score(pipe, clf, prompts, labels, setting, steps: int, batch: int) -> dict:
     from cinecam.eval.attributes import attribute_accuracy
     from cinecam.eval.classifier import predict
 
-    w, interval = setting
+    w, interval, start = setting
     local = sample_descriptions(
-        pipe, prompts, batch, steps, w, cut=True, guidance_interval=interval
+        pipe, prompts, batch, steps, w, cut=True, guidance_interval=interval, guidance_start=start
     ).astype(np.float64)
     acc = attribute_accuracy(local, labels)
     row = {p: 100.0 * a["accuracy"] for p, a in acc.items() if a["count"]}
@@ -156,14 +168,18 @@ def main(argv: list[str] | None = None) -> int:
     }
     rows = {}
     for text, setting in settings:
-        rows[text] = {"guidance": setting[0], "interval": list(setting[1])}
+        rows[text] = {
+            "guidance": setting[0],
+            "interval": list(setting[1]),
+            "start": list(setting[2]),
+        }
         for name, (prompts, labels) in sets.items():
             t0 = time.perf_counter()
             r = score(pipe, clf, prompts, labels, setting, args.steps, args.batch)
             r["seconds"] = time.perf_counter() - t0
             rows[text][name] = r
             props = " ".join(f"{p} {v:.1f}" for p, v in r.items() if p not in ("counts", "seconds"))
-            print(f"{args.model} w {text:12s} {name:5s} {props}", flush=True)
+            print(f"{args.model} w {text:18s} {name:5s} {props}", flush=True)
     out = Path(args.out)
     result = json.loads(out.read_text()) if out.exists() else {}
     models = result.get("models", {})

@@ -58,10 +58,12 @@ def _stage_settings(meta: dict) -> dict:
     return out
 
 
-def set_defaults(name: str, folder: Path, guidance=None, interval=None, why=None) -> Path:
-    """Rewrite shipped model ``name``'s default guidance / guidance interval in both its
-    weights file's card and its .json card; the weights are copied unchanged."""
-    from cinecam.diffusion.guidance import parse_guidance_interval
+def set_defaults(
+    name: str, folder: Path, guidance=None, interval=None, why=None, start=None
+) -> Path:
+    """Rewrite shipped model ``name``'s default guidance / guidance interval / guidance start in
+    both its weights file's card and its .json card; the weights are copied unchanged."""
+    from cinecam.diffusion.guidance import parse_guidance_interval, parse_guidance_start
 
     weights, card_path = folder / f"{name}.safetensors", folder / f"{name}.json"
     if not weights.is_file() or not card_path.is_file():
@@ -71,10 +73,12 @@ def set_defaults(name: str, folder: Path, guidance=None, interval=None, why=None
         update["default_guidance"] = float(guidance)
     if interval is not None:
         update["default_guidance_interval"] = list(parse_guidance_interval(interval))
+    if start is not None:
+        update["default_guidance_start"] = list(parse_guidance_start(start))
     if why:
         update["defaults_chosen_by"] = why
     if not update:
-        raise SystemExit("--defaults: give --guidance and/or --guidance-interval")
+        raise SystemExit("--defaults: give --guidance, --guidance-interval or --guidance-start")
     card = {**json.loads(card_path.read_text()), **update}
     out = export_for_inference(weights, weights, info=update)
     atomic_write_text(card_path, json.dumps(card, indent=2) + "\n")
@@ -93,6 +97,11 @@ def main(argv: list[str] | None = None) -> None:
         metavar="LO,HI",
         help="noise levels t/T at which guidance applies, recorded in the model (default 0,1)",
     )
+    ap.add_argument(
+        "--guidance-start",
+        metavar="FRACTION,W0",
+        help="the guidance scale's ramp over the first frames, recorded in the model (default 0,1)",
+    )
     ap.add_argument("--why", help="with --defaults: the measurement that chose them")
     ap.add_argument(
         "--guidance", type=float, default=None, help="default guidance recorded in the model (2)"
@@ -106,7 +115,12 @@ def main(argv: list[str] | None = None) -> None:
     args = ap.parse_args(argv)
     if args.defaults:
         out = set_defaults(
-            args.run, Path(args.out_dir), args.guidance, args.guidance_interval, args.why
+            args.run,
+            Path(args.out_dir),
+            args.guidance,
+            args.guidance_interval,
+            args.why,
+            args.guidance_start,
         )
         print(f"updated the defaults of {out}")
         return
@@ -138,6 +152,10 @@ def main(argv: list[str] | None = None) -> None:
         from cinecam.diffusion.guidance import parse_guidance_interval
 
         card["default_guidance_interval"] = list(parse_guidance_interval(args.guidance_interval))
+    if args.guidance_start:
+        from cinecam.diffusion.guidance import parse_guidance_start
+
+        card["default_guidance_start"] = list(parse_guidance_start(args.guidance_start))
     if args.note:
         card["note"] = args.note
     if meta["info"].get("init_from"):

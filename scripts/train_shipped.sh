@@ -15,7 +15,9 @@
 # from the stage-8 one and a tenth (STAGE=start300c: the same, with pans and orbits, whose
 # start views spread most, drawn more often) from the stage-9 one and an eleventh
 # (STAGE=start300d: the same with pull-outs drawn more often too, at a lower peak; tried, not
-# shipped) from the stage-10 one.
+# shipped) from the stage-10 one, and a twelfth (STAGE=start300e: stage 10's recipe with shots
+# that start on a close-up, the narrowest start band, drawn twice as often; tried, not shipped)
+# from the stage-10 one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -133,6 +135,16 @@ case "${STAGE:-}" in
     finetune cpu300-start4 runs/cinecam-300-stage10.safetensors "${C300[@]}" "${START16[@]}" \
       --steps "${STEPS300D:-3000}" --lr 1e-4 --seed 12 \
       --oversample movement=pan:2,movement=orbit:1.5,movement=pull_out:1.5 "${T[@]}" ;;
+  start300e)
+    # stage 12 of cinecam-300 (tried, not shipped: its push-ins' start scale fell as much as
+    # its close-ups' rose; docs/MODEL.md, "The start pose"): stage 10 missed the named start
+    # scale most on shots that start on a close-up (its band, 0.2 h to 0.3 h, is the
+    # narrowest; by_scale_start of benchmarks/results/attribute_steps-300*.json); stage 10's
+    # recipe with those shots drawn twice as often
+    keep_shipped cinecam-300-stage10.safetensors 61700
+    finetune cpu300-start5 runs/cinecam-300-stage10.safetensors "${C300[@]}" "${START16[@]}" \
+      --steps "${STEPS300E:-3000}" --lr 1.5e-4 --seed 13 \
+      --oversample movement=pan:2,movement=orbit:1.5,scale_start=close_up:2 "${T[@]}" ;;
   orbit)
     finetune cpu60-orbit runs/cpu60-hold/checkpoint.safetensors "${C60[@]}" --hold-channel \
       --steps "${STEPSO:-18000}" --lr 2e-4 --smooth-strides 1,4,16 \

@@ -24,7 +24,9 @@ import torch
 from cinecam.data.representation import N_FEATURES, Normaliser
 from cinecam.diffusion.guidance import (
     FULL_INTERVAL,
+    NO_START,
     check_guidance_interval,
+    check_guidance_start,
     make_guided_denoiser,
 )
 from cinecam.diffusion.loop import sample
@@ -210,6 +212,13 @@ class CameraPipeline:
         return check_guidance_interval(value, f"model {Path(self.source).name}: guidance interval")
 
     @property
+    def default_guidance_start(self) -> tuple[float, float]:
+        """The start ramp of the guidance scale (fraction of the frames, scale at frame 0),
+        recorded with the model (chosen by ``benchmarks/bench_guidance_start.py``), else none."""
+        value = self.info.get("default_guidance_start", NO_START)
+        return check_guidance_start(value, f"model {Path(self.source).name}: guidance start")
+
+    @property
     def accepts_images(self) -> bool:
         """Whether the model's text space is CLIP's, shared with CLIP image embeddings."""
         return self.embedder is not None and self.embedder.encoder.id.startswith("clip")
@@ -348,6 +357,7 @@ class CameraPipeline:
         keyframe_projection: int | None = None,
         seam_filter: float | None = None,
         guidance_interval: tuple[float, float] | None = None,
+        guidance_start: tuple[float, float] | None = None,
     ) -> GenerationResult:
         """Sample one sequence per row of ``cond``: local frames (B, T, 5).
 
@@ -368,6 +378,10 @@ class CameraPipeline:
         ``guidance_interval`` (lo, hi): the noise levels t / T at which ``guidance`` applies;
         elsewhere the conditional prediction alone (:mod:`cinecam.diffusion.guidance`). ``None``
         takes the model's (:attr:`default_guidance_interval`); (0, 1) is plain guidance.
+        ``guidance_start`` (fraction, w0): over the first ``fraction`` of the frames the scale
+        rises from ``w0`` at frame 0 to ``guidance`` (:func:`cinecam.diffusion.guidance.
+        frame_guidance_scale`). ``None`` takes the model's (:attr:`default_guidance_start`);
+        (0, 1) is off.
         """
         if keyframe_mode not in KEYFRAME_MODES:
             raise InputError(
@@ -383,6 +397,9 @@ class CameraPipeline:
         if guidance_interval is None:
             guidance_interval = self.default_guidance_interval
         guidance_interval = check_guidance_interval(guidance_interval)
+        if guidance_start is None:
+            guidance_start = self.default_guidance_start
+        guidance_start = check_guidance_start(guidance_start)
         cfg = self.config.denoiser
         seam_filter = self.seam_filter_frames(seam_filter)
         b = cond.batch_size
@@ -404,6 +421,7 @@ class CameraPipeline:
             concat_fn=lambda a, c: Conditioning.cat([a, c]),
             interval=guidance_interval,
             num_train_steps=self.schedule.num_train_steps,
+            start=guidance_start,
         )
         prediction = self.config.diffusion.prediction
         if keyframe_projection is None:
@@ -474,6 +492,7 @@ class CameraPipeline:
         keyframe_projection: int | None = None,
         seam_filter: float | None = None,
         guidance_interval: tuple[float, float] | None = None,
+        guidance_start: tuple[float, float] | None = None,
     ) -> list:
         """Generate ``num_samples`` trajectories for one prompt (see the module docstring).
 
@@ -486,7 +505,8 @@ class CameraPipeline:
         model's frames, over which keyframes are imposed during sampling (:meth:`sample_local`;
         None = T // 5, 0 = off); ``seam_filter`` the time scale, in the model's frames, of the
         correction of the patch seams (None = patch / 5, 0 = off); ``guidance_interval`` the
-        noise levels at which ``guidance`` applies (None = the model's, :meth:`sample_local`).
+        noise levels at which ``guidance`` applies and ``guidance_start`` its ramp over the first
+        frames (None = the model's, :meth:`sample_local`).
         """
         from cinecam.data.trajectory import Trajectory
 
@@ -526,6 +546,8 @@ class CameraPipeline:
         )
         if guidance_interval is None:
             guidance_interval = self.default_guidance_interval
+        if guidance_start is None:
+            guidance_start = self.default_guidance_start
         res = self.sample_local(
             cond,
             steps,
@@ -536,6 +558,7 @@ class CameraPipeline:
             keyframe_projection=keyframe_projection,
             seam_filter=seam_filter,
             guidance_interval=guidance_interval,
+            guidance_start=guidance_start,
         )
         out = []
         t_model = self.frames
@@ -565,6 +588,7 @@ class CameraPipeline:
                     steps=steps,
                     guidance=guidance,
                     guidance_interval=list(guidance_interval),
+                    guidance_start=list(guidance_start),
                     keyframe_mode=keyframe_mode,
                     keyframe_projection=(
                         default_window(t_model)
@@ -744,6 +768,7 @@ def as_generate_fn(
     keyframe_projection: int | None = None,
     seam_filter: float | None = None,
     guidance_interval: tuple[float, float] | None = None,
+    guidance_start: tuple[float, float] | None = None,
 ):
     """Wrap a pipeline in the evaluator's ``GenerateFn`` signature (cinecam.eval.protocols).
 
@@ -773,6 +798,7 @@ def as_generate_fn(
                 keyframe_projection,
                 seam_filter,
                 guidance_interval,
+                guidance_start,
             )
             out.append(res.local)
         return np.concatenate(out, axis=0).astype(np.float32)

@@ -185,14 +185,17 @@ def generate_sequence(
     guidance: float | None = None,
     track=None,
     guidance_interval: tuple[float, float] | None = None,
+    guidance_start: tuple[float, float] | None = None,
 ):
     """Generate and chain the segments; returns one Trajectory and per-segment frame ranges.
-    ``guidance_interval`` None takes the model's (:meth:`CameraPipeline.sample_local`)."""
+    ``guidance_interval`` and ``guidance_start`` None take the model's
+    (:meth:`CameraPipeline.sample_local`)."""
     from cinecam.data.trajectory import Trajectory
 
     guidance = pipe.default_guidance if guidance is None else guidance
     kw = dict(steps=steps, sampler=sampler, guidance=guidance, generator=generator, fps=shots.fps)
     kw["guidance_interval"] = guidance_interval
+    kw["guidance_start"] = guidance_start
     pieces: list[np.ndarray] = []
     for shot in shots.shots:
         start = shot.start_keyframe

@@ -318,6 +318,33 @@ def test_bench_attribute_steps_scores_every_setting(tmp_path, tiny_run, tiny_dat
             assert v["start_too_far"] + v["start_too_near"] <= 100.0 - v["scale_start"] + 1e-6
             assert 0.0 <= v["view_start_error_median_deg"] <= 180.0
             assert v["start_distance_ratio"] > 0.0 and v["end_distance_ratio"] > 0.0
+        assert sum(v["n"] for v in row["by_scale_start"].values()) == 12  # every shot names one
+        for v in row["by_scale_start"].values():
+            assert v["scale_start"] + v["too_near"] + v["too_far"] == pytest.approx(100.0)
+            assert len(v["real_position_quantiles"]) == 5
+    assert r["guidance_start"] == [0.0, 1.0]  # a run folder records no ramp
+    ramped = tmp_path / "ramped.json"
+    argv = ["--model", str(tiny_run), "--data", str(tiny_dataset), "--n", "4", "--batch", "4"]
+    argv += ["--steps", "2", "--guidance-start", "0.5,1", "--threads", "1", "--out", str(ramped)]
+    assert bench_attribute_steps.main(argv) == 0
+    assert _read(ramped)["guidance_start"] == [0.5, 1.0]
+
+
+def test_by_scale_start_counts_the_misses_each_way_and_where_the_real_starts_lie():
+    # close-up is 0.2 to 0.3 character heights: one sample inside, one nearer, one farther
+    d = np.array([0.25, 0.15, 0.4])
+    local = np.zeros((3, 5, 5))
+    local[:, :, 2] = d[:, None]
+    real = np.zeros((3, 5, 5))
+    real[:, :, 2] = np.array([0.2, 0.3, 0.2 * 1.5**0.5])[:, None]  # the edges and the middle
+    meta = [{"scale_start": "close_up"}] * 3
+    v = bench_attribute_steps.by_scale_start(local, meta, real)["close_up"]
+    assert v["n"] == 3
+    assert v["scale_start"] == pytest.approx(100 / 3)
+    assert v["too_near"] == pytest.approx(100 / 3) and v["too_far"] == pytest.approx(100 / 3)
+    assert v["real_position_quantiles"][0] == pytest.approx(0.05, abs=1e-3)
+    assert v["real_position_quantiles"][2] == pytest.approx(0.5, abs=1e-3)
+    assert v["real_position_quantiles"][4] == pytest.approx(0.95, abs=1e-3)
 
 
 def test_by_movement_measures_an_exaggerated_push_in():
@@ -401,6 +428,18 @@ def test_bench_guidance_interval_scores_both_prompt_sets(tmp_path, tiny_run, tin
     models = _read(out)["models"]
     assert set(models) == {str(tiny_run), "tiny earlier stage"}
     assert models["tiny earlier stage"]["model"] == str(tiny_run)
+
+
+def test_guidance_settings_parse_with_and_without_a_start_ramp():
+    from cinecam.errors import InputError
+
+    parse = bench_guidance_interval.parse_setting
+    assert parse("2") == (2.0, (0.0, 1.0), (0.0, 1.0))
+    assert parse("2@0,0.95") == (2.0, (0.0, 0.95), (0.0, 1.0))
+    assert parse("2@0,0.95+0.05,1") == (2.0, (0.0, 0.95), (0.05, 1.0))
+    assert parse("1.5+0.1,0.5") == (1.5, (0.0, 1.0), (0.1, 0.5))
+    with pytest.raises(InputError, match="--settings"):
+        parse("2@0,0.95+1.5,1")
 
 
 def test_bench_exposure_bias_reports_one_step_and_sampled_biases(tmp_path, tiny_run, tiny_dataset):

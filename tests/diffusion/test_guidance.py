@@ -168,3 +168,73 @@ def test_interval_text_parses():
 
     assert parse_guidance_interval("0.1,0.9") == (0.1, 0.9)
     assert parse_guidance_interval(" 0 , 1 ") == (0.0, 1.0)
+
+
+def test_frame_scale_ramps_from_w0_to_w_over_the_first_frames():
+    from cinecam.diffusion.guidance import NO_START, frame_guidance_scale
+
+    ramp = frame_guidance_scale(300, 2.0, (0.05, 1.0))  # K = 15 frames
+    assert ramp.shape == (300,) and ramp[0].item() == 1.0
+    assert torch.allclose(ramp[:16], 1.0 + torch.arange(16, dtype=torch.float64) / 15)
+    assert torch.all(ramp[15:] == 2.0)
+    assert frame_guidance_scale(300, 2.0, NO_START) is None
+    assert frame_guidance_scale(300, 2.0, (0.001, 1.0)) is None  # rounds to 0 frames
+    assert frame_guidance_scale(300, 2.0, (0.05, 2.0)) is None  # w0 = w: no ramp
+    down = frame_guidance_scale(10, 1.0, (0.5, 3.0))  # w0 may be above w
+    assert down[0].item() == 3.0 and down[5].item() == 1.0
+
+
+def test_start_ramp_guides_each_frame_by_its_own_scale():
+    x, t, cond, null = _inputs()  # 6 frames; t = 500 is inside (0.1, 0.9)
+    net = CountingNet()
+    start = (0.5, 1.0)  # K = 3 frames: frames 0, 1, 2 at scales 1, 4/3, 5/3; the rest at 2
+    out = guided_model_output(
+        net, x, t, cond, null, 2.0, Cond.cat, interval=(0.1, 0.9), start=start
+    )
+    assert net.batches == [8]
+    ref = CountingNet()
+    c, u = ref(x, t, cond), ref(x, t, null)
+    scale = torch.tensor([1.0, 4 / 3, 5 / 3, 2.0, 2.0, 2.0])
+    assert torch.allclose(out[2], (u + scale[:, None] * (c - u))[2], atol=1e-6)
+    assert torch.allclose(out[2, 0], c[2, 0], atol=1e-6)  # frame 0 at w0 = 1: conditional
+    for row in (0, 1, 3):  # outside the interval the ramp does not apply either
+        assert torch.allclose(out[row], c[row], atol=1e-6)
+
+
+def test_start_ramp_at_w1_still_runs_the_unconditional_pass():
+    x, t, cond, null = _inputs()
+    net = CountingNet()
+    guided = make_guided_denoiser(net, cond, null, 1.0, Cond.cat, start=(0.5, 0.0))
+    out = guided(x, t)
+    assert net.batches == [8]
+    ref = CountingNet()
+    c, u = ref(x, t, cond), ref(x, t, null)
+    assert torch.allclose(out[:, 0], u[:, 0], atol=1e-6)  # frame 0 at w0 = 0: unconditional
+    assert torch.allclose(out[:, 3:], c[:, 3:], atol=1e-6)
+    off = CountingNet()  # no ramp: w = 1 is one conditional pass, as before
+    make_guided_denoiser(off, cond, null, 1.0, Cond.cat, start=(0.0, 1.0))(x, t)
+    assert off.batches == [4]
+
+
+@pytest.mark.parametrize(
+    "bad", [(1.0, 1.0), (-0.1, 1.0), (0.05, -1.0), (0.05, float("inf")), ("a", 1), (0.1,)]
+)
+def test_bad_guidance_starts_are_refused(bad):
+    from cinecam.diffusion.guidance import check_guidance_start
+    from cinecam.errors import InputError
+
+    with pytest.raises(InputError, match="guidance start"):
+        check_guidance_start(bad)
+
+
+@pytest.mark.parametrize("text", ["0.05", "a,b", "0.05,1,2", "1.5,1", "nan,1", "0.05,-2"])
+def test_bad_guidance_start_text_is_one_line(text):
+    from cinecam.diffusion.guidance import parse_guidance_start
+    from cinecam.errors import InputError
+
+    with pytest.raises(InputError, match="--guidance-start") as err:
+        parse_guidance_start(text)
+    assert "\n" not in str(err.value)
+    from cinecam.diffusion.guidance import parse_guidance_start as parse
+
+    assert parse("0.05,1") == (0.05, 1.0) and parse(" 0 , 1 ") == (0.0, 1.0)

@@ -77,6 +77,34 @@ def test_guidance_interval_default_comes_from_the_model_card(pipe):
         pipe(prompt, guidance_interval=(0.5, 2.0), **kw)
 
 
+def test_guidance_start_default_comes_from_the_model_card(pipe):
+    prompt = "The camera pushes in. Low angle."
+    kw = dict(steps=4, guidance=2.5)
+    g = lambda: torch.Generator().manual_seed(5)  # noqa: E731
+    assert pipe.default_guidance_start == (0.0, 1.0)  # a run folder records none: no ramp
+    plain = pipe(prompt, generator=g(), **kw)[0]
+    assert plain.extra["guidance_start"] == [0.0, 1.0]
+    np.testing.assert_array_equal(
+        plain.local, pipe(prompt, generator=g(), guidance_start=(0, 1), **kw)[0].local
+    )
+    ramped = pipe(prompt, generator=g(), guidance_start=(0.25, 1.0), **kw)[0]
+    assert ramped.extra["guidance_start"] == [0.25, 1.0]
+    assert not np.allclose(ramped.local[0], plain.local[0])  # the first frames guided less
+    saved = dict(pipe.info)
+    try:
+        pipe.info["default_guidance_start"] = [0.25, 1.0]
+        card = pipe(prompt, generator=g(), **kw)[0]
+        np.testing.assert_array_equal(card.local, ramped.local)
+        pipe.info["default_guidance_start"] = [1.5, 1.0]
+        with pytest.raises(InputError, match="guidance start"):
+            pipe(prompt, **kw)
+    finally:
+        pipe.info.clear()
+        pipe.info.update(saved)
+    with pytest.raises(InputError, match="guidance start"):
+        pipe(prompt, guidance_start=(0.1, -1.0), **kw)
+
+
 def test_inpaint_keyframes_are_exact(pipe):
     start = np.array([0.0, 0.1, 1.5, 0.3, -0.2])
     end = np.array([0.5, 0.2, 0.6, -0.4, 0.1])
@@ -266,13 +294,18 @@ def test_cli_generate_and_errors(tiny_run, tmp_path, monkeypatch):
             ["generate", "x", "-o", str(tmp_path / "a2.json"), "--guidance-interval", "0.9,0.1"],
             "--guidance-interval",
         ),
+        (
+            ["generate", "x", "-o", str(tmp_path / "a3.json"), "--guidance-start", "2,1"],
+            "--guidance-start",
+        ),
     ]
     for args, msg in cases:
         r = run_cli(*args, "--model", str(tiny_run), "--steps", "2", env=env)
         assert r.returncode == 2, (args, r.stderr)
         assert msg in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert not any(
-        p.name.startswith(("a.", "a2.", "b.", "c.", "d.", "e.", "f.")) for p in tmp_path.iterdir()
+        p.name.startswith(("a.", "a2.", "a3.", "b.", "c.", "d.", "e.", "f."))
+        for p in tmp_path.iterdir()
     )
     frames = run_cli(
         "generate",

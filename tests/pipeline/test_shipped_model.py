@@ -38,6 +38,20 @@ def test_shipped_cards_hold_the_measured_guidance_interval(pipe):
         assert "bench_guidance_interval" in card["defaults_chosen_by"]
 
 
+def test_shipped_cards_hold_the_measured_guidance_start(pipe):
+    """cinecam-300 ramps its guidance over the first 5% of the frames; cinecam-60 does not."""
+    import json
+
+    for name, start in (("cinecam-60", (0.0, 1.0)), ("cinecam-300", (0.05, 1.0))):
+        model = pipe if name == "cinecam-60" else CameraPipeline.from_pretrained(name)
+        card = json.loads((ASSETS / f"{name}.json").read_text())
+        assert model.default_guidance_start == start
+        assert tuple(card.get("default_guidance_start", (0.0, 1.0))) == start
+    assert "guidance start" in card["defaults_chosen_by"]
+    shot = CameraPipeline.from_pretrained("cinecam-300")("The camera pans.", steps=2)[0]
+    assert shot.extra["guidance_start"] == [0.05, 1.0]
+
+
 def test_orbit_prompt_orbits(pipe):
     from cinecam.eval.classifier import load_classifier, predict
 

@@ -243,6 +243,12 @@ def test_ship_model_defaults_change_the_card_not_the_weights(tmp_path, tiny_run)
     assert card["defaults_chosen_by"] == "a benchmark"
     pipe = CameraPipeline.from_pretrained(weights)
     assert pipe.default_guidance_interval == (0.1, 0.9) and pipe.default_guidance == 1.5
+    assert pipe.default_guidance_start == (0.0, 1.0)
+    ship.main(["tiny", "--defaults", "--guidance-start", "0.05,1", "--out-dir", str(assets)])
+    card = json.loads((assets / "tiny.json").read_text())
+    assert card["default_guidance_start"] == [0.05, 1.0]
+    assert card["default_guidance_interval"] == [0.1, 0.9]  # the other defaults are kept
+    assert CameraPipeline.from_pretrained(weights).default_guidance_start == (0.05, 1.0)
     after = load_file(weights)
     assert before.keys() == after.keys()
     assert all(torch.equal(before[k], after[k]) for k in before)

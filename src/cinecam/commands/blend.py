@@ -70,6 +70,7 @@ def run(args: argparse.Namespace) -> int:
         sampler=args.sampler,
         guidance=pipe.default_guidance if args.guidance is None else args.guidance,
         guidance_interval=args.guidance_interval,
+        guidance_start=args.guidance_start,
         fps=args.fps,
         character_height=args.character_height,
     )

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import argparse
 
-from cinecam.commands.generate import add_guidance_interval_arg
+from cinecam.commands.generate import add_guidance_schedule_args
 from cinecam.errors import InputError
 
 
@@ -100,7 +100,7 @@ def register(subparsers) -> None:
         default=None,
         help="guidance scale for --checkpoint (default: the model's)",
     )
-    add_guidance_interval_arg(p)
+    add_guidance_schedule_args(p)
     p.add_argument(
         "--keyframe-mode",
         choices=("condition", "inpaint"),
@@ -185,6 +185,7 @@ def pipeline_generate_fn(
     keyframe_projection: int | None = None,
     seam_filter: float | None = None,
     guidance_interval: tuple[float, float] | None = None,
+    guidance_start: tuple[float, float] | None = None,
 ):
     """A :class:`cinecam.eval.protocols.GenerateFn` sampling a trained cinecam model.
 
@@ -200,6 +201,8 @@ def pipeline_generate_fn(
         pipe.info["default_guidance"] = float(guidance)
     if guidance_interval is not None:
         pipe.info["default_guidance_interval"] = list(guidance_interval)
+    if guidance_start is not None:
+        pipe.info["default_guidance_start"] = list(guidance_start)
     steps = DEFAULT_STEPS if steps is None else steps
     if not 1 <= steps <= pipe.schedule.num_train_steps:  # before the classifier and data load
         raise InputError(f"--steps must be in [1, {pipe.schedule.num_train_steps}], got {steps}")
@@ -220,6 +223,7 @@ def pipeline_generate_fn(
         "steps": steps,
         "guidance": pipe.default_guidance,
         "guidance_interval": list(pipe.default_guidance_interval),
+        "guidance_start": list(pipe.default_guidance_start),
         "seam_filter": seam_filter,
         "keyframe_mode": keyframe_mode,
         "snap_keyframes": snap_keyframes,
@@ -272,7 +276,7 @@ def run(args: argparse.Namespace) -> int:
     sizes = _sizes(args)
     if args.labels is not None:
         raise InputError("--labels applies to --trajectories only")
-    from cinecam.diffusion.guidance import parse_guidance_interval
+    from cinecam.diffusion.guidance import parse_guidance_interval, parse_guidance_start
     from cinecam.eval.protocols import run_protocol
 
     generate_fn = pipeline_generate_fn(
@@ -289,6 +293,9 @@ def run(args: argparse.Namespace) -> int:
             None
             if args.guidance_interval is None
             else parse_guidance_interval(args.guidance_interval)
+        ),
+        guidance_start=(
+            None if args.guidance_start is None else parse_guidance_start(args.guidance_start)
         ),
     )
     if args.raw_keyframes:

@@ -10,15 +10,23 @@ from pathlib import Path
 SAMPLERS = ("dpmpp", "ddim", "ddpm")
 
 
-def add_guidance_interval_arg(p: argparse.ArgumentParser) -> None:
-    """``--guidance-interval LO,HI`` (generate, blend, sequence and evaluate); parsed later by
-    :func:`cinecam.diffusion.guidance.parse_guidance_interval` for a one-line error."""
+def add_guidance_schedule_args(p: argparse.ArgumentParser) -> None:
+    """``--guidance-interval LO,HI`` and ``--guidance-start FRACTION,W0`` (generate, blend,
+    sequence and evaluate); parsed later by :mod:`cinecam.diffusion.guidance`'s
+    ``parse_guidance_interval`` / ``parse_guidance_start`` for a one-line error."""
     p.add_argument(
         "--guidance-interval",
         default=None,
         metavar="LO,HI",
         help="noise levels t/T at which guidance applies, e.g. 0,1 for every step "
         "(default: the model's)",
+    )
+    p.add_argument(
+        "--guidance-start",
+        default=None,
+        metavar="FRACTION,W0",
+        help="over the first FRACTION of the frames the guidance scale rises from W0 to "
+        "--guidance, e.g. 0.05,1; 0,1 is off (default: the model's)",
     )
 
 
@@ -37,7 +45,7 @@ def add_model_args(p: argparse.ArgumentParser) -> None:
         default=None,
         help="classifier-free guidance scale (default: the model's)",
     )
-    add_guidance_interval_arg(p)
+    add_guidance_schedule_args(p)
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument(
         "--fps", type=float, default=30.0, help="frames per second of the output (default 30)"
@@ -224,6 +232,10 @@ def validate_common(args) -> None:
         from cinecam.diffusion.guidance import parse_guidance_interval
 
         args.guidance_interval = parse_guidance_interval(args.guidance_interval)
+    if getattr(args, "guidance_start", None) is not None:
+        from cinecam.diffusion.guidance import parse_guidance_start
+
+        args.guidance_start = parse_guidance_start(args.guidance_start)
     if not (math.isfinite(args.fps) and 0 < args.fps <= 1000):
         raise InputError(f"--fps must be in (0, 1000], got {args.fps}")
     if not (math.isfinite(args.character_height) and 0.05 <= args.character_height <= 100):
@@ -331,6 +343,7 @@ def run(args: argparse.Namespace) -> int:
         keyframe_projection=args.keyframe_projection,
         seam_filter=args.seam_filter,
         guidance_interval=args.guidance_interval,
+        guidance_start=args.guidance_start,
     )
     if args.reference_image:
         trajs = pipe.from_reference_images(args.reference_image, prompt=args.prompt, **kw)

@@ -54,6 +54,7 @@ def run(args: argparse.Namespace) -> int:
         sampler=args.sampler,
         guidance=shots.guidance if shots.guidance is not None else args.guidance,
         guidance_interval=args.guidance_interval,
+        guidance_start=args.guidance_start,
     )
     track = track_from_args(args, traj.n_frames, shots.fps, shots.character_height)
     if track is not None:

@@ -14,6 +14,14 @@ pass, as at w = 1). On cinecam the first step matters most: at t = 999 the x0 es
 condition's mean, and extrapolating it past the data sets framings (distance, angle, screen
 position) that the later steps never pull back; ``benchmarks/bench_guidance_interval.py``
 measures it.
+
+Guidance at the start (``start`` = (fraction, w0)): the scale also varies over the frames. The
+first ``round(fraction * T)`` frames ramp linearly from ``w0`` at frame 0 to ``w``; the rest get
+``w``. Guidance extrapolates away from the unconditional prediction, whose framing is the data's
+average, and at the first frame that carries the start framing past the one the words name
+(``benchmarks/bench_exposure_bias.py``); ``w0 = 1`` there keeps the conditional start and the
+guided move. (0, 1) and every ``fraction = 0`` is off; ``benchmarks/bench_guidance_start.py``
+measures it.
 """
 
 from __future__ import annotations
@@ -33,15 +41,17 @@ ConcatFn = Callable[[Any, Any], Any]
 
 
 def classifier_free_guidance(
-    cond_out: torch.Tensor, uncond_out: torch.Tensor, w: float
+    cond_out: torch.Tensor, uncond_out: torch.Tensor, w: float | torch.Tensor
 ) -> torch.Tensor:
     """uncond + w (cond - uncond); w = 0 is unconditional, w = 1 conditional, w > 1 extrapolates.
 
     Args:
         cond_out: conditional network output (B, T, D).
         uncond_out: unconditional (null-condition) output, same shape.
-        w: guidance scale.
+        w: guidance scale, a number or one per frame (T,) (:func:`frame_guidance_scale`).
     """
+    if isinstance(w, torch.Tensor):
+        w = w.to(cond_out)[None, :, None]  # (1, T, 1)
     return uncond_out + w * (cond_out - uncond_out)
 
 
@@ -84,6 +94,50 @@ def parse_guidance_interval(text: str, what: str = "--guidance-interval") -> tup
     return check_guidance_interval(values, what)
 
 
+#: No ramp at the start: every frame gets the guidance scale.
+NO_START = (0.0, 1.0)
+
+
+def check_guidance_start(start, what: str = "guidance start") -> tuple[float, float]:
+    """``start`` as a (fraction, w0) pair with 0 <= fraction < 1 and w0 a finite number >= 0;
+    else InputError. Fraction 0 is no ramp."""
+    try:
+        frac, w0 = (float(v) for v in start)
+    except (TypeError, ValueError):
+        raise InputError(f"{what} {start!r}: expected two numbers FRACTION,W0") from None
+    if not (math.isfinite(frac) and 0.0 <= frac < 1.0):
+        raise InputError(f"{what} {start!r}: FRACTION must be in [0, 1) (of the shot's frames)")
+    if not (math.isfinite(w0) and w0 >= 0.0):
+        raise InputError(f"{what} {start!r}: W0 must be a finite number >= 0")
+    return frac, w0
+
+
+def parse_guidance_start(text: str, what: str = "--guidance-start") -> tuple[float, float]:
+    """A command line's "FRACTION,W0" as a checked pair (:func:`check_guidance_start`)."""
+    parts = str(text).split(",")
+    try:
+        values = [float(v) for v in parts]
+    except ValueError:
+        raise InputError(f"{what} {text!r}: expected two numbers FRACTION,W0") from None
+    if len(values) != 2:
+        raise InputError(f"{what} {text!r}: expected two numbers FRACTION,W0")
+    return check_guidance_start(values, what)
+
+
+def frame_guidance_scale(
+    frames: int, w: float, start: tuple[float, float] = NO_START
+) -> torch.Tensor | None:
+    """(frames,) float64 guidance scale per frame: ``w0`` at frame 0 rising linearly to ``w`` at
+    frame K = round(fraction * frames), ``w`` from there on; None when every frame gets ``w``
+    (K = 0 or w0 = w)."""
+    frac, w0 = start
+    k = int(round(frac * frames))
+    if k == 0 or w0 == w:
+        return None
+    f = torch.arange(frames, dtype=torch.float64)
+    return w0 + (w - w0) * (f / k).clamp(max=1.0)
+
+
 def in_interval(t: torch.Tensor, interval: tuple[float, float], num_train_steps: int):
     """(B,) bool: whether each timestep's noise level t / T lies in ``interval`` (ends included)."""
     lo, hi = interval
@@ -102,6 +156,7 @@ def guided_model_output(
     cond_both: Any = None,
     interval: tuple[float, float] = FULL_INTERVAL,
     num_train_steps: int = 1000,
+    start: tuple[float, float] = NO_START,
 ) -> torch.Tensor:
     """Guided network output at one step, with one network call.
 
@@ -120,11 +175,16 @@ def guided_model_output(
             outside it gets the conditional output (w = 1). When no row is inside, the network
             is called once with batch B.
         num_train_steps: T of the training schedule.
+        start: (fraction, w0): the first frames' scale ramps from ``w0`` up to ``w``
+            (:func:`frame_guidance_scale`); inside the interval only, like ``w``.
 
     Returns:
         Guided output (B, T, D).
     """
-    if w == 1.0:
+    w_frames = frame_guidance_scale(x_t.shape[1], w, start)
+    if w_frames is not None:  # a scale per frame: both passes, whatever w is
+        w = w_frames
+    elif w == 1.0:
         return denoise_fn(x_t, t, cond)
     inside = None  # (B,) bool where the interval holds some rows but not all
     if tuple(interval) != FULL_INTERVAL:
@@ -133,7 +193,7 @@ def guided_model_output(
             return denoise_fn(x_t, t, cond)
         if bool(inside.all()):
             inside = None
-    if w == 0.0 and inside is None:
+    if w_frames is None and w == 0.0 and inside is None:
         return denoise_fn(x_t, t, null_cond)
     if cond_both is None:
         cond_both = concat_fn(cond, null_cond)
@@ -155,14 +215,18 @@ def make_guided_denoiser(
     concat_fn: ConcatFn = concat_conditions,
     interval: tuple[float, float] = FULL_INTERVAL,
     num_train_steps: int = 1000,
+    start: tuple[float, float] = NO_START,
 ) -> Callable[[torch.Tensor, torch.Tensor], torch.Tensor]:
-    """Bind conditioning, scale and interval: returns ``f(x_t, t) -> guided output`` for the
-    sampling loop (``interval`` and ``num_train_steps`` as in :func:`guided_model_output`).
+    """Bind conditioning, scale, interval and start ramp: returns ``f(x_t, t) -> guided output``
+    for the sampling loop (``interval``, ``num_train_steps`` and ``start`` as in
+    :func:`guided_model_output`).
 
     The doubled conditioning is built once here, not at every step.
     """
     interval = check_guidance_interval(interval)
-    cond_both = None if w in (0.0, 1.0) else concat_fn(cond, null_cond)
+    start = check_guidance_start(start)
+    ramped = start[0] > 0.0 and start[1] != w
+    cond_both = None if w in (0.0, 1.0) and not ramped else concat_fn(cond, null_cond)
 
     def guided(x_t: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
         return guided_model_output(
@@ -176,6 +240,7 @@ def make_guided_denoiser(
             cond_both=cond_both,
             interval=interval,
             num_train_steps=num_train_steps,
+            start=start,
         )
 
     return guided
