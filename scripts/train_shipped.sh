@@ -17,7 +17,8 @@
 # (STAGE=start300d: the same with pull-outs drawn more often too, at a lower peak; tried, not
 # shipped) from the stage-10 one, and a twelfth (STAGE=start300e: stage 10's recipe with shots
 # that start on a close-up, the narrowest start band, drawn twice as often; tried, not shipped)
-# from the stage-10 one.
+# from the stage-10 one, and a thirteenth (STAGE=start300f: the same with long-shot starts drawn
+# twice as often too) from stage 12's run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -145,6 +146,19 @@ case "${STAGE:-}" in
     finetune cpu300-start5 runs/cinecam-300-stage10.safetensors "${C300[@]}" "${START16[@]}" \
       --steps "${STEPS300E:-3000}" --lr 1.5e-4 --seed 13 \
       --oversample movement=pan:2,movement=orbit:1.5,scale_start=close_up:2 "${T[@]}" ;;
+  start300f)
+    # stage 13 of cinecam-300: stage 12 continued with long-shot starts drawn twice as often
+    # too; the start-scale misses left are the close-up and long-shot starts, most of them
+    # named in words a neighbouring band shares ("a wide shot" / "an extreme wide shot";
+    # benchmarks/bench_scale_phrases.py). Starts from stage 12's run (STAGE=start300e first)
+    [ -f runs/cpu300-start5/checkpoint.safetensors ] || {
+      echo "runs/cpu300-start5 is missing: run STAGE=start300e first" >&2
+      exit 2
+    }
+    finetune cpu300-start6 runs/cpu300-start5/checkpoint.safetensors "${C300[@]}" "${START16[@]}" \
+      --steps "${STEPS300F:-3000}" --lr 1.5e-4 --seed 14 \
+      --oversample movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2 \
+      "${T[@]}" ;;
   orbit)
     finetune cpu60-orbit runs/cpu60-hold/checkpoint.safetensors "${C60[@]}" --hold-channel \
       --steps "${STEPSO:-18000}" --lr 2e-4 --smooth-strides 1,4,16 \

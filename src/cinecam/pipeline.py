@@ -214,7 +214,7 @@ class CameraPipeline:
     @property
     def default_guidance_start(self) -> tuple[float, float]:
         """The start ramp of the guidance scale (fraction of the frames, scale at frame 0),
-        recorded with the model (chosen by ``benchmarks/bench_guidance_start.py``), else none."""
+        recorded with the model (chosen by ``benchmarks/bench_guidance_interval.py``), else none."""
         value = self.info.get("default_guidance_start", NO_START)
         return check_guidance_start(value, f"model {Path(self.source).name}: guidance start")
 

@@ -27,6 +27,7 @@ from benchmarks import (  # noqa: E402
     bench_quality_steps,
     bench_same_keyframes,
     bench_sampling,
+    bench_scale_phrases,
     bench_seams,
     bench_text_at_noise,
     bench_training,
@@ -328,6 +329,45 @@ def test_bench_attribute_steps_scores_every_setting(tmp_path, tiny_run, tiny_dat
     argv += ["--steps", "2", "--guidance-start", "0.5,1", "--threads", "1", "--out", str(ramped)]
     assert bench_attribute_steps.main(argv) == 0
     assert _read(ramped)["guidance_start"] == [0.5, 1.0]
+
+
+def test_start_phrase_finds_the_first_whole_scale_phrase_of_the_scale_sentence():
+    meta = {"sentence_properties": ["movement", "scale", "angle"]}
+
+    def phrase(scale_sentence):
+        return bench_scale_phrases.start_phrase(
+            ["The camera pushes in.", scale_sentence, "Low angle."], meta
+        )
+
+    assert phrase("It moves from a wide shot to a close-up.") == ("long", "a wide shot")
+    # the longest phrase at a position: not "a close-up" inside "an extreme close-up"
+    assert phrase("From an extreme close-up to a medium shot.") == (
+        "extreme_close_up",
+        "an extreme close-up",
+    )
+    assert phrase("It opens on a very wide shot.") == ("extreme_long", "a very wide shot")
+    assert phrase("It opens on a CU of her.") == ("close_up", "a CU")
+    assert phrase("It opens on a CUT.") == (None, bench_scale_phrases.OTHER)  # whole words
+    assert phrase("A head-to-toe shot of him.") == (None, bench_scale_phrases.OTHER)
+    no_scale = {"sentence_properties": ["movement"]}
+    assert bench_scale_phrases.start_phrase(["The camera pans."], no_scale) == (
+        None,
+        "(other wording)",
+    )
+
+
+def test_bench_scale_phrases_groups_every_named_start(tmp_path, tiny_run, tiny_dataset):
+    out = tmp_path / "phrases.json"
+    argv = ["--model", str(tiny_run), "--data", str(tiny_dataset), "--n", "12", "--batch", "6"]
+    assert (
+        bench_scale_phrases.main([*argv, "--steps", "2", "--threads", "1", "--out", str(out)]) == 0
+    )
+    r = _read(out)
+    assert r["n"] == 12 and r["guidance_start"] == [0.0, 1.0]
+    assert sum(v["n"] for rows in r["bands"].values() for v in rows.values()) == 12
+    for rows in r["bands"].values():
+        for v in rows.values():
+            assert v["scale_start"] + v["too_near"] + v["too_far"] == pytest.approx(100.0)
 
 
 def test_by_scale_start_counts_the_misses_each_way_and_where_the_real_starts_lie():

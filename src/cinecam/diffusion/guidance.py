@@ -18,10 +18,10 @@ measures it.
 Guidance at the start (``start`` = (fraction, w0)): the scale also varies over the frames. The
 first ``round(fraction * T)`` frames ramp linearly from ``w0`` at frame 0 to ``w``; the rest get
 ``w``. Guidance extrapolates away from the unconditional prediction, whose framing is the data's
-average, and at the first frame that carries the start framing past the one the words name
-(``benchmarks/bench_exposure_bias.py``); ``w0 = 1`` there keeps the conditional start and the
-guided move. (0, 1) and every ``fraction = 0`` is off; ``benchmarks/bench_guidance_start.py``
-measures it.
+average. At the first frames that can carry the start framing past the one the words name (a
+pull-out that starts too near, a pan off its start view; docs/MODEL.md, "Guidance at the
+start"). ``w0 = 1`` there keeps the conditional start and the guided move. A fraction of 0 (the default, :data:`NO_START` = (0, 1)) is off;
+``benchmarks/bench_guidance_interval.py`` (settings ``W@LO,HI+FRACTION,W0``) measures it.
 """
 
 from __future__ import annotations
