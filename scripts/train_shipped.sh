@@ -16,7 +16,7 @@
 # start views spread most, drawn more often) from the stage-9 one and an eleventh
 # (STAGE=start300d: the same with pull-outs drawn more often too, at a lower peak; tried, not
 # shipped) from the stage-10 one, and a twelfth (STAGE=start300e: stage 10's recipe with shots
-# that start on a close-up, the narrowest start band, drawn twice as often; tried, not shipped)
+# that start on a close-up, the narrowest start band, drawn twice as often; not shipped alone)
 # from the stage-10 one, and a thirteenth (STAGE=start300f: the same with long-shot starts drawn
 # twice as often too) from stage 12's run.
 set -euo pipefail
@@ -137,18 +137,20 @@ case "${STAGE:-}" in
       --steps "${STEPS300D:-3000}" --lr 1e-4 --seed 12 \
       --oversample movement=pan:2,movement=orbit:1.5,movement=pull_out:1.5 "${T[@]}" ;;
   start300e)
-    # stage 12 of cinecam-300 (tried, not shipped: its push-ins' start scale fell as much as
+    # stage 12 of cinecam-300 (not shipped alone: its push-ins' start scale fell as much as
     # its close-ups' rose; docs/MODEL.md, "The start pose"): stage 10 missed the named start
     # scale most on shots that start on a close-up (its band, 0.2 h to 0.3 h, is the
     # narrowest; by_scale_start of benchmarks/results/attribute_steps-300*.json); stage 10's
-    # recipe with those shots drawn twice as often
+    # recipe with those shots drawn twice as often. Once stage 13 is shipped, stage 10's
+    # weights come from git: git show 84ed858:src/cinecam/assets/models/cinecam-300.safetensors
+    # > runs/cinecam-300-stage10.safetensors
     keep_shipped cinecam-300-stage10.safetensors 61700
     finetune cpu300-start5 runs/cinecam-300-stage10.safetensors "${C300[@]}" "${START16[@]}" \
       --steps "${STEPS300E:-3000}" --lr 1.5e-4 --seed 13 \
       --oversample movement=pan:2,movement=orbit:1.5,scale_start=close_up:2 "${T[@]}" ;;
   start300f)
-    # stage 13 of cinecam-300: stage 12 continued with long-shot starts drawn twice as often
-    # too; the start-scale misses left are the close-up and long-shot starts, most of them
+    # stage 13 of cinecam-300 (shipped): stage 12 continued with long-shot starts drawn twice
+    # as often too; the start-scale misses left are the close-up and long-shot starts, most of them
     # named in words a neighbouring band shares ("a wide shot" / "an extreme wide shot";
     # benchmarks/bench_scale_phrases.py). Starts from stage 12's run (STAGE=start300e first)
     [ -f runs/cpu300-start5/checkpoint.safetensors ] || {
