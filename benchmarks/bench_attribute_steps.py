@@ -57,6 +57,16 @@ def miss_report(local: np.ndarray, meta: list[dict]) -> dict:
     return out
 
 
+def band_shares(d: np.ndarray, lo, hi) -> dict:
+    """Shares (%) of the distances ``d`` in the band [lo, hi] (``scale_start``), nearer than it
+    (``too_near``) and farther (``too_far``); ``lo`` / ``hi`` a number or one per distance."""
+    return {
+        "scale_start": 100.0 * float(np.mean((d >= lo) & (d <= hi))),
+        "too_near": 100.0 * float(np.mean(d < lo)),
+        "too_far": 100.0 * float(np.mean(d > hi)),
+    }
+
+
 def by_movement(local: np.ndarray, meta: list[dict], real: np.ndarray | None = None) -> dict:
     """Per movement: scale_start, scale_end and view_start accuracy (%); the share (%) whose
     first frame is farther than the requested start scale (``start_too_far``) or nearer
@@ -85,8 +95,9 @@ def by_movement(local: np.ndarray, meta: list[dict], real: np.ndarray | None = N
             named = [i for i in rows if meta[i].get(f"scale_{side}")]
             if named:
                 lo, hi = np.array([SCALES[meta[i][f"scale_{side}"]] for i in named]).T
-                out[mv][f"{side}_too_far"] = 100.0 * float(np.mean(dist[side][named] > hi))
-                out[mv][f"{side}_too_near"] = 100.0 * float(np.mean(dist[side][named] < lo))
+                shares = band_shares(dist[side][named], lo, hi)
+                out[mv][f"{side}_too_far"] = shares["too_far"]
+                out[mv][f"{side}_too_near"] = shares["too_near"]
             if real is not None:
                 frame = 0 if side == "start" else -1
                 own = np.linalg.norm(real[rows, frame, :3], axis=-1)
@@ -118,13 +129,7 @@ def by_scale_start(local: np.ndarray, meta: list[dict], real: np.ndarray | None 
         if not rows:
             continue
         lo, hi = SCALES[name]
-        d = dist[rows]
-        out[name] = {
-            "n": len(rows),
-            "scale_start": 100.0 * float(np.mean((d >= lo) & (d <= hi))),
-            "too_near": 100.0 * float(np.mean(d < lo)),
-            "too_far": 100.0 * float(np.mean(d > hi)),
-        }
+        out[name] = {"n": len(rows), **band_shares(dist[rows], lo, hi)}
         if own is not None:
             pos = np.log(own[rows] / lo) / np.log(hi / lo)
             q = np.quantile(pos, [0.05, 0.25, 0.5, 0.75, 0.95])

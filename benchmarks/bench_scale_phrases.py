@@ -66,6 +66,7 @@ def start_phrase(sentences, meta: dict) -> tuple[str | None, str]:
 def by_phrase(local: np.ndarray, sentences, meta: list[dict]) -> dict:
     """{band: {phrase: {n, scale_start, too_near, too_far}}} over the shots naming a start
     scale; a shot whose found phrase is another band's counts under its own band as OTHER."""
+    from benchmarks.bench_attribute_steps import band_shares
     from cinecam.data.synthetic.properties import SCALES
 
     dist = np.linalg.norm(local[:, 0, :3], axis=-1)
@@ -85,13 +86,7 @@ def by_phrase(local: np.ndarray, sentences, meta: list[dict]) -> dict:
         lo, hi = SCALES[band]
         out[band] = {}
         for phrase, ds in sorted(groups[band].items()):
-            d = np.asarray(ds)
-            out[band][phrase] = {
-                "n": int(d.size),
-                "scale_start": 100.0 * float(np.mean((d >= lo) & (d <= hi))),
-                "too_near": 100.0 * float(np.mean(d < lo)),
-                "too_far": 100.0 * float(np.mean(d > hi)),
-            }
+            out[band][phrase] = {"n": len(ds), **band_shares(np.asarray(ds), lo, hi)}
     return out
 
 

@@ -18,10 +18,11 @@ measures it.
 Guidance at the start (``start`` = (fraction, w0)): the scale also varies over the frames. The
 first ``round(fraction * T)`` frames ramp linearly from ``w0`` at frame 0 to ``w``; the rest get
 ``w``. Guidance extrapolates away from the unconditional prediction, whose framing is the data's
-average. At the first frames that can carry the start framing past the one the words name (a
-pull-out that starts too near, a pan off its start view; docs/MODEL.md, "Guidance at the
-start"). ``w0 = 1`` there keeps the conditional start and the guided move. A fraction of 0 (the default, :data:`NO_START` = (0, 1)) is off;
-``benchmarks/bench_guidance_interval.py`` (settings ``W@LO,HI+FRACTION,W0``) measures it.
+average, and at the first frames that can carry the start framing past the one the words name
+(a pull-out that starts too near, a pan off its start view; docs/MODEL.md, "Guidance at the
+start"). ``w0 = 1`` there keeps the conditional start and the guided move. A fraction of 0 (the
+default, :data:`NO_START` = (0, 1)) is off; ``benchmarks/bench_guidance_interval.py``
+(settings ``W@LO,HI+FRACTION,W0``) measures it.
 """
 
 from __future__ import annotations
@@ -82,15 +83,20 @@ def check_guidance_interval(interval, what: str = "guidance interval") -> tuple[
     return lo, hi
 
 
+def _two_numbers(text: str, what: str, expected: str) -> list[float]:
+    """A command line's "A,B" as two floats; else InputError "{what} {text!r}: {expected}"."""
+    try:
+        values = [float(v) for v in str(text).split(",")]
+    except ValueError:
+        raise InputError(f"{what} {text!r}: {expected}") from None
+    if len(values) != 2:
+        raise InputError(f"{what} {text!r}: {expected}")
+    return values
+
+
 def parse_guidance_interval(text: str, what: str = "--guidance-interval") -> tuple[float, float]:
     """A command line's "LO,HI" as a checked interval (:func:`check_guidance_interval`)."""
-    parts = str(text).split(",")
-    try:
-        values = [float(v) for v in parts]
-    except ValueError:
-        raise InputError(f"{what} {text!r}: expected two numbers LO,HI in [0, 1]") from None
-    if len(values) != 2:
-        raise InputError(f"{what} {text!r}: expected two numbers LO,HI in [0, 1]")
+    values = _two_numbers(text, what, "expected two numbers LO,HI in [0, 1]")
     return check_guidance_interval(values, what)
 
 
@@ -114,14 +120,7 @@ def check_guidance_start(start, what: str = "guidance start") -> tuple[float, fl
 
 def parse_guidance_start(text: str, what: str = "--guidance-start") -> tuple[float, float]:
     """A command line's "FRACTION,W0" as a checked pair (:func:`check_guidance_start`)."""
-    parts = str(text).split(",")
-    try:
-        values = [float(v) for v in parts]
-    except ValueError:
-        raise InputError(f"{what} {text!r}: expected two numbers FRACTION,W0") from None
-    if len(values) != 2:
-        raise InputError(f"{what} {text!r}: expected two numbers FRACTION,W0")
-    return check_guidance_start(values, what)
+    return check_guidance_start(_two_numbers(text, what, "expected two numbers FRACTION,W0"), what)
 
 
 def frame_guidance_scale(
