@@ -18,7 +18,8 @@ starts farther and ends nearer than its sequence: start ratio above 1, end ratio
 ``--guidance 2 1`` tells the guidance's share of it from the network's. Per named start scale,
 the scale-start accuracy and which way the misses go (``by_scale_start``) show which band is
 missed most. ``--guidance-start FRAC,W0`` samples with that start ramp of the guidance scale
-(default: the model's).
+(default: the model's). ``movement`` gives the evaluator's R Prec (the movement classifier's
+class against the prompt's), per prompted class, and which classes the misses are taken for.
 
 Prints a table and writes benchmarks/results/attribute_steps.json. No figure is asserted.
 """
@@ -137,9 +138,35 @@ def by_scale_start(local: np.ndarray, meta: list[dict], real: np.ndarray | None 
     return out
 
 
+def movement_confusions(classifier, local: np.ndarray, meta: list[dict]) -> dict:
+    """The evaluator's R Prec of ``local`` (the movement classifier's class against the
+    prompt's) and where it misses: per prompted class its count and share right, and the
+    off-diagonal (prompted -> predicted) counts, most frequent first."""
+    from cinecam.eval.classifier import DEFAULT_CLASSES, labels_from_meta, predict
+
+    true = labels_from_meta(meta)
+    pred = predict(classifier, local)
+    per_class = {}
+    for c, name in enumerate(DEFAULT_CLASSES):
+        hit = true == c
+        if hit.any():
+            per_class[name] = {"n": int(hit.sum()), "right": 100.0 * float(np.mean(pred[hit] == c))}
+    pairs: dict[str, int] = {}
+    for t, p in zip(true, pred, strict=True):
+        if t != p:
+            key = f"{DEFAULT_CLASSES[t]}->{DEFAULT_CLASSES[p]}"
+            pairs[key] = pairs.get(key, 0) + 1
+    return {
+        "r_precision": 100.0 * float(np.mean(pred == true)),
+        "per_class": per_class,
+        "confusions": dict(sorted(pairs.items(), key=lambda kv: -kv[1])),
+    }
+
+
 def main(argv: list[str] | None = None) -> int:
     from cinecam.data.dataset import load_dataset
     from cinecam.eval.attributes import attribute_accuracy
+    from cinecam.eval.classifier import load_classifier
     from cinecam.pipeline import CameraPipeline
     from cinecam.text.cache import EmbeddingCache
 
@@ -160,6 +187,7 @@ def main(argv: list[str] | None = None) -> int:
     meta = [ds.meta[i] for i in range(n)]
     sentences = [m["sentences"] for m in meta]
     pipe = CameraPipeline.from_pretrained(args.model, cache=EmbeddingCache())
+    classifier = load_classifier(None)
     from cinecam.diffusion.guidance import parse_guidance_start
 
     guidances = args.guidance or [pipe.default_guidance]
@@ -172,7 +200,9 @@ def main(argv: list[str] | None = None) -> int:
     result.update({"model": args.model, "data": args.data, "n": n, "sampler": "dpmpp", "rows": []})
     result["guidance_start"] = list(start)
     print(
-        "steps  w     " + "  ".join(f"{p[:11]:>11s}" for p in PROPS) + "  scale miss median / <=10%"
+        "steps  w     "
+        + "  ".join(f"{p[:11]:>11s}" for p in PROPS)
+        + "  scale miss median / <=10%  R Prec"
     )
     for w in guidances:
         for steps in args.steps:
@@ -191,6 +221,7 @@ def main(argv: list[str] | None = None) -> int:
                 "scale_misses": miss_report(local, meta),
                 "by_movement": by_movement(local, meta, ds.local[:n].astype(np.float64)),
                 "by_scale_start": by_scale_start(local, meta, ds.local[:n].astype(np.float64)),
+                "movement": movement_confusions(classifier, local, meta),
             }
             result["rows"].append(row)
             sm = row["scale_misses"]["scale_start"]
@@ -198,6 +229,7 @@ def main(argv: list[str] | None = None) -> int:
                 f"{steps:5d} {w:4.1f}  "
                 + "  ".join(f"{row['accuracy'][p]:11.1f}" for p in PROPS)
                 + f"  {100 * sm['median_overshoot']:5.1f}% / {100 * sm['within_10pct']:4.0f}%"
+                + f"  {row['movement']['r_precision']:6.1f}"
             )
     write_result(args.out, result)
     print(f"wrote {args.out}")

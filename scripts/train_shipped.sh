@@ -18,7 +18,11 @@
 # shipped) from the stage-10 one, and a twelfth (STAGE=start300e: stage 10's recipe with shots
 # that start on a close-up, the narrowest start band, drawn twice as often; not shipped alone)
 # from the stage-10 one, and a thirteenth (STAGE=start300f: the same with long-shot starts drawn
-# twice as often too) from stage 12's run.
+# twice as often too) from stage 12's run, and a fourteenth (STAGE=start300g: the same with the
+# captions holding the start-scale phrases it confused drawn more often) from the stage-13 one,
+# and a fifteenth (STAGE=start300h: pans drawn four times as often and the path-shape loss;
+# tried, not shipped) and a sixteenth (STAGE=start300i: the same without the path-shape loss)
+# from the stage-14 one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -60,6 +64,10 @@ C60=(--config cpu60 --data data/paper60)
 # top 5% of the schedule, the first frames weighted up to 17 times a later frame's
 START16=(--text-clauses transitions --high-noise-share 0.2 --high-noise-from 0.95 --start-weight 16)
 T=(--threads "${THREADS:-2}")
+# stage 14's caption rules: start-scale phrases that stage 13 read as their neighbour band's
+PHRASES="sentence=a wide shot:2,sentence=a close-up:2,sentence=a closeup:2"
+PHRASES+=",sentence=a very wide shot:1.5,sentence=an extreme wide shot:1.5"
+PHRASES+=",sentence=an extreme close-up:1.5,sentence=an extreme closeup:1.5"
 case "${STAGE:-}" in
   hold300)
     # stage 2 of cinecam-300: grow the hold channel and fine-tune stage 1's EMA weights with
@@ -160,6 +168,39 @@ case "${STAGE:-}" in
     finetune cpu300-start6 runs/cpu300-start5/checkpoint.safetensors "${C300[@]}" "${START16[@]}" \
       --steps "${STEPS300F:-3000}" --lr 1.5e-4 --seed 14 \
       --oversample movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2 \
+      "${T[@]}" ;;
+  start300g)
+    # stage 14 of cinecam-300: stage 13's start-scale misses follow the wording, not the band
+    # (benchmarks/results/scale_phrases-300.json): a long-shot start named "a wide shot" lands
+    # in its band in 67% (96% as "a full-body shot"), a quarter of them as far as "a very wide
+    # shot"; a close-up start named "a close-up" / "a closeup" in 66 to 68%, a quarter as near
+    # as "an extreme close-up". Stage 13's recipe with the captions that hold those phrases
+    # drawn twice as often and their neighbours' 1.5 times
+    keep_shipped cinecam-300-stage13.safetensors 67700
+    finetune cpu300-phrase runs/cinecam-300-stage13.safetensors "${C300[@]}" "${START16[@]}" \
+      --steps "${STEPS300G:-3000}" --lr 1.5e-4 --seed 15 \
+      --oversample "movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES}" \
+      "${T[@]}" ;;
+  start300h)
+    # stage 15 of cinecam-300 (tried, not shipped: pans read as pans more often, the start
+    # framing much less; docs/MODEL.md, "Pans read as orbits"): stage 14's pans read as orbits to the evaluator's classifier in
+    # about an eighth of its shots (R Prec by class: benchmarks/results/attribute_steps-300.json,
+    # "movement"): they drift sideways, where a pan keeps x and y fixed in the character's frame.
+    # Stage 14's recipe with pans drawn four times as often and the path-shape loss
+    # (--path-weight: the camera's displacement over each stride, relative to the distance)
+    keep_shipped cinecam-300-stage14.safetensors 70700
+    finetune cpu300-path runs/cinecam-300-stage14.safetensors "${C300[@]}" "${START16[@]}" \
+      --steps "${STEPS300H:-3000}" --lr 1.5e-4 --seed 16 --path-weight "${PATHW:-20}" \
+      --oversample "movement=pan:4,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES}" \
+      "${T[@]}" ;;
+  start300i)
+    # stage 16 of cinecam-300: stage 15's recipe without the path-shape loss (stage 15 read as
+    # pans more of its pans but lost start framing; docs/MODEL.md, "Pans read as orbits"), from
+    # stage 14: pans drawn four times as often alone
+    keep_shipped cinecam-300-stage14.safetensors 70700
+    finetune cpu300-pan4 runs/cinecam-300-stage14.safetensors "${C300[@]}" "${START16[@]}" \
+      --steps "${STEPS300I:-3000}" --lr 1.5e-4 --seed 16 \
+      --oversample "movement=pan:4,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES}" \
       "${T[@]}" ;;
   orbit)
     finetune cpu60-orbit runs/cpu60-hold/checkpoint.safetensors "${C60[@]}" --hold-channel \

@@ -23,6 +23,7 @@ from benchmarks import (  # noqa: E402
     bench_guidance_interval,
     bench_memory_coldstart,
     bench_orbit_views,
+    bench_pan_paths,
     bench_prompt_cuts,
     bench_quality_steps,
     bench_same_keyframes,
@@ -323,6 +324,12 @@ def test_bench_attribute_steps_scores_every_setting(tmp_path, tiny_run, tiny_dat
         for v in row["by_scale_start"].values():
             assert v["scale_start"] + v["too_near"] + v["too_far"] == pytest.approx(100.0)
             assert len(v["real_position_quantiles"]) == 5
+        mv = row["movement"]  # the evaluator's R Prec and where it misses
+        assert sum(v["n"] for v in mv["per_class"].values()) == 12
+        right = sum(v["n"] * v["right"] / 100.0 for v in mv["per_class"].values())
+        assert mv["r_precision"] == pytest.approx(100.0 * right / 12)
+        assert sum(mv["confusions"].values()) == pytest.approx(12 - right)
+        assert all("->" in k and k.split("->")[0] != k.split("->")[1] for k in mv["confusions"])
     assert r["guidance_start"] == [0.0, 1.0]  # a run folder records no ramp
     ramped = tmp_path / "ramped.json"
     argv = ["--model", str(tiny_run), "--data", str(tiny_dataset), "--n", "4", "--batch", "4"]
@@ -571,3 +578,46 @@ def test_text_at_noise_flips_only_the_direction_clause(tiny_dataset):
         direction = meta[i]["sentence_properties"].index("direction")
         assert [k for k in range(len(a)) if a[k] != b[k]] == [direction]
         assert b[direction] == bench_text_at_noise.FLIP[meta[i]["direction"]]
+
+
+def test_pan_paths_drift_is_zero_for_a_pan_and_not_for_an_orbit():
+    from cinecam.data.synthetic.movements import orbit_motion, pan_motion
+
+    one = np.ones(1)
+    s = np.linspace(0.0, 1.0, 30)[None, :]
+    pan = pan_motion(one, one * 1.2, one * 0.8, one * 0.1, one * 0.0, one * 1.5, s)
+    orbit = orbit_motion(one, one * 1.2, one * 0.8, one * 1.0, one * 0.1, one * 0.0, s)
+    p, o = bench_pan_paths.path_numbers(pan), bench_pan_paths.path_numbers(orbit)
+    assert p["drift"][0] == pytest.approx(0.0, abs=1e-12)
+    assert p["log_distance_change"][0] > 0.1  # a pan passes the character: d changes
+    assert o["drift"][0] > 0.1
+    assert o["log_distance_change"][0] == pytest.approx(0.0, abs=1e-9)  # an orbit keeps d
+
+
+def test_bench_pan_paths_scores_real_and_sampled_pans_and_orbits(tmp_path, tiny_run, tiny_dataset):
+    out = tmp_path / "pans.json"
+    argv = ["--model", str(tiny_run), "--data", str(tiny_dataset), "--n", "120", "--steps", "2"]
+    argv += ["--setting", "default", "1.5@0.1,0.9+0.1,1", "--threads", "1", "--out", str(out)]
+    assert bench_pan_paths.main(argv) == 0
+    r = _read(out)
+    assert set(r["settings"]) == {"default", "1.5@0.1,0.9+0.1,1"}
+    assert r["settings"]["1.5@0.1,0.9+0.1,1"]["sampling"] == {
+        "guidance": 1.5,
+        "guidance_interval": [0.1, 0.9],
+        "guidance_start": [0.1, 1.0],
+    }
+    for row in [r["real"], *r["settings"].values()]:
+        for mv in ("pan", "orbit"):
+            v = row[mv]
+            assert v["n"] > 0 and 0.0 <= v["right"] <= 100.0
+            wrong = round(v["n"] * (100.0 - v["right"]) / 100.0)
+            assert sum(v["taken_for"].values()) == wrong and mv not in v["taken_for"]
+    assert r["real"]["pan"]["drift_median"]["right"] == pytest.approx(0.0, abs=1e-6)
+
+
+@pytest.mark.parametrize("bad", ["2", "x@0,1", "2@0.5", "2@0,1+2,1"])
+def test_bench_pan_paths_refuses_a_malformed_setting(bad):
+    from cinecam.errors import InputError
+
+    with pytest.raises(InputError):
+        bench_pan_paths.parse_setting(bad, None)

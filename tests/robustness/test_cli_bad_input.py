@@ -261,6 +261,14 @@ def test_blend_refuses(scratch, tiny_run, capsys, argv, expect):
             "--input-perturbation",
         ),
         (
+            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--path-weight", "-1"],
+            "--path-weight",
+        ),
+        (
+            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--path-weight", "nan"],
+            "--path-weight",
+        ),
+        (
             ["train", "--config", "tiny", "--data", "d", "--out", "r", "--oversample", "orbit:3"],
             "KEY=VALUE:FACTOR",
         ),

@@ -75,6 +75,27 @@ def test_matching_rules_multiply_and_a_rule_matching_nothing_is_refused():
         sequence_weights(meta, (("movement", "orbitt", 2.0),))
 
 
+def test_a_sentence_rule_matches_the_whole_phrase_in_any_caption_sentence():
+    from cinecam.errors import InputError
+    from cinecam.train.batching import parse_oversample, sequence_weights
+
+    meta = [
+        {"sentences": ["The camera pans.", "Opening framing: a wide shot."]},
+        {"sentences": ["Opening framing: A Wide Shot."]},  # any case
+        {"sentences": ["Opening framing: a very wide shot."]},  # a longer phrase: no
+        {"sentences": ["It starts on a close-up."]},
+        {"sentences": ["It starts on a medium close-up."]},  # not "a close-up"
+        {"sentences": ["It starts on a close-up-ish shot."]},  # inside a compound: no
+        {"movement": "pan"},  # no sentences at all
+    ]
+    rules = parse_oversample("sentence=a wide shot:2,sentence=a close-up:3,movement=pan:5")
+    assert rules[0] == ("sentence", "a wide shot", 2.0)
+    w = sequence_weights(meta, rules)
+    assert w.tolist() == [2.0, 2.0, 1.0, 3.0, 1.0, 1.0, 5.0]
+    with pytest.raises(InputError, match="sentence=a wyde shot"):
+        sequence_weights(meta, (("sentence", "a wyde shot", 2.0),))
+
+
 @pytest.mark.parametrize(
     "text", ["movement=orbit", "movement:3", "=orbit:3", "movement=orbit:0", "movement=orbit:nan"]
 )

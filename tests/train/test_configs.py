@@ -30,6 +30,8 @@ from cinecam.train.configs import CONFIG_NAMES, TRAIN_RULES, get_config, train_v
         ("input_perturbation", -0.1),
         ("input_perturbation", 1.5),
         ("input_perturbation", math.nan),
+        ("path_weight", -1.0),
+        ("path_weight", math.nan),
     ],
 )
 def test_a_bad_value_is_refused_with_its_field_named(field, bad):
@@ -51,6 +53,7 @@ def test_every_named_config_and_the_edges_of_each_range_pass():
         "high_noise_from": 0.0,
         "start_weight": 0.0,
         "input_perturbation": 1.0,
+        "path_weight": 0.0,
     }
     assert set(good) == set(TRAIN_RULES)
     cfg = get_config("tiny").replace_train(**good)

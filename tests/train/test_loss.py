@@ -194,3 +194,64 @@ def test_input_perturbation_noises_the_input_not_the_target_and_zero_is_the_old_
     eps_plain, _, _ = run(0.0, "eps")
     eps_ip, _, _ = run(0.1, "eps")
     assert eps_ip == pytest.approx(eps_plain)
+
+
+def _features(local):
+    """Standardised features of (B, T, 5) local frames under a fixed normaliser."""
+    from cinecam.data.representation import Normaliser
+
+    norm = Normaliser(mean=(0.0, 0.0, 0.0, 0.5, 0.0, 0.0), std=(1.0, 0.6, 0.5, 0.6, 0.3, 0.3))
+    return torch.as_tensor(norm.encode(local), dtype=torch.float32), norm
+
+
+def _pan(d0, drift, frames=40):
+    """(1, frames, 5) a pan from the camera's side (x = d0): z slides from -d0 to d0, and x
+    drifts sideways by ``drift`` times d0 over the shot (0: the data's pan)."""
+    import numpy as np
+
+    s = np.linspace(0.0, 1.0, frames)
+    local = np.zeros((1, frames, 5))
+    local[0, :, 0] = d0 * (1.0 + drift * s)
+    local[0, :, 2] = d0 * (2 * s - 1)
+    return local
+
+
+def test_path_loss_is_zero_on_the_true_path_and_the_same_drift_costs_the_same_at_every_scale():
+    from cinecam.train.loop import path_loss
+
+    costs = []
+    for d0 in (0.2, 3.0):  # a close-up and a long shot
+        x0, norm = _features(_pan(d0, 0.0))
+        drifted, _ = _features(_pan(d0, 0.1))
+        assert float(path_loss(x0, x0, norm, (1, 4, 16))) == pytest.approx(0.0, abs=1e-9)
+        costs.append(float(path_loss(drifted, x0, norm, (1, 4, 16))))
+    assert costs[0] > 0
+    assert costs[0] == pytest.approx(costs[1], rel=0.02)  # relative to the distance
+    # more drift costs more; a prediction far off the data's range stays finite
+    x0, norm = _features(_pan(1.0, 0.0))
+    more, _ = _features(_pan(1.0, 0.3))
+    drifted, _ = _features(_pan(1.0, 0.1))
+    assert float(path_loss(more, x0, norm, (4,))) > float(path_loss(drifted, x0, norm, (4,)))
+    wild = x0.clone()
+    wild[..., 0] = 1e4  # log d of e^10000
+    assert torch.isfinite(path_loss(wild, x0, norm, (1,)))
+
+
+def test_path_weight_adds_the_path_loss_and_needs_the_normaliser():
+    from cinecam.train.loop import path_loss
+
+    schedule = NoiseSchedule.from_config(ScheduleConfig(kind="cosine"))
+    x0, norm = _features(_pan(1.0, 0.0))
+    err = _features(_pan(1.0, 0.2))[0] - x0
+    model = Fixed(x0, err)
+
+    def loss(**kw):
+        g = torch.Generator().manual_seed(0)
+        return float(diffusion_loss(model, x0, None, schedule, "x0", g, 0.0, (1, 4), **kw))
+
+    base = loss()
+    with_path = loss(path_weight=3.0, normaliser=norm)
+    assert with_path == pytest.approx(base + 3.0 * float(path_loss(x0 + err, x0, norm, (1, 4))))
+    assert loss(path_weight=0.0, normaliser=norm) == pytest.approx(base)
+    with pytest.raises(ValueError, match="normaliser"):
+        loss(path_weight=1.0)

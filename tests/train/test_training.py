@@ -256,11 +256,11 @@ def test_ship_model_defaults_change_the_card_not_the_weights(tmp_path, tiny_run)
         ship.main(["missing", "--defaults", "--guidance-interval", "0,1", "--out-dir", str(assets)])
 
 
-def test_train_command_records_the_high_noise_share_start_weight_and_input_perturbation(
+def test_train_command_records_the_high_noise_share_start_weight_perturbation_and_path_weight(
     tmp_path, tiny_dataset, embedding_cache, monkeypatch
 ):
     """``--high-noise-share`` / ``--high-noise-from`` / ``--start-weight`` /
-    ``--input-perturbation`` reach the run's config
+    ``--input-perturbation`` / ``--path-weight`` reach the run's config
     (so a resume draws the same timesteps and weighs the same frames) and the run trains;
     without them the config keeps uniform timesteps and frames."""
     from cinecam.cli import main as cli_main
@@ -271,11 +271,14 @@ def test_train_command_records_the_high_noise_share_start_weight_and_input_pertu
     run = tmp_path / "run"
     argv = ["train", "--config", "tiny", "--data", str(tiny_dataset), "--out", str(run)]
     flags = ["--steps", "4", "--quiet", "--high-noise-share", "0.5", "--high-noise-from", "0.95"]
-    assert cli_main([*argv, *flags, "--start-weight", "8", "--input-perturbation", "0.1"]) == 0
+    flags += ["--start-weight", "8", "--input-perturbation", "0.1", "--path-weight", "5"]
+    assert cli_main([*argv, *flags]) == 0
     cfg = RunConfig.from_dict(read_metadata(run / "checkpoint.safetensors")["config"])
     assert (cfg.train.high_noise_share, cfg.train.high_noise_from) == (0.5, 0.95)
     assert cfg.train.start_weight == 8.0 and cfg.train.input_perturbation == 0.1
+    assert cfg.train.path_weight == 5.0
     assert all(np.isfinite(r["loss"]) for r in losses(run))
     assert get_config("tiny").train.high_noise_share == 0.0
     assert get_config("tiny").train.start_weight == 0.0
     assert get_config("tiny").train.input_perturbation == 0.0
+    assert get_config("tiny").train.path_weight == 0.0

@@ -39,7 +39,8 @@ def register(sub) -> None:
     p.add_argument(
         "--oversample",
         help="draw sequences whose metadata KEY is VALUE FACTOR times as often, e.g. "
-        "movement=orbit:3 (comma-separated rules multiply)",
+        "movement=orbit:3; KEY sentence matches a phrase in a caption sentence, e.g. "
+        "'sentence=a wide shot:2' (comma-separated rules multiply)",
     )
     p.add_argument(
         "--high-noise-share",
@@ -64,6 +65,13 @@ def register(sub) -> None:
         help="gamma of input perturbation in [0, 1]: the network's input is noised with "
         "eps + gamma * xi, its target keeps eps, against exposure bias (default 0: off; "
         "Ning et al. 2023); see docs/MODEL.md",
+    )
+    p.add_argument(
+        "--path-weight",
+        type=float,
+        help="weight of the path-shape loss: the camera's displacement over each smoothness "
+        "stride in the character's frame, relative to the shot distance (default 0: off); "
+        "see docs/MODEL.md",
     )
     p.add_argument("--max-steps", type=int, help="stop after this many steps in this invocation")
     p.add_argument("--checkpoint-every", type=float, help="seconds between checkpoints")
@@ -133,6 +141,7 @@ def run(args: argparse.Namespace) -> int:
             "high_noise_from": args.high_noise_from,
             "start_weight": args.start_weight,
             "input_perturbation": args.input_perturbation,
+            "path_weight": args.path_weight,
         }.items()
         if v is not None
     }

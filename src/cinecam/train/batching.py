@@ -7,6 +7,7 @@ the batches the uninterrupted run would have drawn.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Sequence
 
 import numpy as np
@@ -39,17 +40,32 @@ def sequence_weights(meta: Sequence[dict], rules) -> np.ndarray | None:
     """(N,) draw weights of the training sequences under oversampling ``rules`` (None: uniform).
 
     A sequence matching ``key == value`` gets that rule's factor; several matching rules
-    multiply. A rule that matches no sequence is an error (a typo would silently do nothing).
+    multiply. The key ``sentence`` matches a sequence one of whose caption sentences holds
+    ``value`` as a whole phrase, case-insensitively (``sentence=a wide shot`` matches "Opening
+    framing: a wide shot." but not "a very wide shot"): the phrases a model confuses with a
+    neighbour's get more of the gradient. A rule that matches no sequence is an error (a typo
+    would silently do nothing).
     """
     if not rules:
         return None
     w = np.ones(len(meta), np.float64)
     for key, value, factor in rules:
-        hit = np.array([str((m or {}).get(key)) == value for m in meta], bool)
+        if key == "sentence":
+            phrase = _phrase_pattern(value)
+            hit = np.array(
+                [any(phrase.search(s) for s in (m or {}).get("sentences", ())) for m in meta], bool
+            )
+        else:
+            hit = np.array([str((m or {}).get(key)) == value for m in meta], bool)
         if not hit.any():
             raise InputError(f"--oversample {key}={value}: no training sequence has it")
         w[hit] *= factor
     return w
+
+
+def _phrase_pattern(phrase: str) -> re.Pattern:
+    """``phrase``, case-insensitive, not inside a longer word or hyphenated compound."""
+    return re.compile(r"(?<![\w-])" + re.escape(phrase) + r"(?![\w-])", re.IGNORECASE)
 
 
 class TrainingBatcher:

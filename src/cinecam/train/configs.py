@@ -47,6 +47,7 @@ TRAIN_RULES: dict[str, tuple[Callable[[object], bool], str]] = {
     "high_noise_from": (lambda v: _finite(v) and 0 <= v < 1, "a number in [0, 1)"),
     "start_weight": (lambda v: _finite(v) and v >= 0, "a finite number >= 0"),
     "input_perturbation": (lambda v: _finite(v) and 0 <= v <= 1, "a number in [0, 1]"),
+    "path_weight": (lambda v: _finite(v) and v >= 0, "a finite number >= 0"),
 }
 
 
@@ -77,7 +78,8 @@ class TrainConfig:
             from the text (same keyframes, other text); 0 = exact keyframes.
         oversample: ``(metadata key, value, factor)`` rules: a training sequence whose
             metadata has ``key == value`` is drawn ``factor`` times as often (factors of
-            several matching rules multiply). Captions name the movement, so the conditional
+            several matching rules multiply); the key ``sentence`` matches a whole phrase in
+            one of its caption sentences (:func:`cinecam.train.batching.sequence_weights`). Captions name the movement, so the conditional
             distribution a prompt asks for is unchanged; the rarer or harder sequences just get
             more of the gradient. ``()`` = uniform draws.
         augmentation: "1-to-N" (random non-empty subset of sentences) or "1-to-1" (all).
@@ -95,6 +97,9 @@ class TrainConfig:
             Reduces Exposure Bias in Diffusion Models", ICML 2023): the network's input is
             noised with ``eps + gamma * xi`` while its target keeps ``eps``
             (:func:`cinecam.train.loop.diffusion_loss`); 0 = off, as every earlier run.
+        path_weight: weight of the path-shape loss: the error of the camera's displacement
+            over each smoothness stride in the character's frame, relative to the shot distance
+            (:func:`cinecam.train.loop.path_loss`); 0 = off, as every earlier run.
         checkpoint_every_s: seconds between checkpoints.
         sample_every: steps between sample dumps (0 = never).
         log_every: steps between loss-log lines.
@@ -119,6 +124,7 @@ class TrainConfig:
     high_noise_from: float = 0.9
     start_weight: float = 0.0
     input_perturbation: float = 0.0
+    path_weight: float = 0.0
     checkpoint_every_s: float = 180.0
     sample_every: int = 2000
     log_every: int = 50

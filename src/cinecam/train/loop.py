@@ -137,6 +137,47 @@ def start_frame_weights(frames: int, start_weight: float) -> torch.Tensor | None
     return w / w.mean()
 
 
+#: log-distance bounds (character heights) of a decoded prediction in :func:`path_loss`: a
+#: noisy x0 estimate may say any log d, and exp of it must stay finite.
+_PATH_LOG_D = (math.log(0.02), math.log(20.0))
+
+
+def _positions(z: torch.Tensor, normaliser: Normaliser) -> torch.Tensor:
+    """(B, T, 3) camera positions in the character's local frame of standardised features z."""
+    mean = torch.tensor(normaliser.mean, dtype=z.dtype, device=z.device)
+    std = torch.tensor(normaliser.std, dtype=z.dtype, device=z.device)
+    f = z[..., :N_FEATURES] * std + mean
+    u = f[..., 1:4]
+    u = u / u.norm(dim=-1, keepdim=True).clamp_min(1e-6)
+    return f[..., :1].clamp(*_PATH_LOG_D).exp() * u
+
+
+def path_loss(
+    pred_x0: torch.Tensor, x0: torch.Tensor, normaliser: Normaliser, strides
+) -> torch.Tensor:
+    """Scale-free error of the camera path's shape in the character's own space.
+
+    For each stride k: ``|(p_hat[n + k] - p_hat[n]) - (p[n + k] - p[n])|^2 / d[n]^2``, with p the
+    camera position decoded from the features and d = |p| the true distance, weighted 1 / k and
+    summed over the frames like the smoothness term. Why: the network denoises
+    (log d, direction), where a pan (the camera sliding along a straight line in the
+    character's frame, x and y fixed) is a curve that log d and the direction must trace
+    together; a sample whose direction leads its distance drifts sideways and reads as an orbit.
+    Here a pan's sideways drift is an error of its own, relative to the shot's distance, at
+    every shot scale.
+    """
+    p_hat = _positions(pred_x0, normaliser)
+    p = _positions(x0, normaliser)
+    d = p.norm(dim=-1, keepdim=True).clamp_min(1e-3)
+    loss = pred_x0.new_zeros(())
+    for k in strides:
+        if k >= x0.shape[1]:
+            continue
+        err = (p_hat[:, k:] - p_hat[:, :-k]) - (p[:, k:] - p[:, :-k])
+        loss = loss + (err / d[:, :-k]).pow(2).sum(-1).mean() / k * x0.shape[1] / 10.0
+    return loss
+
+
 def diffusion_loss(
     model,
     x0,
@@ -149,6 +190,8 @@ def diffusion_loss(
     high_noise=(0.0, 0.9),
     frame_weights: torch.Tensor | None = None,
     input_perturbation: float = 0.0,
+    path_weight: float = 0.0,
+    normaliser: Normaliser | None = None,
 ):
     """The paper's simple loss in the chosen parameterisation, plus a smoothness term.
 
@@ -166,7 +209,12 @@ def diffusion_loss(
     is computed from ``noise``: at sampling time x_t comes from the network's own earlier
     estimates, not from q, and a network trained only on q's x_t carries their errors on
     (exposure bias). 0 draws nothing extra, so the random stream is every earlier run's.
+
+    ``path_weight`` > 0 adds that weight times :func:`path_loss` (at ``strides``) of the
+    predicted clean sequence, decoded with ``normaliser``; 0 = off, as every earlier run.
     """
+    if path_weight > 0 and normaliser is None:
+        raise ValueError("path_weight > 0 needs the normaliser to decode positions")
     b = x0.shape[0]
     t = sample_timesteps(b, schedule.num_train_steps, g, high_noise)
     noise = torch.randn(x0.shape, generator=g)
@@ -182,14 +230,17 @@ def diffusion_loss(
     else:
         w = frame_weights.to(out.device, out.dtype)[None, :, None]
         loss = ((out - target).pow(2) * w).mean()
-    if smooth_weight > 0:
+    if smooth_weight > 0 or path_weight > 0:
         pred_x0 = model_predictions(out, x_t, t, schedule, prediction).pred_x0
+    if smooth_weight > 0:
         err = pred_x0 - x0
         for k in strides:
             if k >= x0.shape[1]:
                 continue
             dv = err[:, k:] - err[:, :-k]  # = diff_k(x0_hat) - diff_k(x0)
             loss = loss + smooth_weight / k * dv.pow(2).mean() * x0.shape[1] / 10.0
+    if path_weight > 0:
+        loss = loss + path_weight * path_loss(pred_x0.float(), x0.float(), normaliser, strides)
     return loss
 
 
@@ -378,6 +429,8 @@ class Trainer:
                     (tc.high_noise_share, tc.high_noise_from),
                     self.frame_weights,
                     tc.input_perturbation,
+                    tc.path_weight,
+                    self.data.normaliser,
                 )
             if not torch.isfinite(loss):
                 raise FloatingPointError(
