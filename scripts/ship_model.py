@@ -39,7 +39,7 @@ def cpu_name() -> str:
 def _stage_settings(meta: dict) -> dict:
     """What differs between stages: null condition, condition tokens, peak lr, strides, and
     (where a stage set them) the high-noise share of its timesteps, its start weight, its input
-    perturbation and its oversampling rules."""
+    perturbation, its path-shape weight and its oversampling rules."""
     cfg = meta["config"]
     out = {
         "keyframes_in_null": cfg["denoiser"].get("keyframes_in_null", False),
@@ -53,6 +53,8 @@ def _stage_settings(meta: dict) -> dict:
         out["start_weight"] = cfg["train"]["start_weight"]
     if cfg["train"].get("input_perturbation", 0.0) > 0:
         out["input_perturbation"] = cfg["train"]["input_perturbation"]
+    if cfg["train"].get("path_weight", 0.0) > 0:
+        out["path_weight"] = cfg["train"]["path_weight"]
     if cfg["train"].get("oversample"):
         out["oversample"] = [list(rule) for rule in cfg["train"]["oversample"]]
     return out

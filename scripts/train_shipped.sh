@@ -170,12 +170,14 @@ case "${STAGE:-}" in
       --oversample movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2 \
       "${T[@]}" ;;
   start300g)
-    # stage 14 of cinecam-300: stage 13's start-scale misses follow the wording, not the band
+    # stage 14 of cinecam-300 (shipped): stage 13's start-scale misses follow the wording, not the band
     # (benchmarks/results/scale_phrases-300.json): a long-shot start named "a wide shot" lands
     # in its band in 67% (96% as "a full-body shot"), a quarter of them as far as "a very wide
     # shot"; a close-up start named "a close-up" / "a closeup" in 66 to 68%, a quarter as near
     # as "an extreme close-up". Stage 13's recipe with the captions that hold those phrases
-    # drawn twice as often and their neighbours' 1.5 times
+    # drawn twice as often and their neighbours' 1.5 times. Now that stage 14 is shipped, stage
+    # 13's weights come from git: git show 354e5d1:src/cinecam/assets/models/cinecam-300.safetensors
+    # > runs/cinecam-300-stage13.safetensors
     keep_shipped cinecam-300-stage13.safetensors 67700
     finetune cpu300-phrase runs/cinecam-300-stage13.safetensors "${C300[@]}" "${START16[@]}" \
       --steps "${STEPS300G:-3000}" --lr 1.5e-4 --seed 15 \
@@ -187,9 +189,10 @@ case "${STAGE:-}" in
     # about an eighth of its shots (R Prec by class: benchmarks/results/attribute_steps-300.json,
     # "movement"): they drift sideways, where a pan keeps x and y fixed in the character's frame.
     # Stage 14's recipe with pans drawn four times as often and the path-shape loss
-    # (--path-weight: the camera's displacement over each stride, relative to the distance)
+    # (--path-weight: the camera's displacement over each stride, relative to the distance) at
+    # weight PATHW (20; 3 was tried too), into runs/cpu300-pathPATHW
     keep_shipped cinecam-300-stage14.safetensors 70700
-    finetune cpu300-path runs/cinecam-300-stage14.safetensors "${C300[@]}" "${START16[@]}" \
+    finetune "cpu300-path${PATHW:-20}" runs/cinecam-300-stage14.safetensors "${C300[@]}" "${START16[@]}" \
       --steps "${STEPS300H:-3000}" --lr 1.5e-4 --seed 16 --path-weight "${PATHW:-20}" \
       --oversample "movement=pan:4,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES}" \
       "${T[@]}" ;;

@@ -200,7 +200,7 @@ def test_ship_model_card_follows_every_fine_tuning_stage(
     # stages
     shipped = tmp_path / "assets" / "tiny-shipped.safetensors"
     movement = load_dataset(tiny_dataset).meta[0]["movement"]
-    cfg4 = cfg3.replace_train(steps=4, oversample=(("movement", movement, 2.0),))
+    cfg4 = cfg3.replace_train(steps=4, oversample=(("movement", movement, 2.0),), path_weight=2.0)
     data4 = prepare_data(tiny_dataset, cfg4, cache=embedding_cache)
     Trainer(cfg4, data4, tmp_path / "s4", init_from=shipped).run()
     ship.main(
@@ -213,6 +213,8 @@ def test_ship_model_card_follows_every_fine_tuning_stage(
     assert card4["stages"][3]["run"] == str(tmp_path / "s4" / "checkpoint.safetensors")
     assert card4["stages"][3]["oversample"] == [["movement", movement, 2.0]]
     assert all("oversample" not in st for st in card4["stages"][:3])
+    assert card4["stages"][3]["path_weight"] == 2.0
+    assert all("path_weight" not in st for st in card4["stages"][:3])
     assert card4["machine"] == "CPU A (stages 1-3), CPU B (stage 4)"
 
 

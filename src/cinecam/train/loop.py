@@ -143,13 +143,11 @@ _PATH_LOG_D = (math.log(0.02), math.log(20.0))
 
 
 def _positions(z: torch.Tensor, normaliser: Normaliser) -> torch.Tensor:
-    """(B, T, 3) camera positions in the character's local frame of standardised features z."""
-    mean = torch.tensor(normaliser.mean, dtype=z.dtype, device=z.device)
-    std = torch.tensor(normaliser.std, dtype=z.dtype, device=z.device)
-    f = z[..., :N_FEATURES] * std + mean
-    u = f[..., 1:4]
-    u = u / u.norm(dim=-1, keepdim=True).clamp_min(1e-6)
-    return f[..., :1].clamp(*_PATH_LOG_D).exp() * u
+    """(B, T, 3) camera positions in the character's local frame of standardised features z
+    (log d clamped to :data:`_PATH_LOG_D` first)."""
+    lo, hi = ((v - normaliser.mean[0]) / normaliser.std[0] for v in _PATH_LOG_D)
+    z = torch.cat([z[..., :1].clamp(lo, hi), z[..., 1:N_FEATURES]], dim=-1)
+    return normaliser.decode(z)[..., :3]
 
 
 def path_loss(
