@@ -22,6 +22,7 @@
 # captions holding the start-scale phrases it confused drawn more often) from the stage-13 one,
 # and a fifteenth (STAGE=start300h: pans drawn four times as often and the path-shape loss;
 # tried, not shipped) and a sixteenth (STAGE=start300i: the same without the path-shape loss)
+# and an eighteenth (STAGE=start300j: the long band's own phrases drawn more often too; tried)
 # from the stage-14 one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -204,6 +205,15 @@ case "${STAGE:-}" in
     finetune cpu300-pan4 runs/cinecam-300-stage14.safetensors "${C300[@]}" "${START16[@]}" \
       --steps "${STEPS300I:-3000}" --lr 1.5e-4 --seed 16 \
       --oversample "movement=pan:4,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES}" \
+      "${T[@]}" ;;
+  start300j)
+    # stage 18 of cinecam-300 (tried, not shipped): stage 14 reads "a long shot" farther than
+    # stage 13 (its quick-start push-in starts long in 50% against 72%); stage 14's recipe with
+    # the long band's own phrases drawn as often as their extreme neighbours' (1.5)
+    keep_shipped cinecam-300-stage14.safetensors 70700
+    finetune cpu300-longphrase runs/cinecam-300-stage14.safetensors "${C300[@]}" "${START16[@]}" \
+      --steps "${STEPS300J:-3000}" --lr 1.5e-4 --seed 17 \
+      --oversample "movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES},sentence=a long shot:1.5,sentence=a full shot:1.5,sentence=a full-body shot:1.5" \
       "${T[@]}" ;;
   orbit)
     finetune cpu60-orbit runs/cpu60-hold/checkpoint.safetensors "${C60[@]}" --hold-channel \
