@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 from pathlib import Path
@@ -86,21 +87,31 @@ def short_prompt(sentences, meta: dict, mode: str, rng: np.random.Generator, k_r
     return clauses, labels
 
 
-def parse_setting(text: str) -> tuple[float, tuple[float, float], tuple[float, float]]:
-    """ "W", "W@LO,HI", "W+FRAC,W0" or "W@LO,HI+FRAC,W0" -> (w, interval, start)."""
+def parse_setting(
+    text: str, flag: str = "--settings"
+) -> tuple[float, tuple[float, float], tuple[float, float]]:
+    """ "W", "W@LO,HI", "W+FRAC,W0" or "W@LO,HI+FRAC,W0" -> (w, interval, start); a bad part
+    is an InputError naming ``flag``."""
     from cinecam.diffusion.guidance import (
         FULL_INTERVAL,
         NO_START,
         parse_guidance_interval,
         parse_guidance_start,
     )
+    from cinecam.errors import InputError
 
     head, _, start = text.partition("+")
     w, _, interval = head.partition("@")
+    try:
+        guidance = float(w)
+    except ValueError:
+        guidance = float("nan")
+    if not math.isfinite(guidance):
+        raise InputError(f"{flag} wants W[@LO,HI][+FRAC,W0] with a number W, got {text!r}")
     return (
-        float(w),
-        parse_guidance_interval(interval, "--settings") if interval else FULL_INTERVAL,
-        parse_guidance_start(start, "--settings") if start else NO_START,
+        guidance,
+        parse_guidance_interval(interval, flag) if interval else FULL_INTERVAL,
+        parse_guidance_start(start, flag) if start else NO_START,
     )
 
 

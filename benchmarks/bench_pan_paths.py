@@ -86,8 +86,9 @@ def score(classifier, local: np.ndarray, meta: list[dict]) -> dict:
 
 
 def parse_setting(text: str, pipe) -> dict:
-    """``default`` or ``W@LO,HI+FRAC,W0`` (the ``+...`` part optional: no ramp) -> sampling kw."""
-    from cinecam.diffusion.guidance import parse_guidance_interval, parse_guidance_start
+    """``default`` (the model's) or ``W@LO,HI[+FRAC,W0]`` (no ramp without the ``+`` part;
+    :func:`benchmarks.bench_guidance_interval.parse_setting`) -> sampling keywords."""
+    from benchmarks.bench_guidance_interval import parse_setting as parse_guidance_setting
     from cinecam.errors import InputError
 
     if text == "default":
@@ -96,19 +97,10 @@ def parse_setting(text: str, pipe) -> dict:
             "guidance_interval": tuple(pipe.default_guidance_interval),
             "guidance_start": tuple(pipe.default_guidance_start),
         }
-    w, at, rest = text.partition("@")
-    interval, plus, start = rest.partition("+")
-    try:
-        guidance = float(w)
-    except ValueError:
-        guidance = float("nan")
-    if not at or not guidance == guidance:
+    if "@" not in text:
         raise InputError(f"--setting wants default or W@LO,HI[+FRAC,W0], got {text!r}")
-    return {
-        "guidance": guidance,
-        "guidance_interval": parse_guidance_interval(interval),
-        "guidance_start": parse_guidance_start(start) if plus else (0.0, 1.0),
-    }
+    guidance, interval, start = parse_guidance_setting(text, "--setting")
+    return {"guidance": guidance, "guidance_interval": interval, "guidance_start": start}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -487,6 +487,8 @@ def test_guidance_settings_parse_with_and_without_a_start_ramp():
     assert parse("1.5+0.1,0.5") == (1.5, (0.0, 1.0), (0.1, 0.5))
     with pytest.raises(InputError, match="--settings"):
         parse("2@0,0.95+1.5,1")
+    with pytest.raises(InputError, match="--settings"):
+        parse("x@0,0.95")  # a bad W is one line too, not a ValueError
 
 
 def test_bench_exposure_bias_reports_one_step_and_sampled_biases(tmp_path, tiny_run, tiny_dataset):
