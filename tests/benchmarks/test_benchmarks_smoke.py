@@ -25,6 +25,7 @@ from benchmarks import (  # noqa: E402
     bench_orbit_views,
     bench_pan_paths,
     bench_prompt_cuts,
+    bench_push_in_start,
     bench_quality_steps,
     bench_same_keyframes,
     bench_sampling,
@@ -623,3 +624,13 @@ def test_bench_pan_paths_refuses_a_malformed_setting(bad):
 
     with pytest.raises(InputError):
         bench_pan_paths.parse_setting(bad, None)
+
+
+def test_bench_push_in_start_counts_the_first_frames_of_both_prompts(tmp_path, tiny_run):
+    out = tmp_path / "push.json"
+    argv = ["--models", str(tiny_run), "--k", "3", "--threads", "1", "--out", str(out)]
+    assert bench_push_in_start.main(argv) == 0
+    rows = _read(out)["models"][str(tiny_run)]
+    assert [r["band"] for r in rows] == ["long", "medium"]
+    for r in rows:
+        assert 0 <= r["in_band"] + r["farther"] <= 3 and r["median_first_distance"] > 0

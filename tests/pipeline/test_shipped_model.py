@@ -224,6 +224,7 @@ def test_cinecam_300_push_in_starts_on_the_named_framing():
     # (runs/cinecam-300-stage9.safetensors): 24 and 30; stage 8
     # (runs/cinecam-300-stage8.safetensors): 24 and 28; stage 7
     # (runs/cinecam-300-stage7.safetensors): 16 and 24, a median first distance of 1.99.
+    # (stages 13 to 18: benchmarks/bench_push_in_start.py, benchmarks/results/push_in_start.json)
     # Stage 14 reads "a long shot" farther than stage 13 (README, stage 14; held-out push-ins
     # start on the named scale more often, 85.4% -> 88.3%): the bound was 22 until then
     assert np.sum((far >= 1.2) & (far <= 2.0)) >= 19, far
