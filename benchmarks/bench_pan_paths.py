@@ -13,7 +13,9 @@ and the held-out sequences themselves are scored the same way. Per setting and m
 reports the share the classifier names right, what the rest are taken for, and the path's
 median sideways drift |x_last - x_first| / d_first (0 for every real pan), for the pans the
 classifier names right and for those it does not, with their median |log(d_last / d_first)|
-(a pan that passes the character at a nearly fixed distance looks most like an orbit).
+(a pan that passes the character at a nearly fixed distance looks most like an orbit), and
+the share named right by each value of each ``--by`` metadata key (default ``scale_start``:
+the pans that open on an extreme long shot are the ones the classifier takes for orbits).
 
 Writes benchmarks/results/pan_paths.json. No figure is asserted.
 """
@@ -48,9 +50,10 @@ def _median(v: np.ndarray) -> float | None:
     return float(np.median(v)) if v.size else None
 
 
-def score(classifier, local: np.ndarray, meta: list[dict]) -> dict:
+def score(classifier, local: np.ndarray, meta: list[dict], by: tuple[str, ...] = ()) -> dict:
     """{movement: {n, right, taken_for, drift_median (right / wrong), log_distance_change
-    median (right / wrong)}} of the pans and orbits in ``local``."""
+    median (right / wrong), by: {key: {value: {n, right}}}}} of the pans and orbits in
+    ``local``; ``by`` names the metadata keys to split the share named right by."""
     from cinecam.eval.classifier import DEFAULT_CLASSES, labels_from_meta, predict
 
     true = labels_from_meta(meta)
@@ -81,7 +84,18 @@ def score(classifier, local: np.ndarray, meta: list[dict]) -> dict:
                 "right": _median(nums["log_distance_change"][right]),
                 "wrong": _median(nums["log_distance_change"][wrong]),
             },
+            "by": {key: _shares_by(meta, key, sel, right) for key in by},
         }
+    return out
+
+
+def _shares_by(meta: list[dict], key: str, sel: np.ndarray, right: np.ndarray) -> dict:
+    """{value: {n, right %}} of the ``sel`` sequences, split by their metadata ``key``."""
+    values = np.array([str(m.get(key)) for m in meta], object)
+    out = {}
+    for v in sorted(set(values[sel])):
+        g = sel & (values == v)
+        out[v] = {"n": int(g.sum()), "right": 100.0 * float(right[g].sum() / g.sum())}
     return out
 
 
@@ -115,6 +129,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--n", type=int, default=2000)
     ap.add_argument("--steps", type=int, default=20)
     ap.add_argument("--setting", nargs="+", default=["default", "1@0,1"])
+    ap.add_argument("--by", nargs="*", default=["scale_start"], help="metadata keys to split by")
     ap.add_argument("--batch", type=int, default=700)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--out", default="benchmarks/results/pan_paths.json")
@@ -129,12 +144,13 @@ def main(argv: list[str] | None = None) -> int:
     classifier = load_classifier(None)
     result = header("pans read as orbits", argv if argv is not None else sys.argv[1:])
     result.update({"model": args.model, "data": args.data, "n": n, "steps": args.steps})
-    result["real"] = score(classifier, ds.local[idx].astype(np.float64), meta)
+    by = tuple(args.by)
+    result["real"] = score(classifier, ds.local[idx].astype(np.float64), meta, by)
     result["settings"] = {}
     sentences = [m["sentences"] for m in meta]
     for name, kw in settings:
         local = sample_descriptions(pipe, sentences, args.batch, steps=args.steps, **kw)
-        row = score(classifier, local.astype(np.float64), meta)
+        row = score(classifier, local.astype(np.float64), meta, by)
         result["settings"][name] = {
             "sampling": {k: list(v) if isinstance(v, tuple) else v for k, v in kw.items()},
             **row,
@@ -148,6 +164,11 @@ def main(argv: list[str] | None = None) -> int:
                     f"{name:22s} {mv:6s} n={r['n']:4d} right {r['right']:5.1f}%  taken for "
                     f"{r['taken_for']}  drift right / wrong {dr['right']} / {dr['wrong']}"
                 )
+                for key, shares in r["by"].items():
+                    cells = "  ".join(
+                        f"{v} {c['right']:.0f}% of {c['n']}" for v, c in shares.items()
+                    )
+                    print(f"{'':22s}   by {key}: {cells}")
     write_result(args.out, result)
     print(f"wrote {args.out}")
     return 0

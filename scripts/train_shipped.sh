@@ -69,6 +69,8 @@ T=(--threads "${THREADS:-2}")
 PHRASES="sentence=a wide shot:2,sentence=a close-up:2,sentence=a closeup:2"
 PHRASES+=",sentence=a very wide shot:1.5,sentence=an extreme wide shot:1.5"
 PHRASES+=",sentence=an extreme close-up:1.5,sentence=an extreme closeup:1.5"
+# stage 18's: the long band's own phrases, which stage 14 read farther than stage 13
+LONGPHRASES="sentence=a long shot:1.5,sentence=a full shot:1.5,sentence=a full-body shot:1.5"
 case "${STAGE:-}" in
   hold300)
     # stage 2 of cinecam-300: grow the hold channel and fine-tune stage 1's EMA weights with
@@ -213,7 +215,18 @@ case "${STAGE:-}" in
     keep_shipped cinecam-300-stage14.safetensors 70700
     finetune cpu300-longphrase runs/cinecam-300-stage14.safetensors "${C300[@]}" "${START16[@]}" \
       --steps "${STEPS300J:-3000}" --lr 1.5e-4 --seed 17 \
-      --oversample "movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES},sentence=a long shot:1.5,sentence=a full shot:1.5,sentence=a full-body shot:1.5" \
+      --oversample "movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES},${LONGPHRASES}" \
+      "${T[@]}" ;;
+  start300k)
+    # stage 19 of cinecam-300: stage 18's pans read as orbits mostly when they open on an extreme
+    # long shot (70% right there, 96% at every other start scale: benchmarks/bench_pan_paths.py
+    # --by scale_start). There the distance bounds make the pan pass the character at a nearly
+    # fixed distance, a chord that differs from an orbit's arc by a few per cent of the
+    # distance. Stage 18's recipe with those pans drawn four times as often again
+    keep_shipped cinecam-300-stage18.safetensors 73700
+    finetune cpu300-elpan runs/cinecam-300-stage18.safetensors "${C300[@]}" "${START16[@]}" \
+      --steps "${STEPS300K:-3000}" --lr 1.5e-4 --seed 18 \
+      --oversample "movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES},${LONGPHRASES},movement=pan&scale_start=extreme_long:4" \
       "${T[@]}" ;;
   orbit)
     finetune cpu60-orbit runs/cpu60-hold/checkpoint.safetensors "${C60[@]}" --hold-channel \

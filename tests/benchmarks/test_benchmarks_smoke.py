@@ -615,6 +615,11 @@ def test_bench_pan_paths_scores_real_and_sampled_pans_and_orbits(tmp_path, tiny_
             assert v["n"] > 0 and 0.0 <= v["right"] <= 100.0
             wrong = round(v["n"] * (100.0 - v["right"]) / 100.0)
             assert sum(v["taken_for"].values()) == wrong and mv not in v["taken_for"]
+            # the split by start scale covers every sequence, and its shares add up to the whole
+            split = v["by"]["scale_start"]
+            assert sum(c["n"] for c in split.values()) == v["n"]
+            right = sum(c["n"] * c["right"] for c in split.values()) / v["n"]
+            assert right == pytest.approx(v["right"])
     assert r["real"]["pan"]["drift_median"]["right"] == pytest.approx(0.0, abs=1e-6)
 
 

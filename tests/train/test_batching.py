@@ -96,8 +96,45 @@ def test_a_sentence_rule_matches_the_whole_phrase_in_any_caption_sentence():
         sequence_weights(meta, (("sentence", "a wyde shot", 2.0),))
 
 
+def test_a_joined_rule_matches_only_the_sequences_that_meet_every_condition():
+    import json
+
+    from cinecam.errors import InputError
+    from cinecam.train.batching import parse_oversample, sequence_weights
+    from cinecam.train.configs import RunConfig, get_config
+
+    meta = [
+        {"movement": "pan", "scale_start": "extreme_long", "sentences": ["A long shot."]},
+        {"movement": "pan", "scale_start": "long", "sentences": ["A long shot."]},
+        {"movement": "orbit", "scale_start": "extreme_long", "sentences": []},
+        {"movement": "orbit", "scale_start": "long", "sentences": ["A long shot."]},
+    ]
+    rules = parse_oversample(
+        "movement=pan&scale_start=extreme_long:4,movement=orbit&sentence=a long shot:3,movement=pan:2"
+    )
+    assert rules[0] == ("movement&scale_start", "pan&extreme_long", 4.0)
+    # the first rule hits sequence 0 only, the second sequence 3 only; the plain rule multiplies
+    assert sequence_weights(meta, rules).tolist() == [8.0, 2.0, 1.0, 3.0]
+    # it is stored as one (key, value, factor) triple, so a run's config keeps it
+    cfg = get_config("tiny").replace_train(oversample=rules)
+    assert RunConfig.from_dict(json.loads(json.dumps(cfg.to_dict()))).train.oversample == rules
+    # in meta[1:3] each condition matches a sequence, but none meets both: refused, naming it
+    with pytest.raises(InputError, match="movement=pan&scale_start=extreme_long: no training"):
+        sequence_weights(meta[1:3], parse_oversample("movement=pan&scale_start=extreme_long:2"))
+
+
 @pytest.mark.parametrize(
-    "text", ["movement=orbit", "movement:3", "=orbit:3", "movement=orbit:0", "movement=orbit:nan"]
+    "text",
+    [
+        "movement=orbit",
+        "movement:3",
+        "=orbit:3",
+        "movement=orbit:0",
+        "movement=orbit:nan",
+        "movement=pan&:3",
+        "movement=pan&scale_start:3",
+        "&movement=pan:3",
+    ],
 )
 def test_malformed_oversample_rules_are_refused(text):
     from cinecam.errors import InputError

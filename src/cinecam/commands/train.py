@@ -40,7 +40,8 @@ def register(sub) -> None:
         "--oversample",
         help="draw sequences whose metadata KEY is VALUE FACTOR times as often, e.g. "
         "movement=orbit:3; KEY sentence matches a phrase in a caption sentence, e.g. "
-        "'sentence=a wide shot:2' (comma-separated rules multiply)",
+        "'sentence=a wide shot:2'; & joins conditions, e.g. movement=pan&scale_start=extreme_long:4 "
+        "(comma-separated rules multiply)",
     )
     p.add_argument(
         "--high-noise-share",

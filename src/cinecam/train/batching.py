@@ -18,21 +18,34 @@ from cinecam.model.conditioning import Conditioning
 
 
 def parse_oversample(text: str) -> tuple[tuple[str, str, float], ...]:
-    """``"movement=orbit:3,angle=low:1.5"`` -> ``(("movement", "orbit", 3.0), ...)``."""
+    """``"movement=orbit:3,angle=low:1.5"`` -> ``(("movement", "orbit", 3.0), ...)``.
+
+    A rule may join conditions with ``&`` (``movement=pan&scale_start=extreme_long:4``: the
+    sequences that have both); it is kept as one triple whose key and value list the
+    conditions' keys and values, joined by ``&`` (``("movement&scale_start",
+    "pan&extreme_long", 4.0)``), so that a run's config stores it as before.
+    """
     rules = []
     for part in text.split(","):
-        key, eq, rest = part.strip().partition("=")
-        value, colon, factor = rest.rpartition(":")
+        cond, colon, factor = part.strip().rpartition(":")
         try:
             f = float(factor)
         except ValueError:
             f = float("nan")
-        if not (eq and colon and key and value and math.isfinite(f) and f > 0):
+        pairs = [piece.strip().partition("=") for piece in cond.split("&")]
+        if not (
+            colon
+            and math.isfinite(f)
+            and f > 0
+            and all(eq and key.strip() and value.strip() for key, eq, value in pairs)
+        ):
             raise InputError(
-                f"--oversample wants KEY=VALUE:FACTOR rules like movement=orbit:3 (factor > 0), "
-                f"got {part.strip()!r}"
+                f"--oversample wants KEY=VALUE:FACTOR rules like movement=orbit:3 or "
+                f"movement=pan&scale_start=long:2 (factor > 0), got {part.strip()!r}"
             )
-        rules.append((key.strip(), value.strip(), f))
+        keys = "&".join(key.strip() for key, _, _ in pairs)
+        values = "&".join(value.strip() for _, _, value in pairs)
+        rules.append((keys, values, f))
     return tuple(rules)
 
 
@@ -43,24 +56,40 @@ def sequence_weights(meta: Sequence[dict], rules) -> np.ndarray | None:
     multiply. The key ``sentence`` matches a sequence one of whose caption sentences holds
     ``value`` as a whole phrase, case-insensitively (``sentence=a wide shot`` matches "Opening
     framing: a wide shot." but not "a very wide shot"): the phrases a model confuses with a
-    neighbour's get more of the gradient. A rule that matches no sequence is an error (a typo
-    would silently do nothing).
+    neighbour's get more of the gradient. A rule whose key and value join several conditions
+    with ``&`` (:func:`parse_oversample`) matches the sequences that meet all of them. A rule
+    that matches no sequence is an error (a typo would silently do nothing).
     """
     if not rules:
         return None
     w = np.ones(len(meta), np.float64)
     for key, value, factor in rules:
-        if key == "sentence":
-            phrase = _phrase_pattern(value)
-            hit = np.array(
-                [any(phrase.search(s) for s in (m or {}).get("sentences", ())) for m in meta], bool
-            )
-        else:
-            hit = np.array([str((m or {}).get(key)) == value for m in meta], bool)
+        keys, values = key.split("&"), value.split("&")
+        if len(keys) != len(values):  # a phrase holding "&" in a one-condition rule
+            keys, values = [key], [value]
+        hit = np.ones(len(meta), bool)
+        for k, v in zip(keys, values):
+            hit &= _condition_hits(meta, k, v)
         if not hit.any():
-            raise InputError(f"--oversample {key}={value}: no training sequence has it")
+            raise InputError(
+                f"--oversample {_rule_text(keys, values)}: no training sequence has it"
+            )
         w[hit] *= factor
     return w
+
+
+def _condition_hits(meta: Sequence[dict], key: str, value: str) -> np.ndarray:
+    """(N,) whether each sequence meets ``key == value`` (``sentence``: holds the phrase)."""
+    if key == "sentence":
+        phrase = _phrase_pattern(value)
+        return np.array(
+            [any(phrase.search(s) for s in (m or {}).get("sentences", ())) for m in meta], bool
+        )
+    return np.array([str((m or {}).get(key)) == value for m in meta], bool)
+
+
+def _rule_text(keys: Sequence[str], values: Sequence[str]) -> str:
+    return "&".join(f"{k}={v}" for k, v in zip(keys, values))
 
 
 def _phrase_pattern(phrase: str) -> re.Pattern:

@@ -79,7 +79,9 @@ class TrainConfig:
         oversample: ``(metadata key, value, factor)`` rules: a training sequence whose
             metadata has ``key == value`` is drawn ``factor`` times as often (factors of
             several matching rules multiply); the key ``sentence`` matches a whole phrase in
-            one of its caption sentences (:func:`cinecam.train.batching.sequence_weights`). Captions name the movement, so the conditional
+            one of its caption sentences, and a key and value that join several conditions
+            with ``&`` match the sequences meeting all of them
+            (:func:`cinecam.train.batching.sequence_weights`). Captions name the movement, so the conditional
             distribution a prompt asks for is unchanged; the rarer or harder sequences just get
             more of the gradient. ``()`` = uniform draws.
         augmentation: "1-to-N" (random non-empty subset of sentences) or "1-to-1" (all).
