@@ -14,8 +14,9 @@ reports the share the classifier names right, what the rest are taken for, and t
 median sideways drift |x_last - x_first| / d_first (0 for every real pan), for the pans the
 classifier names right and for those it does not, with their median |log(d_last / d_first)|
 (a pan that passes the character at a nearly fixed distance looks most like an orbit), and
-the share named right by each value of each ``--by`` metadata key (default ``scale_start``:
-the pans that open on an extreme long shot are the ones the classifier takes for orbits).
+the share named right (and the median |log(d_last / d_first)|) by each value of each ``--by``
+metadata key (default ``scale_start``: the pans that open on an extreme long shot, which pass
+the character at a nearly fixed distance, are the ones the classifier takes for orbits).
 
 Writes benchmarks/results/pan_paths.json. No figure is asserted.
 """
@@ -84,18 +85,27 @@ def score(classifier, local: np.ndarray, meta: list[dict], by: tuple[str, ...] =
                 "right": _median(nums["log_distance_change"][right]),
                 "wrong": _median(nums["log_distance_change"][wrong]),
             },
-            "by": {key: _shares_by(meta, key, sel, right) for key in by},
+            "by": {
+                key: _shares_by(meta, key, sel, right, nums["log_distance_change"]) for key in by
+            },
         }
     return out
 
 
-def _shares_by(meta: list[dict], key: str, sel: np.ndarray, right: np.ndarray) -> dict:
-    """{value: {n, right %}} of the ``sel`` sequences, split by their metadata ``key``."""
+def _shares_by(
+    meta: list[dict], key: str, sel: np.ndarray, right: np.ndarray, dlogd: np.ndarray
+) -> dict:
+    """{value: {n, right %, log_distance_change_median}} of the ``sel`` sequences, split by
+    their metadata ``key`` (``dlogd``: each sequence's |log(d_last / d_first)|)."""
     values = np.array([str(m.get(key)) for m in meta], object)
     out = {}
     for v in sorted(set(values[sel])):
         g = sel & (values == v)
-        out[v] = {"n": int(g.sum()), "right": 100.0 * float(right[g].sum() / g.sum())}
+        out[v] = {
+            "n": int(g.sum()),
+            "right": 100.0 * float(right[g].sum() / g.sum()),
+            "log_distance_change_median": _median(dlogd[g]),
+        }
     return out
 
 
@@ -166,7 +176,8 @@ def main(argv: list[str] | None = None) -> int:
                 )
                 for key, shares in r["by"].items():
                     cells = "  ".join(
-                        f"{v} {c['right']:.0f}% of {c['n']}" for v, c in shares.items()
+                        f"{v} {c['right']:.0f}% of {c['n']} (|dlog d| {c['log_distance_change_median']:.2f})"
+                        for v, c in shares.items()
                     )
                     print(f"{'':22s}   by {key}: {cells}")
     write_result(args.out, result)
@@ -175,4 +186,6 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    from benchmarks.common import run_cli
+
+    raise SystemExit(run_cli(main))

@@ -11,7 +11,12 @@ embedding sees them as near neighbours. For the first ``--n`` held-out full desc
 model's guidance, seeded as :func:`benchmarks.common.sample_descriptions`), this finds the
 phrase that names the start scale (:func:`start_phrase`: the first scale phrase of the
 description's scale sentence) and reports, per band and phrase, how many shots use it and the
-share whose first frame lies in the band, nearer than it or farther.
+share whose first frame lies in the band, nearer than it or farther, then each band's total and
+all bands' (``band_totals``: the rows' shares weighted by their counts).
+
+    python benchmarks/bench_scale_phrases.py --totals-of benchmarks/results/scale_phrases-300*.json
+
+prints the totals of earlier runs' files without sampling.
 
 Writes benchmarks/results/scale_phrases.json. No figure is asserted.
 """
@@ -90,6 +95,25 @@ def by_phrase(local: np.ndarray, sentences, meta: list[dict]) -> dict:
     return out
 
 
+def band_totals(table: dict) -> dict:
+    """{band: {n, scale_start %}} and ``"all"`` of a :func:`by_phrase` table: each phrase's
+    share weighted by its number of shots."""
+    out = {}
+    for band, rows in table.items():
+        n = sum(r["n"] for r in rows.values())
+        right = sum(r["n"] * r["scale_start"] for r in rows.values())
+        out[band] = {"n": n, "scale_start": right / n if n else float("nan")}
+    n = sum(v["n"] for v in out.values())
+    right = sum(v["n"] * v["scale_start"] for v in out.values() if v["n"])
+    out["all"] = {"n": n, "scale_start": right / n if n else float("nan")}
+    return out
+
+
+def _print_totals(totals: dict, label: str = "") -> None:
+    cells = "  ".join(f"{band} {v['scale_start']:.1f}% of {v['n']}" for band, v in totals.items())
+    print(f"{label}totals: {cells}")
+
+
 def main(argv: list[str] | None = None) -> int:
     from cinecam.data.dataset import load_dataset
     from cinecam.pipeline import CameraPipeline
@@ -103,7 +127,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--batch", type=int, default=400)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--out", default="benchmarks/results/scale_phrases.json")
+    ap.add_argument("--totals-of", nargs="+", metavar="FILE", help="print earlier runs' totals")
     args = ap.parse_args(argv)
+    if args.totals_of:
+        import json
+
+        for f in args.totals_of:
+            _print_totals(band_totals(json.loads(Path(f).read_text())["bands"]), f"{f}: ")
+        return 0
     torch.set_num_threads(args.threads)
     ds = load_dataset(args.data)
     n = min(args.n, len(ds.meta))
@@ -116,16 +147,20 @@ def main(argv: list[str] | None = None) -> int:
     result.update({"model": args.model, "data": args.data, "n": n, "steps": args.steps})
     result["guidance_start"] = list(pipe.default_guidance_start)
     result["bands"] = table
+    result["band_totals"] = band_totals(table)
     for band, rows in table.items():
         for phrase, r in rows.items():
             print(
                 f"{band:17s} {phrase:26s} n={r['n']:4d}  in band {r['scale_start']:5.1f}%  "
                 f"nearer {r['too_near']:5.1f}%  farther {r['too_far']:5.1f}%"
             )
+    _print_totals(result["band_totals"])
     write_result(args.out, result)
     print(f"wrote {args.out}")
     return 0
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    from benchmarks.common import run_cli
+
+    raise SystemExit(run_cli(main))

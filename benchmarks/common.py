@@ -312,3 +312,17 @@ def busy_warning() -> str | None:
         f"the machine was busy (1-minute load {load:.1f} on {cpus} CPUs): timings are not "
         "representative; rerun on an idle machine"
     )
+
+
+def run_cli(main, argv: list[str] | None = None) -> int:
+    """A benchmark's entry point: ``main(argv)``, with bad input (a malformed flag, a missing
+    dataset or model: :class:`cinecam.errors.InputError`) printed as one line on stderr and exit
+    code 2, as the ``cinecam`` command does, instead of a traceback."""
+    from cinecam.errors import InputError
+
+    try:
+        return main() if argv is None else main(argv)
+    except InputError as exc:
+        prog = Path(sys.argv[0]).name if sys.argv and sys.argv[0] else "benchmark"
+        print(f"{prog}: error: {exc}", file=sys.stderr)
+        return 2

@@ -7,15 +7,17 @@
 # (guidance_interval.json) is "cinecam-300 stage STAGE_N". PREV_N, when given, is the stage it
 # replaces: runs/cinecam-300-stagePREV_N.safetensors (the copy STAGE=... of train_shipped.sh
 # keeps) is re-measured under its own name where the entry "cinecam-300" is overwritten
-# (exposure_bias.json). OLDER lists more checkpoints for the files that compare stages
-# (push_in_start.json always; orbit_views-300.json and text_at_noise.json with ORBITS=1, whose
-# earlier stages' rows OLDER must repeat). The held-out set is made first (seed 12345).
+# (exposure_bias.json). PUSH_OLDER lists the earlier stages' checkpoints that push_in_start.json
+# compares; ORBIT_OLDER, when given, those of orbit_views-300.json and text_at_noise.json
+# (which are rerun only then, and must repeat every row the docs quote). The held-out set is
+# made first (seed 12345).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
 export HF_HUB_OFFLINE=1
 : "${STAGE_N:?set STAGE_N, the shipped stage of cinecam-300, e.g. 19}"
-read -r -a OLD <<< "${OLDER:-}"
+read -r -a PUSH <<< "${PUSH_OLDER:-}"
+read -r -a ORB <<< "${ORBIT_OLDER:-}"
 R=benchmarks/results
 [ -f data/eval300/dataset.json ] || cinecam data generate --preset paper --out data/eval300 --seed 12345 --frames 300 --workers 2 --no-progress
 set -x
@@ -34,7 +36,7 @@ python benchmarks/bench_pan_paths.py --model cinecam-300 --data data/eval300 --n
 python benchmarks/bench_movement_prompts.py --models cinecam-60 cinecam-300 --threads 2 | tee $R/movement_prompts.log
 python benchmarks/bench_prompt_cuts.py --threads 2 | tee $R/prompt_cuts.log
 python benchmarks/bench_seams.py --models cinecam-300 cinecam-60 --n 200 --threads 2 | tee $R/seams.log
-python benchmarks/bench_push_in_start.py --models cinecam-300 "${OLD[@]}" | tee $R/push_in_start.log
+python benchmarks/bench_push_in_start.py --models cinecam-300 "${PUSH[@]}" | tee $R/push_in_start.log
 if [ -n "${PREV_N:-}" ]; then
   python benchmarks/bench_exposure_bias.py --model "runs/cinecam-300-stage$PREV_N.safetensors" \
     --key "cinecam-300 stage $PREV_N" \
@@ -45,9 +47,9 @@ python benchmarks/bench_exposure_bias.py --model cinecam-300 --data data/eval300
 python benchmarks/bench_guidance_interval.py --model cinecam-300 --key "cinecam-300 stage $STAGE_N" \
   --data data/eval300 --n 400 --settings 2@0,0.95 2@0,0.95+0.05,1 2@0.1,0.9+0.05,1 --threads 2 \
   | tee "$R/guidance_start-300-stage$STAGE_N.log"
-if [ "${ORBITS:-}" = 1 ]; then
-  python benchmarks/bench_orbit_views.py --models "${OLD[@]}" cinecam-300 --data data/eval300 --threads 2 \
+if [ ${#ORB[@]} -gt 0 ]; then
+  python benchmarks/bench_orbit_views.py --models "${ORB[@]}" cinecam-300 --data data/eval300 --threads 2 \
     --out $R/orbit_views-300.json | tee $R/orbit_views-300.log
-  python benchmarks/bench_text_at_noise.py --models cinecam-60 "${OLD[@]}" cinecam-300 --n 128 --threads 2 \
+  python benchmarks/bench_text_at_noise.py --models cinecam-60 "${ORB[@]}" cinecam-300 --n 128 --threads 2 \
     | tee $R/text_at_noise.log
 fi

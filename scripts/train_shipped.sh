@@ -22,8 +22,9 @@
 # captions holding the start-scale phrases it confused drawn more often) from the stage-13 one,
 # and a fifteenth (STAGE=start300h: pans drawn four times as often and the path-shape loss;
 # tried, not shipped) and a sixteenth (STAGE=start300i: the same without the path-shape loss)
-# and an eighteenth (STAGE=start300j: the long band's own phrases drawn more often too; tried)
-# from the stage-14 one.
+# and an eighteenth (STAGE=start300j: the long band's own phrases drawn more often too)
+# from the stage-14 one, and a nineteenth (STAGE=start300k, shipped: pans that open on an
+# extreme long shot drawn more often too) from the stage-18 one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -173,7 +174,7 @@ case "${STAGE:-}" in
       --oversample movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2 \
       "${T[@]}" ;;
   start300g)
-    # stage 14 of cinecam-300 (shipped): stage 13's start-scale misses follow the wording, not the band
+    # stage 14 of cinecam-300: stage 13's start-scale misses follow the wording, not the band
     # (benchmarks/results/scale_phrases-300.json): a long-shot start named "a wide shot" lands
     # in its band in 67% (96% as "a full-body shot"), a quarter of them as far as "a very wide
     # shot"; a close-up start named "a close-up" / "a closeup" in 66 to 68%, a quarter as near
@@ -209,9 +210,11 @@ case "${STAGE:-}" in
       --oversample "movement=pan:4,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES}" \
       "${T[@]}" ;;
   start300j)
-    # stage 18 of cinecam-300 (tried, not shipped): stage 14 reads "a long shot" farther than
+    # stage 18 of cinecam-300: stage 14 reads "a long shot" farther than
     # stage 13 (its quick-start push-in starts long in 50% against 72%); stage 14's recipe with
-    # the long band's own phrases drawn as often as their extreme neighbours' (1.5)
+    # the long band's own phrases drawn as often as their extreme neighbours' (1.5). Now that
+    # stage 19 is shipped, stage 14's weights come from git: git show
+    # d1a6a5b:src/cinecam/assets/models/cinecam-300.safetensors > runs/cinecam-300-stage14.safetensors
     keep_shipped cinecam-300-stage14.safetensors 70700
     finetune cpu300-longphrase runs/cinecam-300-stage14.safetensors "${C300[@]}" "${START16[@]}" \
       --steps "${STEPS300J:-3000}" --lr 1.5e-4 --seed 17 \
@@ -222,7 +225,10 @@ case "${STAGE:-}" in
     # long shot (70% right there, 96% at every other start scale: benchmarks/bench_pan_paths.py
     # --by scale_start). There the distance bounds make the pan pass the character at a nearly
     # fixed distance, a chord that differs from an orbit's arc by a few per cent of the
-    # distance. Stage 18's recipe with those pans drawn four times as often again
+    # distance. Stage 18's recipe with those pans drawn four times as often again. Stage 18's
+    # weights were never shipped alone: ship its run first (python scripts/ship_model.py
+    # runs/cpu300-longphrase cinecam-300 --guidance-interval 0,0.95 --guidance-start 0.05,1),
+    # or put them in runs/cinecam-300-stage18.safetensors
     keep_shipped cinecam-300-stage18.safetensors 73700
     finetune cpu300-elpan runs/cinecam-300-stage18.safetensors "${C300[@]}" "${START16[@]}" \
       --steps "${STEPS300K:-3000}" --lr 1.5e-4 --seed 18 \

@@ -376,6 +376,23 @@ def test_bench_scale_phrases_groups_every_named_start(tmp_path, tiny_run, tiny_d
     for rows in r["bands"].values():
         for v in rows.values():
             assert v["scale_start"] + v["too_near"] + v["too_far"] == pytest.approx(100.0)
+    assert r["band_totals"]["all"]["n"] == 12
+    # the printed totals of a written file are the ones it holds
+    assert bench_scale_phrases.main(["--totals-of", str(out)]) == 0
+
+
+def test_band_totals_weigh_each_phrase_by_its_shots():
+    table = {
+        "long": {
+            "a long shot": {"n": 3, "scale_start": 100.0},
+            "a wide shot": {"n": 1, "scale_start": 0.0},
+        },
+        "medium": {"a mid shot": {"n": 4, "scale_start": 50.0}},
+    }
+    t = bench_scale_phrases.band_totals(table)
+    assert t["long"] == {"n": 4, "scale_start": 75.0}
+    assert t["medium"] == {"n": 4, "scale_start": 50.0}
+    assert t["all"] == {"n": 8, "scale_start": pytest.approx(62.5)}
 
 
 def test_by_scale_start_counts_the_misses_each_way_and_where_the_real_starts_lie():
@@ -620,6 +637,7 @@ def test_bench_pan_paths_scores_real_and_sampled_pans_and_orbits(tmp_path, tiny_
             assert sum(c["n"] for c in split.values()) == v["n"]
             right = sum(c["n"] * c["right"] for c in split.values()) / v["n"]
             assert right == pytest.approx(v["right"])
+            assert all(c["log_distance_change_median"] >= 0.0 for c in split.values())
     assert r["real"]["pan"]["drift_median"]["right"] == pytest.approx(0.0, abs=1e-6)
 
 
@@ -639,3 +657,45 @@ def test_bench_push_in_start_counts_the_first_frames_of_both_prompts(tmp_path, t
     assert [r["band"] for r in rows] == ["long", "medium"]
     for r in rows:
         assert 0 <= r["in_band"] + r["farther"] <= 3 and r["median_first_distance"] > 0
+
+
+@pytest.mark.parametrize(
+    "script, argv, says",
+    [
+        ("bench_pan_paths.py", ["--data", "/nonexistent-set"], "no such dataset folder"),
+        ("bench_push_in_start.py", ["--models", "no-such-model"], "no such shipped model"),
+        ("bench_attribute_steps.py", ["--data", "/nonexistent-set"], "no such dataset folder"),
+    ],
+)
+def test_a_benchmark_answers_bad_input_in_one_line_with_exit_2(script, argv, says, tmp_path):
+    import os
+    import subprocess
+
+    out = tmp_path / "r.json"
+    env = {**os.environ, "HF_HUB_OFFLINE": "1"}
+    r = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / script), *argv, "--out", str(out)],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"{script}: error: ") and says in lines[0]
+    assert "Traceback" not in r.stderr and not out.exists()
+
+
+def test_run_cli_passes_the_exit_code_through_and_turns_input_errors_into_2(capsys):
+    from benchmarks.common import run_cli
+    from cinecam.errors import InputError
+
+    assert run_cli(lambda argv=None: 0) == 0
+    assert run_cli(lambda argv: len(argv), ["a", "b", "c"]) == 3  # argv reaches main
+
+    def bad(argv=None):
+        raise InputError("--n wants a positive count,\n got -1")
+
+    assert run_cli(bad) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.rstrip().endswith("--n wants a positive count, got -1")
