@@ -39,7 +39,8 @@ def cpu_name() -> str:
 def _stage_settings(meta: dict) -> dict:
     """What differs between stages: null condition, condition tokens, peak lr, strides, and
     (where a stage set them) the high-noise share of its timesteps, its start weight, its input
-    perturbation, its path-shape weight and its oversampling rules."""
+    perturbation, its path-shape weight (and the conditions it was restricted to) and its
+    oversampling rules."""
     cfg = meta["config"]
     out = {
         "keyframes_in_null": cfg["denoiser"].get("keyframes_in_null", False),
@@ -55,6 +56,13 @@ def _stage_settings(meta: dict) -> dict:
         out["input_perturbation"] = cfg["train"]["input_perturbation"]
     if cfg["train"].get("path_weight", 0.0) > 0:
         out["path_weight"] = cfg["train"]["path_weight"]
+    if cfg["train"].get("path_only"):
+        out["path_only"] = "&".join(
+            f"{k}={v}"
+            for k, v in zip(
+                cfg["train"]["path_only"][0].split("&"), cfg["train"]["path_only"][1].split("&")
+            )
+        )
     if cfg["train"].get("oversample"):
         out["oversample"] = [list(rule) for rule in cfg["train"]["oversample"]]
     return out

@@ -24,7 +24,8 @@
 # tried, not shipped) and a sixteenth (STAGE=start300i: the same without the path-shape loss)
 # and an eighteenth (STAGE=start300j: the long band's own phrases drawn more often too)
 # from the stage-14 one, and a nineteenth (STAGE=start300k, shipped: pans that open on an
-# extreme long shot drawn more often too) from the stage-18 one.
+# extreme long shot drawn more often too) from the stage-18 one, and a twentieth
+# (STAGE=start300l: the path-shape loss on the pans alone; tried) from the stage-19 one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -232,6 +233,15 @@ case "${STAGE:-}" in
     keep_shipped cinecam-300-stage18.safetensors 73700
     finetune cpu300-elpan runs/cinecam-300-stage18.safetensors "${C300[@]}" "${START16[@]}" \
       --steps "${STEPS300K:-3000}" --lr 1.5e-4 --seed 18 \
+      --oversample "movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES},${LONGPHRASES},movement=pan&scale_start=extreme_long:4" \
+      "${T[@]}" ;;
+  start300l)
+    # stage 20 of cinecam-300 (tried): the path-shape loss of stage 15 (weight PATHW, 20) on the
+    # pans alone (--path-only movement=pan): on every shot it had cost 4 to 6 points of framing.
+    # Stage 19's recipe otherwise, from stage 19, into runs/cpu300-panpathPATHW
+    keep_shipped cinecam-300-stage19.safetensors 76700
+    finetune "cpu300-panpath${PATHW:-20}" runs/cinecam-300-stage19.safetensors "${C300[@]}" "${START16[@]}" \
+      --steps "${STEPS300L:-3000}" --lr 1.5e-4 --seed 19 --path-weight "${PATHW:-20}" --path-only movement=pan \
       --oversample "movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES},${LONGPHRASES},movement=pan&scale_start=extreme_long:4" \
       "${T[@]}" ;;
   orbit)

@@ -273,6 +273,24 @@ def test_blend_refuses(scratch, tiny_run, capsys, argv, expect):
             "KEY=VALUE:FACTOR",
         ),
         (
+            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--path-only", "movement"],
+            "--path-only wants KEY=VALUE",
+        ),
+        (
+            [
+                "train",
+                "--config",
+                "tiny",
+                "--data",
+                "d",
+                "--out",
+                "r",
+                "--path-only",
+                "movement=pan",
+            ],
+            "give --path-weight > 0 too",
+        ),
+        (
             [
                 "train",
                 "--config",
@@ -300,6 +318,10 @@ def test_train_refuses_an_oversample_rule_that_matches_nothing(scratch, tiny_dat
     argv = ["train", "--config", "tiny", "--data", str(tiny_dataset), "--out", "r"]
     msg = assert_refused([*argv, "--oversample", "movement=orbitt:3"], scratch, capsys)
     assert "movement=orbitt: no training sequence has it" in msg
+    assert not (scratch / "r" / "checkpoint.safetensors").exists()
+    argv += ["--path-weight", "5"]
+    msg = assert_refused([*argv, "--path-only", "movement=orbitt"], scratch, capsys)
+    assert "--path-only movement=orbitt: no training sequence has it" in msg
     assert not (scratch / "r" / "checkpoint.safetensors").exists()
 
 

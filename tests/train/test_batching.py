@@ -158,3 +158,43 @@ def test_oversample_rules_parse_and_survive_the_checkpoint_config():
     old = cfg.to_dict()
     del old["train"]["oversample"]
     assert RunConfig.from_dict(old).train.oversample == ()
+
+
+def test_conditions_parse_like_an_oversample_rule_and_mark_the_batch_just_drawn():
+    from cinecam.errors import InputError
+    from cinecam.train.batching import (
+        TrainingBatcher,
+        condition_mask,
+        parse_conditions,
+        parse_oversample,
+    )
+
+    assert parse_conditions("movement=pan&scale_start=extreme_long") == (
+        "movement&scale_start",
+        "pan&extreme_long",
+    )
+    assert parse_conditions("movement=pan") == parse_oversample("movement=pan:2")[0][:2]
+    for bad in ("movement", "movement=", "=pan", "movement=pan&", ""):
+        with pytest.raises(InputError, match="--path-only wants KEY=VALUE"):
+            parse_conditions(bad)
+    meta = [{"movement": "pan"}, {"movement": "orbit"}, {"movement": "pan"}]
+    mask = condition_mask(meta, "movement", "pan", flag="--path-only")
+    assert mask.tolist() == [True, False, True]
+    with pytest.raises(InputError, match="--path-only movement=boom: no training sequence"):
+        condition_mask(meta, "movement", "boom", flag="--path-only")
+    # the batcher gives the drawn sequences' marks
+    n, t, c, e = 3, 8, 6, 4
+    b = TrainingBatcher(
+        torch.arange(n, dtype=torch.float32)[:, None, None].expand(n, t, c).clone(),
+        torch.zeros(n, 1, dtype=torch.long),
+        torch.zeros(1, e),
+        slots=1,
+        path_mask=mask,
+    )
+    assert b.path_weights() is None  # nothing drawn yet
+    x0, _ = b.sample(16, torch.Generator().manual_seed(0))
+    drawn = x0[:, 0, 0].long()  # each sequence's features hold its index
+    assert b.path_weights().tolist() == [float(mask[i]) for i in drawn.tolist()]
+    unmasked = TrainingBatcher(x0[:3], torch.zeros(3, 1, dtype=torch.long), torch.zeros(1, e), 1)
+    unmasked.sample(4, torch.Generator().manual_seed(0))
+    assert unmasked.path_weights() is None

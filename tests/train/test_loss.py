@@ -255,3 +255,31 @@ def test_path_weight_adds_the_path_loss_and_needs_the_normaliser():
     assert loss(path_weight=0.0, normaliser=norm) == pytest.approx(base)
     with pytest.raises(ValueError, match="normaliser"):
         loss(path_weight=1.0)
+
+
+def test_a_path_mask_keeps_the_term_of_the_marked_sequences_only():
+    from cinecam.train.loop import path_loss
+
+    x0 = torch.cat([_features(_pan(1.0, 0.0))[0], _features(_pan(0.5, 0.0))[0]])  # (2, T, C)
+    norm = _features(_pan(1.0, 0.0))[1]
+    pred = torch.cat([_features(_pan(1.0, 0.2))[0], _features(_pan(0.5, 0.1))[0]])
+    whole = float(path_loss(pred, x0, norm, (1, 4)))
+    ones = float(path_loss(pred, x0, norm, (1, 4), torch.ones(2)))
+    first = float(path_loss(pred, x0, norm, (1, 4), torch.tensor([1.0, 0.0])))
+    second = float(path_loss(pred, x0, norm, (1, 4), torch.tensor([0.0, 1.0])))
+    assert ones == pytest.approx(whole)  # no mask = a mask of ones
+    assert first + second == pytest.approx(whole)  # the batch mean counts the others as 0
+    assert first > second > 0  # the first drifts twice as far
+    assert float(path_loss(pred, x0, norm, (1, 4), torch.zeros(2))) == 0.0
+    # diffusion_loss hands the mask on: a mask of zeros is the loss without the path term
+    schedule = NoiseSchedule.from_config(ScheduleConfig(kind="cosine"))
+    model = Fixed(x0, pred - x0)
+
+    def loss(**kw):
+        g = torch.Generator().manual_seed(0)
+        return float(diffusion_loss(model, x0, None, schedule, "x0", g, 0.0, (1, 4), **kw))
+
+    base = loss()
+    assert loss(path_weight=2.0, normaliser=norm, path_mask=torch.zeros(2)) == pytest.approx(base)
+    masked = loss(path_weight=2.0, normaliser=norm, path_mask=torch.tensor([1.0, 0.0]))
+    assert masked == pytest.approx(base + 2.0 * first)

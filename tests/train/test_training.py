@@ -200,7 +200,12 @@ def test_ship_model_card_follows_every_fine_tuning_stage(
     # stages
     shipped = tmp_path / "assets" / "tiny-shipped.safetensors"
     movement = load_dataset(tiny_dataset).meta[0]["movement"]
-    cfg4 = cfg3.replace_train(steps=4, oversample=(("movement", movement, 2.0),), path_weight=2.0)
+    cfg4 = cfg3.replace_train(
+        steps=4,
+        oversample=(("movement", movement, 2.0),),
+        path_weight=2.0,
+        path_only=("movement", movement),
+    )
     data4 = prepare_data(tiny_dataset, cfg4, cache=embedding_cache)
     Trainer(cfg4, data4, tmp_path / "s4", init_from=shipped).run()
     ship.main(
@@ -215,6 +220,7 @@ def test_ship_model_card_follows_every_fine_tuning_stage(
     assert all("oversample" not in st for st in card4["stages"][:3])
     assert card4["stages"][3]["path_weight"] == 2.0
     assert all("path_weight" not in st for st in card4["stages"][:3])
+    assert card4["stages"][3]["path_only"] == f"movement={movement}"
     assert card4["machine"] == "CPU A (stages 1-3), CPU B (stage 4)"
 
 

@@ -74,6 +74,12 @@ def register(sub) -> None:
         "stride in the character's frame, relative to the shot distance (default 0: off); "
         "see docs/MODEL.md",
     )
+    p.add_argument(
+        "--path-only",
+        metavar="KEY=VALUE[&KEY=VALUE...]",
+        help="apply the path-shape loss only to the sequences meeting these metadata "
+        "conditions, e.g. movement=pan (default: to every sequence)",
+    )
     p.add_argument("--max-steps", type=int, help="stop after this many steps in this invocation")
     p.add_argument("--checkpoint-every", type=float, help="seconds between checkpoints")
     p.add_argument(
@@ -122,7 +128,7 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from cinecam.errors import InputError
-    from cinecam.train.batching import parse_oversample
+    from cinecam.train.batching import parse_conditions, parse_oversample
     from cinecam.train.configs import get_config, train_value_problem
     from cinecam.train.loop import CHECKPOINT_NAME, Trainer, close_distributed, prepare_data
 
@@ -143,6 +149,7 @@ def run(args: argparse.Namespace) -> int:
             "start_weight": args.start_weight,
             "input_perturbation": args.input_perturbation,
             "path_weight": args.path_weight,
+            "path_only": None if args.path_only is None else parse_conditions(args.path_only),
         }.items()
         if v is not None
     }
@@ -151,6 +158,8 @@ def run(args: argparse.Namespace) -> int:
         if must:
             raise InputError(f"--{key.replace('_', '-')} must be {must}, got {value}")
     cfg = cfg.replace_train(**changes)
+    if cfg.train.path_only and not cfg.train.path_weight > 0:
+        raise InputError("--path-only restricts the path-shape loss: give --path-weight > 0 too")
     if args.text_encoder:
         cfg = dataclasses.replace(cfg, text_encoder=args.text_encoder)
     if args.hold_channel:

@@ -32,21 +32,53 @@ def parse_oversample(text: str) -> tuple[tuple[str, str, float], ...]:
             f = float(factor)
         except ValueError:
             f = float("nan")
-        pairs = [piece.strip().partition("=") for piece in cond.split("&")]
-        if not (
-            colon
-            and math.isfinite(f)
-            and f > 0
-            and all(eq and key.strip() and value.strip() for key, eq, value in pairs)
-        ):
+        joined = _join_conditions(cond)
+        if not (colon and math.isfinite(f) and f > 0 and joined):
             raise InputError(
                 f"--oversample wants KEY=VALUE:FACTOR rules like movement=orbit:3 or "
                 f"movement=pan&scale_start=long:2 (factor > 0), got {part.strip()!r}"
             )
-        keys = "&".join(key.strip() for key, _, _ in pairs)
-        values = "&".join(value.strip() for _, _, value in pairs)
-        rules.append((keys, values, f))
+        rules.append((*joined, f))
     return tuple(rules)
+
+
+def parse_conditions(text: str, flag: str = "--path-only") -> tuple[str, str]:
+    """``"movement=pan&scale_start=extreme_long"`` -> ``("movement&scale_start",
+    "pan&extreme_long")``: the conditions of one :func:`parse_oversample` rule, without its
+    factor (:func:`condition_mask` reads them)."""
+    joined = _join_conditions(text)
+    if not joined:
+        raise InputError(
+            f"{flag} wants KEY=VALUE conditions joined by &, like movement=pan or "
+            f"movement=pan&scale_start=extreme_long, got {text.strip()!r}"
+        )
+    return joined
+
+
+def _join_conditions(text: str) -> tuple[str, str] | None:
+    """``KEY=VALUE[&KEY=VALUE...]`` -> (keys, values), each joined by ``&``; None if malformed."""
+    pairs = [piece.strip().partition("=") for piece in text.split("&")]
+    if not all(eq and key.strip() and value.strip() for key, eq, value in pairs):
+        return None
+    return "&".join(k.strip() for k, _, _ in pairs), "&".join(v.strip() for _, _, v in pairs)
+
+
+def condition_mask(
+    meta: Sequence[dict], key: str, value: str, flag: str = "--oversample"
+) -> np.ndarray:
+    """(N,) whether each sequence meets every condition of ``key`` / ``value`` (joined by
+    ``&`` as :func:`parse_conditions` makes them; ``sentence``: holds the phrase). Matching no
+    sequence is an :class:`~cinecam.errors.InputError` naming ``flag`` (a typo would
+    silently do nothing)."""
+    keys, values = key.split("&"), value.split("&")
+    if len(keys) != len(values):  # a phrase holding "&" in a one-condition rule
+        keys, values = [key], [value]
+    hit = np.ones(len(meta), bool)
+    for k, v in zip(keys, values):
+        hit &= _condition_hits(meta, k, v)
+    if not hit.any():
+        raise InputError(f"{flag} {_rule_text(keys, values)}: no training sequence has it")
+    return hit
 
 
 def sequence_weights(meta: Sequence[dict], rules) -> np.ndarray | None:
@@ -64,17 +96,7 @@ def sequence_weights(meta: Sequence[dict], rules) -> np.ndarray | None:
         return None
     w = np.ones(len(meta), np.float64)
     for key, value, factor in rules:
-        keys, values = key.split("&"), value.split("&")
-        if len(keys) != len(values):  # a phrase holding "&" in a one-condition rule
-            keys, values = [key], [value]
-        hit = np.ones(len(meta), bool)
-        for k, v in zip(keys, values):
-            hit &= _condition_hits(meta, k, v)
-        if not hit.any():
-            raise InputError(
-                f"--oversample {_rule_text(keys, values)}: no training sequence has it"
-            )
-        w[hit] *= factor
+        w[condition_mask(meta, key, value)] *= factor
     return w
 
 
@@ -114,6 +136,9 @@ class TrainingBatcher:
         feature_channels: leading channels the noise touches (a hold flag is left alone).
         weights: (N,) non-negative draw weights of the sequences (:func:`sequence_weights`);
             None = uniform.
+        path_mask: (N,) whether the path-shape loss applies to each sequence
+            (:func:`condition_mask` of ``--path-only``); None = to every sequence.
+            :meth:`path_weights` gives the drawn batch's.
     """
 
     def __init__(
@@ -128,6 +153,7 @@ class TrainingBatcher:
         keyframe_noise: float = 0.0,
         feature_channels: int | None = None,
         weights: torch.Tensor | np.ndarray | None = None,
+        path_mask: np.ndarray | None = None,
     ):
         if not keyframe_noise >= 0.0:
             raise ValueError(f"keyframe_noise must be >= 0, got {keyframe_noise}")
@@ -148,6 +174,13 @@ class TrainingBatcher:
             if w.shape != (features.shape[0],) or not bool(torch.all(w >= 0)) or w.sum() <= 0:
                 raise ValueError("weights must be (N,) non-negative with a positive sum")
             self.weights = w
+        self.path_mask = None
+        if path_mask is not None:
+            m = torch.as_tensor(np.asarray(path_mask, bool))
+            if m.shape != (features.shape[0],):
+                raise ValueError("path_mask must be (N,)")
+            self.path_mask = m.float()
+        self.last_index: torch.Tensor | None = None
 
     def __len__(self) -> int:
         return self.features.shape[0]
@@ -159,6 +192,7 @@ class TrainingBatcher:
             idx = torch.randint(0, len(self), (batch_size,), generator=g)
         else:
             idx = torch.multinomial(self.weights, batch_size, replacement=True, generator=g)
+        self.last_index = idx
         x0 = self.features[idx]  # (B, T, C)
         sent = self.sentence_index[idx]  # (B, S)
         valid = sent >= 0
@@ -192,3 +226,10 @@ class TrainingBatcher:
             keyframes = torch.cat([keyframes[..., :c] + noise, keyframes[..., c:]], dim=-1)
         drop = torch.rand(batch_size, generator=g) < self.cond_drop
         return x0, Conditioning(text, keep, keyframes, kf_mask, drop)
+
+    def path_weights(self) -> torch.Tensor | None:
+        """(B,) 1 / 0: whether the path-shape loss applies to each sequence of the last
+        :meth:`sample` (None: to all of them)."""
+        if self.path_mask is None or self.last_index is None:
+            return None
+        return self.path_mask[self.last_index]

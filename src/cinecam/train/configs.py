@@ -102,6 +102,9 @@ class TrainConfig:
         path_weight: weight of the path-shape loss: the error of the camera's displacement
             over each smoothness stride in the character's frame, relative to the shot distance
             (:func:`cinecam.train.loop.path_loss`); 0 = off, as every earlier run.
+        path_only: ``(keys, values)`` of the conditions (joined by ``&``, as
+            :func:`cinecam.train.batching.parse_conditions` makes them) that restrict the
+            path-shape loss to the sequences meeting them; ``()`` = every sequence.
         checkpoint_every_s: seconds between checkpoints.
         sample_every: steps between sample dumps (0 = never).
         log_every: steps between loss-log lines.
@@ -127,6 +130,7 @@ class TrainConfig:
     start_weight: float = 0.0
     input_perturbation: float = 0.0
     path_weight: float = 0.0
+    path_only: tuple[str, ...] = ()
     checkpoint_every_s: float = 180.0
     sample_every: int = 2000
     log_every: int = 50
@@ -193,6 +197,8 @@ def _train_config(d: dict) -> TrainConfig:
         d["smooth_strides"] = tuple(int(k) for k in d["smooth_strides"])
     if "oversample" in d:  # JSON stores the rules as lists
         d["oversample"] = tuple((str(k), str(v), float(f)) for k, v, f in d["oversample"])
+    if "path_only" in d:
+        d["path_only"] = tuple(str(x) for x in d["path_only"])
     return TrainConfig(**d)
 
 

@@ -31,7 +31,7 @@ from cinecam.diffusion.schedules import NoiseSchedule
 from cinecam.errors import InputError
 from cinecam.model.denoiser import CameraDenoiser, add_hold_channel
 from cinecam.model.prompt import standardisation
-from cinecam.train.batching import TrainingBatcher, sequence_weights
+from cinecam.train.batching import TrainingBatcher, condition_mask, sequence_weights
 from cinecam.train.checkpoint import Checkpoint, load_checkpoint, load_weights_into, save_checkpoint
 from cinecam.train.configs import RunConfig
 from cinecam.train.ema import EMA
@@ -52,6 +52,7 @@ class PreparedData:
     text_encoder_id: str
     vocabulary: list[str]
     weights: np.ndarray | None = None  # (N,) oversampling draw weights (None: uniform)
+    path_mask: np.ndarray | None = None  # (N,) where the path-shape loss applies (None: all)
 
 
 def prepare_data(data_dir: str | Path, cfg: RunConfig, encoder=None, cache=None) -> PreparedData:
@@ -95,6 +96,11 @@ def prepare_data(data_dir: str | Path, cfg: RunConfig, encoder=None, cache=None)
         text_encoder_id=encoder.id,
         vocabulary=vocabulary,
         weights=sequence_weights(ds.meta, cfg.train.oversample),
+        path_mask=(
+            condition_mask(ds.meta, *cfg.train.path_only, flag="--path-only")
+            if cfg.train.path_only
+            else None
+        ),
     )
 
 
@@ -151,7 +157,11 @@ def _positions(z: torch.Tensor, normaliser: Normaliser) -> torch.Tensor:
 
 
 def path_loss(
-    pred_x0: torch.Tensor, x0: torch.Tensor, normaliser: Normaliser, strides
+    pred_x0: torch.Tensor,
+    x0: torch.Tensor,
+    normaliser: Normaliser,
+    strides,
+    mask: torch.Tensor | None = None,
 ) -> torch.Tensor:
     """Scale-free error of the camera path's shape in the character's own space.
 
@@ -162,7 +172,8 @@ def path_loss(
     character's frame, x and y fixed) is a curve that log d and the direction must trace
     together; a sample whose direction leads its distance drifts sideways and reads as an orbit.
     Here a pan's sideways drift is an error of its own, relative to the shot's distance, at
-    every shot scale.
+    every shot scale. ``mask`` (B,) of 1 / 0 keeps the term of the sequences it marks (the
+    batch mean counts the others as 0; None = every sequence).
     """
     p_hat = _positions(pred_x0, normaliser)
     p = _positions(x0, normaliser)
@@ -172,7 +183,10 @@ def path_loss(
         if k >= x0.shape[1]:
             continue
         err = (p_hat[:, k:] - p_hat[:, :-k]) - (p[:, k:] - p[:, :-k])
-        loss = loss + (err / d[:, :-k]).pow(2).sum(-1).mean() / k * x0.shape[1] / 10.0
+        term = (err / d[:, :-k]).pow(2).sum(-1)  # (B, T - k)
+        if mask is not None:
+            term = term * mask.to(term.dtype)[:, None]
+        loss = loss + term.mean() / k * x0.shape[1] / 10.0
     return loss
 
 
@@ -190,6 +204,7 @@ def diffusion_loss(
     input_perturbation: float = 0.0,
     path_weight: float = 0.0,
     normaliser: Normaliser | None = None,
+    path_mask: torch.Tensor | None = None,
 ):
     """The paper's simple loss in the chosen parameterisation, plus a smoothness term.
 
@@ -210,6 +225,7 @@ def diffusion_loss(
 
     ``path_weight`` > 0 adds that weight times :func:`path_loss` (at ``strides``) of the
     predicted clean sequence, decoded with ``normaliser``; 0 = off, as every earlier run.
+    ``path_mask`` (B,) restricts it to the sequences it marks (None: all of them).
     """
     if path_weight > 0 and normaliser is None:
         raise ValueError("path_weight > 0 needs the normaliser to decode positions")
@@ -238,7 +254,9 @@ def diffusion_loss(
             dv = err[:, k:] - err[:, :-k]  # = diff_k(x0_hat) - diff_k(x0)
             loss = loss + smooth_weight / k * dv.pow(2).mean() * x0.shape[1] / 10.0
     if path_weight > 0:
-        loss = loss + path_weight * path_loss(pred_x0.float(), x0.float(), normaliser, strides)
+        loss = loss + path_weight * path_loss(
+            pred_x0.float(), x0.float(), normaliser, strides, path_mask
+        )
     return loss
 
 
@@ -299,6 +317,7 @@ class Trainer:
             cfg.train.keyframe_noise,
             N_FEATURES,
             data.weights,
+            data.path_mask,
         )
         ckpt_path = self.out / CHECKPOINT_NAME
         if resume and self.rank == 0:
@@ -429,6 +448,7 @@ class Trainer:
                     tc.input_perturbation,
                     tc.path_weight,
                     self.data.normaliser,
+                    self._path_mask(),
                 )
             if not torch.isfinite(loss):
                 raise FloatingPointError(
@@ -476,6 +496,11 @@ class Trainer:
         return row
 
     @torch.no_grad()
+    def _path_mask(self) -> torch.Tensor | None:
+        """(B,) where the path-shape loss applies in the batch just drawn (None: everywhere)."""
+        m = self.batcher.path_weights()
+        return None if m is None else m.to(self.device)
+
     def dump_samples(self, n: int = 4) -> Path:
         """Sample a few training prompts with the EMA weights (10 DDIM steps) into samples/."""
         from cinecam.diffusion.loop import sample
