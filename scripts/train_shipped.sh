@@ -25,7 +25,8 @@
 # and an eighteenth (STAGE=start300j: the long band's own phrases drawn more often too)
 # from the stage-14 one, and a nineteenth (STAGE=start300k, shipped: pans that open on an
 # extreme long shot drawn more often too) from the stage-18 one, and a twentieth
-# (STAGE=start300l: the path-shape loss on the pans alone; tried) from the stage-19 one.
+# (STAGE=start300l: the path-shape loss on the pans alone; tried) from the stage-19 one, and a
+# twenty-first (STAGE=start300m: stage 19's recipe again; tried) from the stage-20 run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -242,6 +243,14 @@ case "${STAGE:-}" in
     keep_shipped cinecam-300-stage19.safetensors 76700
     finetune "cpu300-panpath${PATHW:-20}" runs/cinecam-300-stage19.safetensors "${C300[@]}" "${START16[@]}" \
       --steps "${STEPS300L:-3000}" --lr 1.5e-4 --seed 19 --path-weight "${PATHW:-20}" --path-only movement=pan \
+      --oversample "movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES},${LONGPHRASES},movement=pan&scale_start=extreme_long:4" \
+      "${T[@]}" ;;
+  start300m)
+    # stage 21 of cinecam-300 (tried): stage 20 read 95% of its pans as pans but lost the
+    # framing of the other movements (push-ins' start scale 93% -> 74%); 1,500 steps of stage
+    # 19's recipe without the path loss from stage 20's run, to give the framing back
+    finetune cpu300-panpath-cool runs/cpu300-panpath20/checkpoint.safetensors "${C300[@]}" "${START16[@]}" \
+      --steps "${STEPS300M:-1500}" --lr 1e-4 --seed 20 \
       --oversample "movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES},${LONGPHRASES},movement=pan&scale_start=extreme_long:4" \
       "${T[@]}" ;;
   orbit)
