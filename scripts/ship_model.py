@@ -21,6 +21,7 @@ import platform
 from pathlib import Path
 
 from cinecam.atomic import atomic_write_text
+from cinecam.train.batching import conditions_text
 from cinecam.train.checkpoint import export_for_inference, read_metadata
 
 ASSETS = Path(__file__).resolve().parents[1] / "src" / "cinecam" / "assets" / "models"
@@ -57,12 +58,7 @@ def _stage_settings(meta: dict) -> dict:
     if cfg["train"].get("path_weight", 0.0) > 0:
         out["path_weight"] = cfg["train"]["path_weight"]
     if cfg["train"].get("path_only"):
-        out["path_only"] = "&".join(
-            f"{k}={v}"
-            for k, v in zip(
-                cfg["train"]["path_only"][0].split("&"), cfg["train"]["path_only"][1].split("&")
-            )
-        )
+        out["path_only"] = conditions_text(*cfg["train"]["path_only"])
     if cfg["train"].get("oversample"):
         out["oversample"] = [list(rule) for rule in cfg["train"]["oversample"]]
     return out

@@ -70,14 +70,12 @@ def condition_mask(
     ``&`` as :func:`parse_conditions` makes them; ``sentence``: holds the phrase). Matching no
     sequence is an :class:`~cinecam.errors.InputError` naming ``flag`` (a typo would
     silently do nothing)."""
-    keys, values = key.split("&"), value.split("&")
-    if len(keys) != len(values):  # a phrase holding "&" in a one-condition rule
-        keys, values = [key], [value]
+    keys, values = _split_conditions(key, value)
     hit = np.ones(len(meta), bool)
     for k, v in zip(keys, values):
         hit &= _condition_hits(meta, k, v)
     if not hit.any():
-        raise InputError(f"{flag} {_rule_text(keys, values)}: no training sequence has it")
+        raise InputError(f"{flag} {conditions_text(key, value)}: no training sequence has it")
     return hit
 
 
@@ -110,8 +108,18 @@ def _condition_hits(meta: Sequence[dict], key: str, value: str) -> np.ndarray:
     return np.array([str((m or {}).get(key)) == value for m in meta], bool)
 
 
-def _rule_text(keys: Sequence[str], values: Sequence[str]) -> str:
+def conditions_text(key: str, value: str) -> str:
+    """``("movement&scale_start", "pan&extreme_long")`` -> ``"movement=pan&scale_start=extreme_long"``:
+    the conditions of :func:`parse_conditions` as a user writes them."""
+    keys, values = _split_conditions(key, value)
     return "&".join(f"{k}={v}" for k, v in zip(keys, values))
+
+
+def _split_conditions(key: str, value: str) -> tuple[list[str], list[str]]:
+    keys, values = key.split("&"), value.split("&")
+    if len(keys) != len(values):  # a phrase holding "&" in a one-condition rule
+        return [key], [value]
+    return keys, values
 
 
 def _phrase_pattern(phrase: str) -> re.Pattern:

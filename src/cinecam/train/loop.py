@@ -495,12 +495,12 @@ class Trainer:
             atomic_write_text(self.out / "config.json", json.dumps(self.cfg.to_dict(), indent=2))
         return row
 
-    @torch.no_grad()
     def _path_mask(self) -> torch.Tensor | None:
         """(B,) where the path-shape loss applies in the batch just drawn (None: everywhere)."""
         m = self.batcher.path_weights()
         return None if m is None else m.to(self.device)
 
+    @torch.no_grad()
     def dump_samples(self, n: int = 4) -> Path:
         """Sample a few training prompts with the EMA weights (10 DDIM steps) into samples/."""
         from cinecam.diffusion.loop import sample
