@@ -109,6 +109,22 @@ def band_totals(table: dict) -> dict:
     return out
 
 
+def _read_bands(path: str) -> dict:
+    """The ``bands`` table of an earlier run's result file; a one-line InputError if the file
+    is missing, not JSON or not this benchmark's."""
+    import json
+
+    from cinecam.errors import InputError
+
+    try:
+        bands = json.loads(Path(path).read_text())["bands"]
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise InputError(f"--totals-of {path}: not a scale_phrases result file ({exc})") from exc
+    if not isinstance(bands, dict):
+        raise InputError(f"--totals-of {path}: not a scale_phrases result file (no bands table)")
+    return bands
+
+
 def _print_totals(totals: dict, label: str = "") -> None:
     cells = "  ".join(f"{band} {v['scale_start']:.1f}% of {v['n']}" for band, v in totals.items())
     print(f"{label}totals: {cells}")
@@ -130,10 +146,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--totals-of", nargs="+", metavar="FILE", help="print earlier runs' totals")
     args = ap.parse_args(argv)
     if args.totals_of:
-        import json
-
         for f in args.totals_of:
-            _print_totals(band_totals(json.loads(Path(f).read_text())["bands"]), f"{f}: ")
+            _print_totals(band_totals(_read_bands(f)), f"{f}: ")
         return 0
     torch.set_num_threads(args.threads)
     ds = load_dataset(args.data)

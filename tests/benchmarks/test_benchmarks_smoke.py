@@ -665,6 +665,7 @@ def test_bench_push_in_start_counts_the_first_frames_of_both_prompts(tmp_path, t
         ("bench_pan_paths.py", ["--data", "/nonexistent-set"], "no such dataset folder"),
         ("bench_push_in_start.py", ["--models", "no-such-model"], "no such shipped model"),
         ("bench_attribute_steps.py", ["--data", "/nonexistent-set"], "no such dataset folder"),
+        ("bench_scale_phrases.py", ["--totals-of", "/nonexistent.json"], "not a scale_phrases"),
     ],
 )
 def test_a_benchmark_answers_bad_input_in_one_line_with_exit_2(script, argv, says, tmp_path):
