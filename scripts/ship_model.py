@@ -7,6 +7,12 @@ Writes src/cinecam/assets/models/<name>.safetensors (generation-only: EMA weight
 normaliser, text statistics; no optimiser) and <name>.json (training command, seed, steps,
 training time and machine).
 
+The weight average of two or more shipped stages of one model ("model soup"; no training) is
+shipped the same way, its card listing every stage the members were trained through, once:
+
+    python scripts/ship_model.py cinecam-300 --average runs/cinecam-300-stage19.safetensors \
+        runs/cinecam-300-stage21.safetensors --guidance-interval 0,0.95 --guidance-start 0.05,1
+
 A shipped model's sampling defaults can be changed later without touching its weights:
 
     python scripts/ship_model.py --defaults cinecam-60 --guidance-interval 0.1,0.9 \
@@ -18,11 +24,18 @@ from __future__ import annotations
 import argparse
 import json
 import platform
+import sys
 from pathlib import Path
 
 from cinecam.atomic import atomic_write_text
+from cinecam.errors import InputError
 from cinecam.train.batching import conditions_text
-from cinecam.train.checkpoint import export_for_inference, read_metadata
+from cinecam.train.checkpoint import (
+    average_checkpoints,
+    export_for_inference,
+    read_metadata,
+    save_checkpoint,
+)
 
 ASSETS = Path(__file__).resolve().parents[1] / "src" / "cinecam" / "assets" / "models"
 
@@ -91,9 +104,97 @@ def set_defaults(
     return out
 
 
+def parse_members(specs: list[str]) -> tuple[list[Path], list[float]]:
+    """``--average``'s "FILE[:WEIGHT]" entries as paths and weights (default weight 1)."""
+    paths, weights = [], []
+    for spec in specs:
+        path, sep, w = spec.rpartition(":")
+        try:
+            weight = float(w)
+        except ValueError:  # no weight, or a colon of the path itself
+            path, weight = spec, 1.0
+        if not sep:
+            path, weight = spec, 1.0
+        paths.append(Path(path))
+        weights.append(weight)
+    return paths, weights
+
+
+def _stage_key(stage: dict) -> tuple:
+    return stage["run"], int(stage["steps"])
+
+
+def average_card(name: str, paths: list[Path], weights: list[float], args) -> dict:
+    """The card of the average of shipped models ``paths``: the last member's card, with the
+    union of the members' stages (a stage two members share counts once, in steps and time)
+    and one more stage entry, the average itself (no steps)."""
+    metas = [read_metadata(p) for p in paths]
+    infos = [m["info"] for m in metas]
+    stages: list[dict] = []
+    # the last member's chain leads (its card is the base); the others' extra stages follow
+    for j in [len(paths) - 1, *range(len(paths) - 1)]:
+        own = infos[j].get("stages") or [
+            {
+                "run": str(paths[j]),
+                "steps": int(metas[j]["step"]),
+                "train_seconds": infos[j].get("train_seconds"),
+            }
+        ]
+        known = {_stage_key(st) for st in stages}
+        stages += [dict(st) for st in own if _stage_key(st) not in known]
+    total = sum(weights)
+    members = [
+        {"model": str(p), "weight": round(w / total, 6), "steps": int(info.get("steps") or 0)}
+        for p, w, info in zip(paths, weights, infos)
+    ]
+    stages.append({"run": "average", "steps": 0, "train_seconds": 0.0, "average": members})
+    card = {
+        k: v for k, v in infos[-1].items() if k not in ("ema_updates", "init_from", "world_size")
+    }
+    listed = " ".join(str(p) if w == 1 else f"{p}:{w:g}" for p, w in zip(paths, weights))
+    command = f"python scripts/ship_model.py {name} --average {listed}"
+    card.update(
+        name=name,
+        stages=stages,
+        steps=sum(int(st["steps"]) for st in stages),
+        train_seconds=round(sum(float(st["train_seconds"] or 0.0) for st in stages), 2),
+        training_command=f"{infos[-1].get('training_command', '')}; then {command}".lstrip("; "),
+    )
+    card["planned_steps"] = card["steps"]
+    if args.guidance is not None:
+        card["default_guidance"] = float(args.guidance)
+    if args.guidance_interval:
+        from cinecam.diffusion.guidance import parse_guidance_interval
+
+        card["default_guidance_interval"] = list(parse_guidance_interval(args.guidance_interval))
+    if args.guidance_start:
+        from cinecam.diffusion.guidance import parse_guidance_start
+
+        card["default_guidance_start"] = list(parse_guidance_start(args.guidance_start))
+    if args.note:
+        card["note"] = f"{card.get('note', '')} {args.note}".strip()
+    if args.machine:
+        card["machine"] = args.machine
+    return card
+
+
+def ship_average(name: str, specs: list[str], folder: Path, args) -> Path:
+    """Average the shipped models ``specs`` ("FILE[:WEIGHT]") and ship the result as ``name``."""
+    paths, weights = parse_members(specs)
+    ckpt = average_checkpoints(paths, weights)  # refuses members of another network or data
+    card = average_card(name, paths, weights, args)
+    ckpt.info = card
+    folder.mkdir(parents=True, exist_ok=True)
+    out = save_checkpoint(ckpt, folder / f"{name}.safetensors")
+    atomic_write_text(folder / f"{name}.json", json.dumps(card, indent=2) + "\n")
+    return out
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("run", help="the run folder (with --defaults: the shipped model's name)")
+    ap.add_argument(
+        "run", help="the run folder (with --defaults or --average: the shipped model's name)"
+    )
     ap.add_argument("name", nargs="?")
     ap.add_argument(
         "--defaults", action="store_true", help="only change a shipped model's sampling defaults"
@@ -107,6 +208,12 @@ def main(argv: list[str] | None = None) -> None:
         "--guidance-start",
         metavar="FRACTION,W0",
         help="the guidance scale's ramp over the first frames, recorded in the model (default 0,1)",
+    )
+    ap.add_argument(
+        "--average",
+        nargs="+",
+        metavar="FILE[:WEIGHT]",
+        help="ship the weight average of these shipped models of one network (default: equal)",
     )
     ap.add_argument("--why", help="with --defaults: the measurement that chose them")
     ap.add_argument(
@@ -129,6 +236,14 @@ def main(argv: list[str] | None = None) -> None:
             args.guidance_start,
         )
         print(f"updated the defaults of {out}")
+        return
+    if args.average:
+        try:
+            out = ship_average(args.run, args.average, Path(args.out_dir), args)
+        except InputError as exc:
+            print(f"ship_model.py: error: {exc}", file=sys.stderr)
+            raise SystemExit(2) from None
+        print(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB) and its card")
         return
     if args.name is None:
         ap.error("the name of the shipped model is required")

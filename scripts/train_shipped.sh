@@ -26,7 +26,10 @@
 # from the stage-14 one, and a nineteenth (STAGE=start300k, shipped: pans that open on an
 # extreme long shot drawn more often too) from the stage-18 one, and a twentieth
 # (STAGE=start300l: the path-shape loss on the pans alone; tried) from the stage-19 one, and a
-# twenty-first (STAGE=start300m: stage 19's recipe again; tried) from the stage-20 run.
+# twenty-first (STAGE=start300m: stage 19's recipe again; tried) from the stage-20 run, and a
+# twenty-second (STAGE=start300n: the same for longer, with a weak path-shape loss on the pans;
+# tried) from the stage-21 one, and a twenty-third (STAGE=average300, shipped: no training, the
+# weight average of stages 19 and 21).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -253,6 +256,32 @@ case "${STAGE:-}" in
       --steps "${STEPS300M:-1500}" --lr 1e-4 --seed 20 \
       --oversample "movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES},${LONGPHRASES},movement=pan&scale_start=extreme_long:4" \
       "${T[@]}" ;;
+  start300n)
+    # stage 22 of cinecam-300 (tried): stage 21 was still taking back the framing that stage 20's path
+    # loss had cost (on the 600, push-ins that start too far 26% -> 10%, scale start 82.7 ->
+    # 88.0%) when its 1,500 steps ended. 3,000 more steps of the same recipe from stage 21, with
+    # the path-shape loss on the pans at a quarter of stage 20's weight (PATHW, 5) to keep their
+    # shape (stage 21 read 95% of the held-out pans as pans; stage 19, without it, 90%)
+    keep_shipped cinecam-300-stage21.safetensors 81200
+    finetune "cpu300-panpath${PATHW:-5}-long" runs/cinecam-300-stage21.safetensors "${C300[@]}" "${START16[@]}" \
+      --steps "${STEPS300N:-3000}" --lr 1e-4 --seed 21 --path-weight "${PATHW:-5}" --path-only movement=pan \
+      --oversample "movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES},${LONGPHRASES},movement=pan&scale_start=extreme_long:4" \
+      "${T[@]}" ;;
+  average300)
+    # stage 23 of cinecam-300: no training. Stage 21 read pans best (95%, stage 19 90%) and
+    # stage 19 framed the start best (scale start 89.7%, stage 21 89.2%); both are fine-tuned
+    # from one chain, and the equal-weight average of their EMA weights ("model soup") keeps
+    # most of each (docs/MODEL.md, "Averaging stages"). Stage 19's weights come from git when
+    # runs/ lacks them; stage 21's are the shipped model's before this replaces it
+    keep_shipped cinecam-300-stage21.safetensors 81200
+    if [ ! -f runs/cinecam-300-stage19.safetensors ]; then
+      git show 2c6387c:src/cinecam/assets/models/cinecam-300.safetensors > runs/stage19.tmp
+      mv runs/stage19.tmp runs/cinecam-300-stage19.safetensors
+    fi
+    python scripts/ship_model.py cinecam-300 --average runs/cinecam-300-stage19.safetensors \
+      runs/cinecam-300-stage21.safetensors --guidance-interval 0,0.95 --guidance-start 0.05,1 \
+      --note "Stage 23 (STAGE=average300): no training; the equal-weight average of the EMA weights of stage 19 (runs/cinecam-300-stage19.safetensors, 76,700 steps) and stage 21 (runs/cinecam-300-stage21.safetensors, 81,200 steps), whose chains share stages 1 to 19."
+    exit 0 ;;
   orbit)
     finetune cpu60-orbit runs/cpu60-hold/checkpoint.safetensors "${C60[@]}" --hold-channel \
       --steps "${STEPSO:-18000}" --lr 2e-4 --smooth-strides 1,4,16 \

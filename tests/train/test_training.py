@@ -264,6 +264,82 @@ def test_ship_model_defaults_change_the_card_not_the_weights(tmp_path, tiny_run)
         ship.main(["missing", "--defaults", "--guidance-interval", "0,1", "--out-dir", str(assets)])
 
 
+def test_ship_model_average_ships_the_mean_of_two_stages_with_their_shared_chain_once(
+    tmp_path, tiny_run, tiny_dataset, embedding_cache, capsys
+):
+    """``ship_model.py NAME --average A B:W``: the weights are the weighted mean of the members'
+    (generation) weights, the card lists the stages of both once (the shared first stage is
+    counted once in steps and time) and then the average; the pipeline samples with it. A member
+    of another network, a single member or a weight of 0 is refused in one line, exit 2, and
+    nothing is written."""
+    import dataclasses
+    import importlib.util
+    from pathlib import Path
+
+    from safetensors.torch import load_file
+
+    from cinecam.pipeline import CameraPipeline
+    from cinecam.train.checkpoint import average_checkpoints, load_checkpoint
+
+    spec = importlib.util.spec_from_file_location(
+        "ship_model", Path(__file__).resolve().parents[2] / "scripts" / "ship_model.py"
+    )
+    ship = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(ship)
+    cfg = get_config("tiny").replace_train(steps=2, lr=5e-3)
+    data = prepare_data(tiny_dataset, cfg, cache=embedding_cache)
+    assets = tmp_path / "assets"
+    for name, seed in (("a", 1), ("b", 2)):
+        run = tmp_path / f"run-{name}"
+        Trainer(
+            cfg.replace_train(seed=seed), data, run, init_from=tiny_run / "checkpoint.safetensors"
+        ).run()
+        ship.main([str(run), f"tiny-{name}", "--out-dir", str(assets)])
+    a, b = assets / "tiny-a.safetensors", assets / "tiny-b.safetensors"
+    ship.main(["tiny-soup", "--average", str(a), f"{b}:3", "--out-dir", str(assets)])
+    wa, wb = load_checkpoint(a).model, load_checkpoint(b).model
+    soup = load_file(assets / "tiny-soup.safetensors")
+    assert any(not torch.equal(wa[k], wb[k]) for k in wa)  # the two stages differ
+    for k in wa:
+        expected = (0.25 * wa[k].double() + 0.75 * wb[k].double()).to(wa[k].dtype)
+        torch.testing.assert_close(soup[f"model.{k}"], expected)
+    card = json.loads((assets / "tiny-soup.json").read_text())
+    assert [st["steps"] for st in card["stages"]] == [60, 2, 2, 0] and card["steps"] == 64
+    assert card["stages"][1]["run"] == str(tmp_path / "run-b" / "checkpoint.safetensors")
+    assert card["stages"][2]["run"] == str(tmp_path / "run-a" / "checkpoint.safetensors")
+    members = card["stages"][-1]["average"]
+    assert [(m["model"], m["weight"], m["steps"]) for m in members] == [
+        (str(a), 0.25, 62),
+        (str(b), 0.75, 62),
+    ]
+    assert card["train_seconds"] == pytest.approx(
+        sum(st["train_seconds"] for st in card["stages"]), abs=0.05
+    )
+    assert card["training_command"].endswith(f"--average {a} {b}:3")
+    pipe = CameraPipeline.from_pretrained(assets / "tiny-soup.safetensors")
+    assert pipe.info["steps"] == 64 and pipe.info["stages"] == card["stages"]
+    assert pipe("The camera pushes in.", steps=2)[0].n_frames == pipe.output_frames()
+    # refused, one line each, exit 2, no file
+    wide_cfg = dataclasses.replace(cfg, denoiser=dataclasses.replace(cfg.denoiser, width=48))
+    wide = tmp_path / "run-wide"
+    Trainer(wide_cfg.replace_train(steps=1), data, wide).run()
+    capsys.readouterr()
+    for members in (
+        [str(a), str(wide / "checkpoint.safetensors")],
+        [str(a)],
+        [str(a), f"{b}:0"],
+        [str(a), str(tmp_path / "missing.safetensors")],
+    ):
+        with pytest.raises(SystemExit) as exc:
+            ship.main(["tiny-bad", "--average", *members, "--out-dir", str(assets)])
+        assert exc.value.code == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and err.startswith("ship_model.py: error: "), err
+    assert not list(assets.glob("tiny-bad*"))
+    with pytest.raises(InputError, match="denoiser config differs"):
+        average_checkpoints([a, wide / "checkpoint.safetensors"])
+
+
 def test_train_command_records_the_high_noise_share_start_weight_perturbation_and_path_weight(
     tmp_path, tiny_dataset, embedding_cache, monkeypatch
 ):

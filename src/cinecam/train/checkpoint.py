@@ -197,3 +197,69 @@ def export_for_inference(src: str | Path, dst: str | Path, info: dict | None = N
     ckpt.rng_state = None
     ckpt.info = {**ckpt.info, **(info or {})}
     return save_checkpoint(ckpt, dst)
+
+
+def average_checkpoints(paths, weights=None) -> Checkpoint:
+    """The weight average of checkpoints of one model (a "model soup", Wortsman et al., ICML 2022).
+
+    Fine-tuned stages of one run share a loss basin, so averaging their generation weights
+    (the EMA weights where a file has them) mixes what each stage learned without training;
+    ``docs/MODEL.md`` ("Averaging stages") has the measurement on ``cinecam-300``.
+
+    Args:
+        paths: two or more checkpoint files (run checkpoints or shipped models) of the same
+            network (denoiser and diffusion config), text encoder, normaliser and text
+            statistics; anything else is refused.
+        weights: one positive number per path, normalised to sum 1 (default: equal).
+
+    Returns:
+        A generation-only :class:`Checkpoint` (averaged weights as ``model``, no EMA, optimiser
+        or RNG state) with the first file's config, normaliser and text statistics, the largest
+        step and an empty ``info``: the caller writes the card.
+    """
+    paths = [Path(p) for p in paths]
+    if len(paths) < 2:
+        raise InputError(f"averaging needs at least two checkpoints, got {len(paths)}")
+    if weights is None:
+        weights = [1.0] * len(paths)
+    weights = [float(w) for w in weights]
+    if len(weights) != len(paths):
+        raise InputError(f"averaging: {len(weights)} weights for {len(paths)} checkpoints")
+    if not all(w > 0 and w < float("inf") for w in weights):
+        raise InputError(f"averaging: every weight must be a finite number > 0, got {weights}")
+    total = sum(weights)
+    first = None
+    acc: dict[str, torch.Tensor] = {}
+    for path, w in zip(paths, weights):
+        ckpt = load_checkpoint(path)
+        sd = ckpt.ema or ckpt.model
+        if first is None:
+            first, ref = ckpt, sd
+            acc = {k: v.double() * (w / total) for k, v in sd.items()}
+            continue
+        cfg, cfg0 = ckpt.config.to_dict(), first.config.to_dict()
+        for part in ("denoiser", "diffusion"):
+            if cfg[part] != cfg0[part]:
+                raise InputError(f"{path}: its {part} config differs from {paths[0]}'s")
+        if ckpt.text_encoder_id != first.text_encoder_id:
+            raise InputError(
+                f"{path}: text encoder {ckpt.text_encoder_id!r}, not {first.text_encoder_id!r}"
+            )
+        same_stats = torch.equal(ckpt.text_mean, first.text_mean) and torch.equal(
+            ckpt.text_std, first.text_std
+        )
+        if ckpt.normaliser != first.normaliser or not same_stats:
+            raise InputError(
+                f"{path}: its normaliser or text statistics differ from {paths[0]}'s "
+                "(trained on other data)"
+            )
+        bad = sorted(set(sd) ^ set(ref)) or [k for k in ref if sd[k].shape != ref[k].shape]
+        if bad:
+            raise InputError(f"{path}: its tensors do not match {paths[0]}'s (e.g. {bad[0]})")
+        for k, v in sd.items():
+            acc[k] += v.double() * (w / total)
+        first.step = max(first.step, ckpt.step)
+    first.model = {k: v.to(ref[k].dtype) for k, v in acc.items()}
+    first.ema = first.optimizer = first.rng_state = None
+    first.info = {}
+    return first
