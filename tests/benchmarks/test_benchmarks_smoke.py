@@ -22,6 +22,7 @@ from benchmarks import (  # noqa: E402
     bench_exposure_bias,
     bench_guidance_interval,
     bench_memory_coldstart,
+    bench_model_average,
     bench_orbit_views,
     bench_pan_paths,
     bench_prompt_cuts,
@@ -700,3 +701,40 @@ def test_run_cli_passes_the_exit_code_through_and_turns_input_errors_into_2(caps
     assert run_cli(bad) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.rstrip().endswith("--n wants a positive count, got -1")
+
+
+def test_bench_model_average_scores_each_weight_and_refuses_other_networks(
+    tmp_path, tiny_run, tiny_dataset, embedding_cache
+):
+    """Weights 0 and 1 are the members themselves and 0.5 their average, each scored; a weight
+    outside [0, 1] or a member of another network is refused with an InputError (one line
+    through run_cli)."""
+    import dataclasses
+
+    from cinecam.errors import InputError
+    from cinecam.train.configs import get_config
+    from cinecam.train.loop import Trainer, prepare_data
+
+    cfg = get_config("tiny").replace_train(steps=2, lr=5e-3, seed=3)
+    data = prepare_data(tiny_dataset, cfg, cache=embedding_cache)
+    other = tmp_path / "other"
+    Trainer(cfg, data, other, init_from=tiny_run / "checkpoint.safetensors").run()
+    out = tmp_path / "avg.json"
+    argv = ["--members", str(tiny_run), str(other), "--weights", "0", "0.5", "1"]
+    argv += ["--data", str(tiny_dataset), "--n", "40", "--pan-n", "120", "--steps", "2"]
+    assert bench_model_average.main([*argv, "--threads", "1", "--out", str(out)]) == 0
+    r = _read(out)
+    assert [row["weight"] for row in r["rows"]] == [0.0, 0.5, 1.0]
+    for row in r["rows"]:
+        assert {"angle", "scale_start", "view_start"} <= set(row["accuracy"])
+        assert all(0.0 <= v <= 100.0 for v in row["accuracy"].values())
+        assert 0.0 <= row["r_precision"] <= 100.0
+        assert set(row["named_right"]) == {"pan", "orbit"}
+    assert r["real_pans"]["pan"]["right"] > 0
+    with pytest.raises(InputError, match="weights"):
+        bench_model_average.main([*argv[:4], "1.5", "--data", str(tiny_dataset)])
+    wide = dataclasses.replace(cfg, denoiser=dataclasses.replace(cfg.denoiser, width=48))
+    Trainer(wide.replace_train(steps=1), data, tmp_path / "wide").run()
+    bad = ["--members", str(tiny_run), str(tmp_path / "wide"), "--weights", "0.5"]
+    with pytest.raises(InputError, match="config differs"):
+        bench_model_average.main([*bad, "--data", str(tiny_dataset), "--n", "4", "--out", str(out)])
