@@ -65,6 +65,13 @@ keep_shipped() {
   fi
   cp src/cinecam/assets/models/cinecam-300.safetensors "runs/$1"
 }
+# from_git FILE COMMIT: put the cinecam-300 shipped at COMMIT in runs/FILE unless it is there (a
+# stage's start, when the shipped model has moved on: its step count alone no longer names it)
+from_git() {
+  [ -f "runs/$1" ] && return 0
+  git show "$2:src/cinecam/assets/models/cinecam-300.safetensors" > "runs/$1.tmp"
+  mv "runs/$1.tmp" "runs/$1"
+}
 C300=(--config cpu --data data/paper300 --hold-channel --smooth-strides 1,4,16)
 C60=(--config cpu60 --data data/paper60)
 # stage 9's recipe, which stages 10 and 11 keep: the change cut, a fifth of the timesteps from the
@@ -261,8 +268,9 @@ case "${STAGE:-}" in
     # loss had cost (on the 600, push-ins that start too far 26% -> 10%, scale start 82.7 ->
     # 88.0%) when its 1,500 steps ended. 3,000 more steps of the same recipe from stage 21, with
     # the path-shape loss on the pans at a quarter of stage 20's weight (PATHW, 5) to keep their
-    # shape (stage 21 read 95% of the held-out pans as pans; stage 19, without it, 90%)
-    keep_shipped cinecam-300-stage21.safetensors 81200
+    # shape (stage 21 read 95% of the held-out pans as pans; stage 19, without it, 90%). Stage
+    # 21's weights come from git (stage 23, the average, has the same step count)
+    from_git cinecam-300-stage21.safetensors 05c9a89
     finetune "cpu300-panpath${PATHW:-5}-long" runs/cinecam-300-stage21.safetensors "${C300[@]}" "${START16[@]}" \
       --steps "${STEPS300N:-3000}" --lr 1e-4 --seed 21 --path-weight "${PATHW:-5}" --path-only movement=pan \
       --oversample "movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES},${LONGPHRASES},movement=pan&scale_start=extreme_long:4" \
@@ -271,13 +279,10 @@ case "${STAGE:-}" in
     # stage 23 of cinecam-300: no training. Stage 21 read pans best (95%, stage 19 90%) and
     # stage 19 framed the start best (scale start 89.7%, stage 21 89.2%); both are fine-tuned
     # from one chain, and the equal-weight average of their EMA weights ("model soup") keeps
-    # most of each (docs/MODEL.md, "Averaging stages"). Stage 19's weights come from git when
-    # runs/ lacks them; stage 21's are the shipped model's before this replaces it
-    keep_shipped cinecam-300-stage21.safetensors 81200
-    if [ ! -f runs/cinecam-300-stage19.safetensors ]; then
-      git show 2c6387c:src/cinecam/assets/models/cinecam-300.safetensors > runs/stage19.tmp
-      mv runs/stage19.tmp runs/cinecam-300-stage19.safetensors
-    fi
+    # most of each (docs/MODEL.md, "Averaging stages"). Both members' weights come from git
+    # when runs/ lacks them (the commits that shipped them)
+    from_git cinecam-300-stage19.safetensors 2c6387c
+    from_git cinecam-300-stage21.safetensors 05c9a89
     python scripts/ship_model.py cinecam-300 --average runs/cinecam-300-stage19.safetensors \
       runs/cinecam-300-stage21.safetensors --guidance-interval 0,0.95 --guidance-start 0.05,1 \
       --note "Stage 23 (STAGE=average300): no training; the equal-weight average of the EMA weights of stage 19 (runs/cinecam-300-stage19.safetensors, 76,700 steps) and stage 21 (runs/cinecam-300-stage21.safetensors, 81,200 steps), whose chains share stages 1 to 19."

@@ -338,6 +338,14 @@ def test_ship_model_average_ships_the_mean_of_two_stages_with_their_shared_chain
     assert not list(assets.glob("tiny-bad*"))
     with pytest.raises(InputError, match="denoiser config differs"):
         average_checkpoints([a, wide / "checkpoint.safetensors"])
+    # the same network with another text front end (the change cut) reads its tokens otherwise
+    cut = dataclasses.replace(cfg.replace_train(steps=1), text_clauses="transitions")
+    data_cut = prepare_data(tiny_dataset, cut, cache=embedding_cache)
+    Trainer(
+        cut, data_cut, tmp_path / "run-cut", init_from=tiny_run / "checkpoint.safetensors"
+    ).run()
+    with pytest.raises(InputError, match="text_clauses config differs"):
+        average_checkpoints([a, tmp_path / "run-cut" / "checkpoint.safetensors"])
 
 
 def test_train_command_records_the_high_noise_share_start_weight_perturbation_and_path_weight(

@@ -202,14 +202,15 @@ def export_for_inference(src: str | Path, dst: str | Path, info: dict | None = N
 def average_checkpoints(paths, weights=None) -> Checkpoint:
     """The weight average of checkpoints of one model (a "model soup", Wortsman et al., ICML 2022).
 
-    Fine-tuned stages of one run share a loss basin, so averaging their generation weights
-    (the EMA weights where a file has them) mixes what each stage learned without training;
+    Stages fine-tuned from one run usually lie in one basin of the loss, where the average of
+    their generation weights (the EMA weights where a file has them) can keep what each stage
+    learned, without training;
     ``docs/MODEL.md`` ("Averaging stages") has the measurement on ``cinecam-300``.
 
     Args:
         paths: two or more checkpoint files (run checkpoints or shipped models) of the same
-            network (denoiser and diffusion config), text encoder, normaliser and text
-            statistics; anything else is refused.
+            network (denoiser and diffusion config), text front end (``text_clauses``), text
+            encoder, normaliser and text statistics; anything else is refused.
         weights: one positive number per path, normalised to sum 1 (default: equal).
 
     Returns:
@@ -238,8 +239,8 @@ def average_checkpoints(paths, weights=None) -> Checkpoint:
             acc = {k: v.double() * (w / total) for k, v in sd.items()}
             continue
         cfg, cfg0 = ckpt.config.to_dict(), first.config.to_dict()
-        for part in ("denoiser", "diffusion"):
-            if cfg[part] != cfg0[part]:
+        for part in ("denoiser", "diffusion", "text_clauses"):
+            if cfg.get(part) != cfg0.get(part):
                 raise InputError(f"{path}: its {part} config differs from {paths[0]}'s")
         if ckpt.text_encoder_id != first.text_encoder_id:
             raise InputError(
