@@ -17,7 +17,9 @@ how a prompt is cut, the prompt is also run cut without that rule ("without ..."
 - the end rule: a movement that names only its end framing ("pushes in to a close-up") is cut
   into the movement and "to a close-up."; whole, it reads as a shot held on that framing.
 
-Writes benchmarks/results/prompt_cuts.json.
+``--setting W@LO,HI[+FRAC,W0]`` samples at that guidance instead of each model's (``1@0,1``:
+the conditional prediction alone, which tells the network's own framing from the guidance's
+push past it). Writes benchmarks/results/prompt_cuts.json.
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from benchmarks.bench_pan_paths import parse_setting  # noqa: E402
 from benchmarks.common import header, write_result  # noqa: E402
 
 _QUICK = {"movement": "push_in", "scale_start": "long", "scale_end": "close_up"}
@@ -71,6 +74,12 @@ PROMPTS = (
     ),
     ("The camera pushes in to a close-up.", {"movement": "push_in", "scale_end": "close_up"}),
     ("The camera pulls out to a long shot.", {"movement": "pull_out", "scale_end": "long"}),
+    # the quick-start prompt without its angle and screen clauses (last, so that the rows above
+    # keep their seeds)
+    (
+        "The camera pushes in from a long shot to a close-up.",
+        {k: _QUICK[k] for k in list(_QUICK)[:3]},
+    ),
 )
 #: the rules of text.clauses a row can be cut without: name -> module attribute
 RULES = {
@@ -95,8 +104,12 @@ def clauses_without(pipe, prompt: str, rule: str) -> list[str]:
             setattr(C, attr, value)
 
 
-def score(pipe, clf, clauses, labels: dict, k: int, steps: int, seed: int) -> dict:
-    """Per named property: the share of ``k`` samples that match (percent)."""
+def score(
+    pipe, clf, clauses, labels: dict, k: int, steps: int, seed: int, sampling: dict | None = None
+) -> dict:
+    """Per named property: the share of ``k`` samples that match (percent). ``sampling``: the
+    guidance keywords of :meth:`~cinecam.pipeline.CameraPipeline.sample_local` (default: the
+    model's)."""
     from cinecam.data.synthetic.properties import movement_class
     from cinecam.eval.attributes import attribute_accuracy, turn_direction
     from cinecam.eval.classifier import predict
@@ -104,7 +117,9 @@ def score(pipe, clf, clauses, labels: dict, k: int, steps: int, seed: int) -> di
     tokens = pipe.embedder.tokens([clauses] * k)
     cond = pipe.conditioning([clauses] * k, text_tokens=tokens)
     gen = torch.Generator().manual_seed(seed)
-    local = pipe.sample_local(cond, steps, "dpmpp", pipe.default_guidance, generator=gen).local
+    sampling = dict(sampling or {"guidance": pipe.default_guidance})
+    w = sampling.pop("guidance")
+    local = pipe.sample_local(cond, steps, "dpmpp", w, generator=gen, **sampling).local
     local = local.astype(np.float64)
     acc = attribute_accuracy(local, [labels] * k)
     out = {p: 100.0 * a["accuracy"] for p, a in acc.items() if a["count"]}
@@ -129,14 +144,20 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--k", type=int, default=32)
     ap.add_argument("--steps", type=int, default=20)
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument(
+        "--setting",
+        default="default",
+        help="default (each model's guidance) or W@LO,HI[+FRAC,W0], e.g. 1@0,1: no guidance",
+    )
     ap.add_argument("--out", default="benchmarks/results/prompt_cuts.json")
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
     clf = load_classifier()
     result = header("prompt cuts", argv if argv is not None else sys.argv[1:])
-    result.update({"k": args.k, "steps": args.steps, "models": {}})
+    result.update({"k": args.k, "steps": args.steps, "setting": args.setting, "models": {}})
     for name in args.models:
         pipe = CameraPipeline.from_pretrained(name, cache=EmbeddingCache())
+        sampling = parse_setting(args.setting, pipe)
         rows = []
         for j, (prompt, labels) in enumerate(PROMPTS):
             clauses = pipe.prompt_clauses(prompt)
@@ -146,7 +167,7 @@ def main(argv: list[str] | None = None) -> int:
                 if other != clauses:
                     variants.append((f" (without {rule})", other))
             for tag, cut in variants:
-                r = score(pipe, clf, cut, labels, args.k, args.steps, seed=j)
+                r = score(pipe, clf, cut, labels, args.k, args.steps, seed=j, sampling=sampling)
                 rows.append({"prompt": prompt + tag, "clauses": cut, "labels": labels, **r})
                 named = ", ".join(f"{p} {v:.0f}%" for p, v in r.items() if isinstance(v, float))
                 print(f"{name:12s} {(prompt + tag)[:70]:70s} {named}")

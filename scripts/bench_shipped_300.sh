@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Rerun the cinecam-300 benchmarks that the README and docs/MODEL.md quote for the shipped
-# model, after a new stage is shipped (about 17 min on 2 cores of the Intel Xeon; nothing else
+# model, after a new stage is shipped (17 to 21 min on 2 cores of the Intel Xeon; nothing else
 # should share the CPU). Every output goes under benchmarks/results/.
 #   STAGE_N=19 PREV_N=18 bash scripts/bench_shipped_300.sh
 # STAGE_N is the shipped stage: its entry in the files that keep one per stage

@@ -277,6 +277,13 @@ def test_bench_prompt_cuts_smoke(tmp_path, tiny_run):
         assert all(0.0 <= row[p] <= 100.0 for p in labels)
         if "direction" in labels:
             assert sum(row["directions"].values()) == 2
+    # another guidance setting (here none: the conditional alone) is recorded with the result
+    assert bench_prompt_cuts.main([*argv, "--setting", "1@0,1", "--out", str(out)]) == 0
+    assert _read(out)["setting"] == "1@0,1"
+    from cinecam.errors import InputError
+
+    with pytest.raises(InputError, match="--setting"):
+        bench_prompt_cuts.main([*argv, "--setting", "2", "--out", str(out)])
 
 
 def test_prompt_cuts_without_a_rule_is_the_cut_before_it():
