@@ -74,7 +74,13 @@ def main(argv: list[str] | None = None) -> int:
         i for i in range(min(args.pan_n, len(ds.meta))) if ds.meta[i]["movement"] in MOVEMENTS
     ]
     pan_meta = [ds.meta[i] for i in pan_idx]
+    average_checkpoints(members)  # refuses members of two networks before any sampling
     info = read_metadata(members[1])["info"]  # the sampling defaults of the average
+    frames = read_metadata(members[1])["config"]["denoiser"]["frames"]
+    if ds.local.shape[1] != frames:
+        raise InputError(
+            f"{args.data}: {ds.local.shape[1]}-frame sequences; the members make {frames} frames"
+        )
     classifier = load_classifier(None)
     cache = EmbeddingCache()
     result = header("model average", argv if argv is not None else sys.argv[1:])
