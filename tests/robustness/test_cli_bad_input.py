@@ -22,6 +22,8 @@ from cinecam.data.trajectory import Trajectory, load_trajectories
 
 PNG = b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR\x00\x00\x00\x01\x00\x00\x00\x01\x08\x02\x00\x00\x00"
 EXISTING = b"do not touch\n"
+#: a `cinecam train` command line that is valid up to the flags each row adds
+TRAIN = ["train", "--config", "tiny", "--data", "d", "--out", "r"]
 
 
 @pytest.fixture
@@ -214,94 +216,74 @@ def test_blend_refuses(scratch, tiny_run, capsys, argv, expect):
         (["train", "--config", "tiny", "--data", "nowhere", "--out", "r"], "nowhere"),
         (["train", "--config", "tiny", "--data", "folder", "--out", "r"], "not a cinecam dataset"),
         (["train", "--config", "tiny", "--data", "d", "--out", "exists.json"], "not a folder"),
-        (["train", "--config", "tiny", "--data", "d", "--out", "r", "--steps", "0"], "--steps"),
-        (["train", "--config", "tiny", "--data", "d", "--out", "r", "--lr", "0"], "--lr"),
+        ([*TRAIN, "--steps", "0"], "--steps"),
+        ([*TRAIN, "--lr", "0"], "--lr"),
         (
-            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--batch-size", "-3"],
+            [*TRAIN, "--batch-size", "-3"],
             "--batch-size",
         ),
         (
-            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--smooth-strides", "1,0"],
+            [*TRAIN, "--smooth-strides", "1,0"],
             "--smooth-strides",
         ),
         (
-            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--smooth-strides", "x"],
+            [*TRAIN, "--smooth-strides", "x"],
             "--smooth-strides",
         ),
         (
-            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--keyframe-noise", "-1"],
+            [*TRAIN, "--keyframe-noise", "-1"],
             "--keyframe-noise",
         ),
         (
-            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--keyframe-noise", "nan"],
+            [*TRAIN, "--keyframe-noise", "nan"],
             "--keyframe-noise",
         ),
         (
-            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--high-noise-share", "2"],
+            [*TRAIN, "--high-noise-share", "2"],
             "--high-noise-share",
         ),
         (
-            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--high-noise-share", "nan"],
+            [*TRAIN, "--high-noise-share", "nan"],
             "--high-noise-share",
         ),
         (
-            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--high-noise-from", "1"],
+            [*TRAIN, "--high-noise-from", "1"],
             "--high-noise-from",
         ),
         (
-            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--start-weight", "-1"],
+            [*TRAIN, "--start-weight", "-1"],
             "--start-weight",
         ),
         (
-            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--start-weight", "inf"],
+            [*TRAIN, "--start-weight", "inf"],
             "--start-weight",
         ),
         (
-            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--input-perturbation", "2"],
+            [*TRAIN, "--input-perturbation", "2"],
             "--input-perturbation",
         ),
         (
-            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--path-weight", "-1"],
+            [*TRAIN, "--path-weight", "-1"],
             "--path-weight",
         ),
         (
-            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--path-weight", "nan"],
+            [*TRAIN, "--path-weight", "nan"],
             "--path-weight",
         ),
         (
-            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--oversample", "orbit:3"],
+            [*TRAIN, "--oversample", "orbit:3"],
             "KEY=VALUE:FACTOR",
         ),
         (
-            ["train", "--config", "tiny", "--data", "d", "--out", "r", "--path-only", "movement"],
+            [*TRAIN, "--path-only", "movement"],
             "--path-only wants KEY=VALUE",
         ),
         (
-            [
-                "train",
-                "--config",
-                "tiny",
-                "--data",
-                "d",
-                "--out",
-                "r",
-                "--path-only",
-                "movement=pan",
-            ],
+            [*TRAIN, "--path-only", "movement=pan"],
             "give --path-weight > 0 too",
         ),
         (
-            [
-                "train",
-                "--config",
-                "tiny",
-                "--data",
-                "d",
-                "--out",
-                "r",
-                "--init-from",
-                "no.safetensors",
-            ],
+            [*TRAIN, "--init-from", "no.safetensors"],
             "--init-from checkpoint not found",
         ),
         (["data", "generate", "--sequences", "0", "--out", "newdata"], "sequences"),
