@@ -75,8 +75,9 @@ def main(argv: list[str] | None = None) -> int:
     ]
     pan_meta = [ds.meta[i] for i in pan_idx]
     average_checkpoints(members)  # refuses members of two networks before any sampling
-    info = read_metadata(members[1])["info"]  # the sampling defaults of the average
-    frames = read_metadata(members[1])["config"]["denoiser"]["frames"]
+    second = read_metadata(members[1])
+    info = second["info"]  # the sampling defaults of the average
+    frames = second["config"]["denoiser"]["frames"]
     if ds.local.shape[1] != frames:
         raise InputError(
             f"{args.data}: {ds.local.shape[1]}-frame sequences; the members make {frames} frames"

@@ -77,23 +77,30 @@ def _stage_settings(meta: dict) -> dict:
     return out
 
 
+def sampling_defaults(guidance=None, interval=None, start=None) -> dict:
+    """The card fields of the given sampling defaults (a guidance scale, "LO,HI", "FRACTION,W0";
+    None: not given), checked as the sampler checks them."""
+    from cinecam.diffusion.guidance import parse_guidance_interval, parse_guidance_start
+
+    out = {}
+    if guidance is not None:
+        out["default_guidance"] = float(guidance)
+    if interval is not None:
+        out["default_guidance_interval"] = list(parse_guidance_interval(interval))
+    if start is not None:
+        out["default_guidance_start"] = list(parse_guidance_start(start))
+    return out
+
+
 def set_defaults(
     name: str, folder: Path, guidance=None, interval=None, why=None, start=None
 ) -> Path:
     """Rewrite shipped model ``name``'s default guidance / guidance interval / guidance start in
     both its weights file's card and its .json card; the weights are copied unchanged."""
-    from cinecam.diffusion.guidance import parse_guidance_interval, parse_guidance_start
-
     weights, card_path = folder / f"{name}.safetensors", folder / f"{name}.json"
     if not weights.is_file() or not card_path.is_file():
         raise SystemExit(f"no shipped model {name!r} in {folder}")
-    update = {}
-    if guidance is not None:
-        update["default_guidance"] = float(guidance)
-    if interval is not None:
-        update["default_guidance_interval"] = list(parse_guidance_interval(interval))
-    if start is not None:
-        update["default_guidance_start"] = list(parse_guidance_start(start))
+    update = sampling_defaults(guidance, interval, start)
     if why:
         update["defaults_chosen_by"] = why
     if not update:
@@ -161,16 +168,11 @@ def average_card(name: str, paths: list[Path], weights: list[float], args) -> di
         training_command=f"{infos[-1].get('training_command', '')}; then {command}".lstrip("; "),
     )
     card["planned_steps"] = card["steps"]
-    if args.guidance is not None:
-        card["default_guidance"] = float(args.guidance)
-    if args.guidance_interval:
-        from cinecam.diffusion.guidance import parse_guidance_interval
-
-        card["default_guidance_interval"] = list(parse_guidance_interval(args.guidance_interval))
-    if args.guidance_start:
-        from cinecam.diffusion.guidance import parse_guidance_start
-
-        card["default_guidance_start"] = list(parse_guidance_start(args.guidance_start))
+    card.update(
+        sampling_defaults(
+            args.guidance, args.guidance_interval or None, args.guidance_start or None
+        )
+    )
     if args.note:
         card["note"] = f"{card.get('note', '')} {args.note}".strip()
     if args.machine:
@@ -269,14 +271,9 @@ def main(argv: list[str] | None = None) -> None:
         "data": "cinecam data generate --preset paper --seed 0 --frames "
         + str(cfg["denoiser"]["frames"]),
     }
-    if args.guidance_interval:
-        from cinecam.diffusion.guidance import parse_guidance_interval
-
-        card["default_guidance_interval"] = list(parse_guidance_interval(args.guidance_interval))
-    if args.guidance_start:
-        from cinecam.diffusion.guidance import parse_guidance_start
-
-        card["default_guidance_start"] = list(parse_guidance_start(args.guidance_start))
+    card.update(
+        sampling_defaults(None, args.guidance_interval or None, args.guidance_start or None)
+    )
     if args.note:
         card["note"] = args.note
     if meta["info"].get("init_from"):
