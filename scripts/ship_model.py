@@ -52,9 +52,9 @@ def cpu_name() -> str:
 
 def _stage_settings(meta: dict) -> dict:
     """What differs between stages: null condition, condition tokens, peak lr, strides, and
-    (where a stage set them) the high-noise share of its timesteps, its start weight, its input
-    perturbation, its path-shape weight (and the conditions it was restricted to) and its
-    oversampling rules."""
+    (where a stage set them) the high-noise share of its timesteps, its start and end weights,
+    its input perturbation, its path-shape weight (and the conditions it was restricted to) and
+    its oversampling rules."""
     cfg = meta["config"]
     out = {
         "keyframes_in_null": cfg["denoiser"].get("keyframes_in_null", False),
@@ -66,6 +66,8 @@ def _stage_settings(meta: dict) -> dict:
         out["high_noise"] = [cfg["train"]["high_noise_share"], cfg["train"]["high_noise_from"]]
     if cfg["train"].get("start_weight", 0.0) > 0:
         out["start_weight"] = cfg["train"]["start_weight"]
+    if cfg["train"].get("end_weight", 0.0) > 0:
+        out["end_weight"] = cfg["train"]["end_weight"]
     if cfg["train"].get("input_perturbation", 0.0) > 0:
         out["input_perturbation"] = cfg["train"]["input_perturbation"]
     if cfg["train"].get("path_weight", 0.0) > 0:

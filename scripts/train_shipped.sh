@@ -4,7 +4,8 @@
 # cinecam-60 has a second stage (STAGE=finetune), run once runs/cpu60 has finished, a third
 # (STAGE=drift) from runs/cpu60-ft, a fourth (STAGE=hold) from runs/cpu60-drift, and a fifth
 # (STAGE=orbit: orbits drawn 3x as often) from runs/cpu60-hold and a sixth (STAGE=clauses: a change
-# "from A to B" cut into two condition tokens) from runs/cpu60-hold; cinecam-300 a second
+# "from A to B" cut into two condition tokens) from runs/cpu60-hold, and the shipped chain's
+# sixth stage (STAGE=end60: each shot's held end weighted up) from the shipped stage 5; cinecam-300 a second
 # (STAGE=hold300) from runs/cpu300, a third (STAGE=long300) from runs/cpu300-hold and a fourth
 # (STAGE=clauses300, the same text front end as STAGE=clauses) from runs/cpu300-long, a fifth
 # (STAGE=more300, stage 4 continued) from the shipped stage-4 cinecam-300 and a sixth
@@ -65,11 +66,12 @@ keep_shipped() {
   fi
   cp src/cinecam/assets/models/cinecam-300.safetensors "runs/$1"
 }
-# from_git FILE COMMIT: put the cinecam-300 shipped at COMMIT in runs/FILE unless it is there (a
-# stage's start, when the shipped model has moved on: its step count alone no longer names it)
+# from_git FILE COMMIT [MODEL]: put the MODEL (default cinecam-300) shipped at COMMIT in runs/FILE
+# unless it is there (a stage's start, when the shipped model has moved on: its step count alone
+# no longer names it)
 from_git() {
   [ -f "runs/$1" ] && return 0
-  git show "$2:src/cinecam/assets/models/cinecam-300.safetensors" > "runs/$1.tmp"
+  git show "$2:src/cinecam/assets/models/${3:-cinecam-300}.safetensors" > "runs/$1.tmp"
   mv "runs/$1.tmp" "runs/$1"
 }
 C300=(--config cpu --data data/paper300 --hold-channel --smooth-strides 1,4,16)
@@ -287,6 +289,21 @@ case "${STAGE:-}" in
       runs/cinecam-300-stage21.safetensors --guidance-interval 0,0.95 --guidance-start 0.05,1 \
       --note "Stage 23 (STAGE=average300): no training; the equal-weight average of the EMA weights of stage 19 (runs/cinecam-300-stage19.safetensors, 76,700 steps) and stage 21 (runs/cinecam-300-stage21.safetensors, 81,200 steps), whose chains share stages 1 to 19."
     exit 0 ;;
+  end60)
+    # stage 6 of cinecam-60: stage 5 ended moves past the named end framing (a push-in "to a
+    # close-up" ended on one in 41% of the samples, 16% when slow, 81% when fast:
+    # benchmarks/bench_end_pose.py): a slow move holds its end for few frames, so a uniform loss
+    # weighs its end pose little. Each shot's held end now gets the same extra weight, ENDW x 3
+    # frames' worth, however long it holds (--end-weight; docs/MODEL.md, "The end pose"). Shipped:
+    # ENDW=24 (runs/cpu60-end); tried: ENDW=8 and ENDW=0, the same steps without the weight
+    # (runs/cpu60-end8, runs/cpu60-end0). Stage 5's weights come from git (the commit that last
+    # wrote them)
+    from_git cinecam-60-stage5.safetensors 2940de3 cinecam-60
+    W=${ENDW:-24} OUT=cpu60-end
+    [ "$W" = 24 ] || OUT="cpu60-end$W"
+    finetune "$OUT" runs/cinecam-60-stage5.safetensors "${C60[@]}" --hold-channel \
+      --text-clauses transitions --steps "${STEPSE:-4000}" --lr 2e-4 --seed 6 \
+      --smooth-strides 1,4,16 --end-weight "$W" --threads "${THREADS:-1}" ;;
   orbit)
     finetune cpu60-orbit runs/cpu60-hold/checkpoint.safetensors "${C60[@]}" --hold-channel \
       --steps "${STEPSO:-18000}" --lr 2e-4 --smooth-strides 1,4,16 \

@@ -259,6 +259,10 @@ def test_blend_refuses(scratch, tiny_run, capsys, argv, expect):
             "--start-weight",
         ),
         (
+            [*TRAIN, "--end-weight", "-2"],
+            "--end-weight",
+        ),
+        (
             [*TRAIN, "--input-perturbation", "2"],
             "--input-perturbation",
         ),

@@ -27,6 +27,8 @@ from cinecam.train.configs import CONFIG_NAMES, TRAIN_RULES, get_config, train_v
         ("high_noise_from", -0.1),
         ("start_weight", -1.0),
         ("start_weight", math.inf),
+        ("end_weight", -1.0),
+        ("end_weight", math.nan),
         ("input_perturbation", -0.1),
         ("input_perturbation", 1.5),
         ("input_perturbation", math.nan),
@@ -52,6 +54,7 @@ def test_every_named_config_and_the_edges_of_each_range_pass():
         "high_noise_share": 1.0,
         "high_noise_from": 0.0,
         "start_weight": 0.0,
+        "end_weight": 0.0,
         "input_perturbation": 1.0,
         "path_weight": 0.0,
     }

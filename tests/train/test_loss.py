@@ -142,7 +142,40 @@ def test_start_weight_weighs_the_first_frames_and_zero_is_the_old_loss():
     assert _loss(err, (1, 4), frame_weights=torch.ones(F_)) == pytest.approx(_loss(err, (1, 4)))
 
 
-@pytest.mark.parametrize("field, value", [("start_weight", 8.0), ("input_perturbation", 0.1)])
+def test_end_weight_gives_every_shot_end_the_same_extra_weight_however_long_it_holds():
+    from cinecam.train.loop import end_frame_weights, start_frame_weights
+
+    t = 60
+    hold = torch.ones(3, t)
+    hold[0, 54:] = -1.0  # a slow move: 6 held frames
+    hold[1, 18:] = -1.0  # a fast one: 42 held frames
+    hold[2, :] = -1.0  # a static shot: held everywhere
+    w = end_frame_weights(hold, 8.0)
+    assert w.shape == (3, t) and float(w.mean()) == pytest.approx(1.0, rel=1e-6)
+    # each moving shot's held frames gain 8 * K (K = 3 frames) over its moving frames' weight
+    for i in (0, 1):
+        held, base = hold[i] < 0, float(w[i, 0])
+        assert float((w[i, held] - base).sum()) == pytest.approx(8.0 * 3 * base, rel=1e-5)
+        assert float(w[i, ~held].std()) < 1e-6
+    assert float(w[2].std()) < 1e-6  # a static shot: spread evenly over the whole shot
+    # so a slow move's held frame gains 7 times what a fast one's does
+    assert float(w[0, -1] - w[0, 0]) == pytest.approx(7.0 * float(w[1, -1] - w[1, 0]), rel=1e-5)
+    # with the start weights: their product, still of mean 1
+    ws = end_frame_weights(hold, 8.0, start_frame_weights(t, 8.0))
+    assert float(ws.mean()) == pytest.approx(1.0, rel=1e-6)
+    assert float(ws[0, 0] / ws[0, 10]) == pytest.approx(9.0, rel=1e-5)
+    # in the loss, (B, T) weights: an error on the slow shot's held end costs more
+    x0, err = torch.zeros(3, F_, C_), torch.zeros(3, F_, C_)
+    err[0, -1] = 0.3
+    plain = _loss(err, (1,), 0.0, x0=x0)
+    weighted = _loss(err, (1,), 0.0, x0=x0, frame_weights=w)
+    assert weighted == pytest.approx(float(w[0, -1]) * plain, rel=1e-5) and weighted > 3 * plain
+    assert _loss(err, (1,), 0.0, x0=x0, frame_weights=torch.ones(3, F_)) == pytest.approx(plain)
+
+
+@pytest.mark.parametrize(
+    "field, value", [("start_weight", 8.0), ("end_weight", 8.0), ("input_perturbation", 0.1)]
+)
 def test_a_loss_setting_survives_the_checkpoint_config_and_old_configs_default_to_off(field, value):
     cfg = get_config("tiny").replace_train(**{field: value})
     back = RunConfig.from_dict(json.loads(json.dumps(cfg.to_dict())))

@@ -348,6 +348,30 @@ def test_ship_model_average_ships_the_mean_of_two_stages_with_their_shared_chain
         average_checkpoints([a, tmp_path / "run-cut" / "checkpoint.safetensors"])
 
 
+def test_end_weight_trains_with_the_hold_channel_and_is_refused_without_it(
+    tmp_path, tiny_dataset, embedding_cache, monkeypatch, capsys
+):
+    """``--end-weight`` reaches the run's config and trains a hold-channel model; without the
+    hold channel (which it reads each shot's held end from) it is one line, exit 2, no run."""
+    from cinecam.cli import main as cli_main
+    from cinecam.train.checkpoint import read_metadata
+    from cinecam.train.configs import RunConfig
+
+    monkeypatch.setenv("CINECAM_CACHE", str(embedding_cache.root))
+    argv = ["train", "--config", "tiny", "--data", str(tiny_dataset), "--steps", "3", "--quiet"]
+    bad = tmp_path / "no-hold"
+    assert cli_main([*argv, "--out", str(bad), "--end-weight", "8"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--end-weight needs the hold channel" in err[0]
+    assert not (bad / "checkpoint.safetensors").exists()
+    run = tmp_path / "run"
+    assert cli_main([*argv, "--out", str(run), "--end-weight", "8", "--hold-channel"]) == 0
+    cfg = RunConfig.from_dict(read_metadata(run / "checkpoint.safetensors")["config"])
+    assert cfg.train.end_weight == 8.0 and cfg.denoiser.hold_channel
+    assert all(np.isfinite(r["loss"]) for r in losses(run))
+    assert get_config("tiny").train.end_weight == 0.0
+
+
 def test_train_command_records_the_high_noise_share_start_weight_perturbation_and_path_weight(
     tmp_path, tiny_dataset, embedding_cache, monkeypatch
 ):

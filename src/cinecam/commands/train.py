@@ -61,6 +61,13 @@ def register(sub) -> None:
         "the start framing (default 0: every frame alike); see docs/MODEL.md",
     )
     p.add_argument(
+        "--end-weight",
+        type=float,
+        help="extra loss weight on each shot's held end pose, the same in total however long "
+        "it holds (a 20th of the shot's frames' worth times this), where a prompt names the end "
+        "framing; needs the hold channel (default 0: every frame alike); see docs/MODEL.md",
+    )
+    p.add_argument(
         "--input-perturbation",
         type=float,
         help="gamma of input perturbation in [0, 1]: the network's input is noised with "
@@ -147,6 +154,7 @@ def run(args: argparse.Namespace) -> int:
             "high_noise_share": args.high_noise_share,
             "high_noise_from": args.high_noise_from,
             "start_weight": args.start_weight,
+            "end_weight": args.end_weight,
             "input_perturbation": args.input_perturbation,
             "path_weight": args.path_weight,
             "path_only": None if args.path_only is None else parse_conditions(args.path_only),

@@ -46,6 +46,7 @@ TRAIN_RULES: dict[str, tuple[Callable[[object], bool], str]] = {
     "high_noise_share": (lambda v: _finite(v) and 0 <= v <= 1, "a number in [0, 1]"),
     "high_noise_from": (lambda v: _finite(v) and 0 <= v < 1, "a number in [0, 1)"),
     "start_weight": (lambda v: _finite(v) and v >= 0, "a finite number >= 0"),
+    "end_weight": (lambda v: _finite(v) and v >= 0, "a finite number >= 0"),
     "input_perturbation": (lambda v: _finite(v) and 0 <= v <= 1, "a number in [0, 1]"),
     "path_weight": (lambda v: _finite(v) and v >= 0, "a finite number >= 0"),
 }
@@ -95,6 +96,10 @@ class TrainConfig:
         start_weight: extra loss weight on the first frames, where a prompt's start framing is
             named (:func:`cinecam.train.loop.start_frame_weights`); 0 = every frame alike, as
             every earlier run.
+        end_weight: extra loss weight on the held end of each shot, the same in total whatever
+            its length, where a prompt's end framing is named
+            (:func:`cinecam.train.loop.end_frame_weights`; needs the hold channel); 0 = off, as
+            every earlier run.
         input_perturbation: gamma of input perturbation (Ning et al., "Input Perturbation
             Reduces Exposure Bias in Diffusion Models", ICML 2023): the network's input is
             noised with ``eps + gamma * xi`` while its target keeps ``eps``
@@ -128,6 +133,7 @@ class TrainConfig:
     high_noise_share: float = 0.0
     high_noise_from: float = 0.9
     start_weight: float = 0.0
+    end_weight: float = 0.0
     input_perturbation: float = 0.0
     path_weight: float = 0.0
     path_only: tuple[str, ...] = ()

@@ -143,6 +143,31 @@ def start_frame_weights(frames: int, start_weight: float) -> torch.Tensor | None
     return w / w.mean()
 
 
+def end_frame_weights(
+    hold: torch.Tensor, end_weight: float, frame_weights: torch.Tensor | None = None
+) -> torch.Tensor:
+    """(B, T) loss weight per frame with the held end of each shot weighted up.
+
+    ``hold`` (B, T) is the clean sequences' hold channel (-1 from the frame the camera arrives).
+    Each shot's n held frames get ``end_weight * K / n`` more, K = max(1, T // 20), so every
+    shot's end pose gains the same total weight (``end_weight`` times K frames' worth, as
+    :func:`start_frame_weights` gives the start) however long it holds; the result (times
+    ``frame_weights`` (T,), the start weights, if given) is scaled to mean 1.
+
+    Why: a prompt names the end framing of the held padding, so a uniform loss weighs a fast
+    move's end pose (a 60-frame shot that holds for 42 frames) seven times more than a slow
+    move's (6 frames). ``cinecam-60``'s pushes ended on the named close-up in 70% of the fast
+    samples and 14% of the slow ones, past it in the rest (docs/MODEL.md, "The end pose").
+    """
+    held = (hold < 0).to(torch.float32)  # (B, T)
+    k = max(1, hold.shape[1] // 20)
+    n = held.sum(1, keepdim=True).clamp_min(1.0)
+    w = 1.0 + end_weight * k * held / n
+    if frame_weights is not None:
+        w = w * frame_weights.to(w.dtype)[None, :]
+    return w / w.mean()
+
+
 #: log-distance bounds (character heights) of a decoded prediction in :func:`path_loss`: a
 #: noisy x0 estimate may say any log d, and exp of it must stay finite.
 _PATH_LOG_D = (math.log(0.02), math.log(20.0))
@@ -214,8 +239,8 @@ def diffusion_loss(
     of ``strides`` adds the same term on differences ``x[n + k] - x[n]`` with weight
     ``smooth_weight / k``: a slow drift of the static padding is small per frame but large
     over k frames. Timesteps come from :func:`sample_timesteps` (``high_noise``).
-    ``frame_weights`` (T,) weighs the frames of the first term (:func:`start_frame_weights`;
-    None: uniform).
+    ``frame_weights`` (T,) or (B, T) weighs the frames of the first term
+    (:func:`start_frame_weights`, :func:`end_frame_weights`; None: uniform).
 
     ``input_perturbation`` gamma > 0 (Ning et al., ICML 2023) feeds the network
     ``q_sample(x0, t, noise + gamma * xi)`` (xi a second standard normal draw) while the target
@@ -242,7 +267,8 @@ def diffusion_loss(
     if frame_weights is None:
         loss = F.mse_loss(out, target)
     else:
-        w = frame_weights.to(out.device, out.dtype)[None, :, None]
+        w = frame_weights.to(out.device, out.dtype)
+        w = w[None, :, None] if w.dim() == 1 else w[..., None]
         loss = ((out - target).pow(2) * w).mean()
     if smooth_weight > 0 or path_weight > 0:
         pred_x0 = model_predictions(out, x_t, t, schedule, prediction).pred_x0
@@ -301,6 +327,11 @@ class Trainer:
         )
         self.schedule = NoiseSchedule.from_config(cfg.diffusion.schedule)
         self.frame_weights = start_frame_weights(cfg.denoiser.frames, cfg.train.start_weight)
+        if cfg.train.end_weight > 0 and not cfg.denoiser.hold_channel:
+            raise InputError(
+                "--end-weight needs the hold channel (--hold-channel): it finds each shot's "
+                "held end from it"
+            )
         self.g = torch.Generator().manual_seed(cfg.train.seed * 1000 + self.rank)
         self.step = 0
         self.elapsed = 0.0
@@ -411,6 +442,13 @@ class Trainer:
         )
         return save_checkpoint(ck, self.out / CHECKPOINT_NAME)
 
+    def _frame_weights(self, x0: torch.Tensor) -> torch.Tensor | None:
+        """The loss's frame weights for this batch: the start weights, and the end weights of
+        its shots (from their hold channel) when the run has an end weight."""
+        if self.cfg.train.end_weight == 0:
+            return self.frame_weights
+        return end_frame_weights(x0[..., -1], self.cfg.train.end_weight, self.frame_weights)
+
     # -- loop ----------------------------------------------------------------------------------
     def run(self, max_steps: int | None = None, progress=None) -> dict:
         """Train until ``cfg.train.steps`` (or ``max_steps`` more steps); returns the last log row."""
@@ -444,7 +482,7 @@ class Trainer:
                     tc.smooth_weight,
                     tc.smooth_strides,
                     (tc.high_noise_share, tc.high_noise_from),
-                    self.frame_weights,
+                    self._frame_weights(x0),
                     tc.input_perturbation,
                     tc.path_weight,
                     self.data.normaliser,

@@ -1,0 +1,175 @@
+"""Where moves end, by velocity word: does a slow push-in still stop on the named framing?
+
+    python benchmarks/bench_end_pose.py --models cinecam-60 --data data/eval60 --n 600
+
+A prompt names a move's end framing ("... to a close-up"), which the data holds whatever the
+speed: in the training set a push-in from a long shot to a close-up ends at a median 0.25
+character heights whether it is slow, normal or fast. A network that integrates a speed
+instead of aiming at the end stops nearer when the move is slow. Two measures, per velocity
+word ("none": the prompt has no velocity sentence):
+
+- **hand prompts**: the README's quick-start prompt, "The camera pushes in to a close-up." and
+  "The camera pulls out to a long shot.", each as written and with a velocity sentence
+  appended, ``--k`` samples each through ``CameraPipeline.__call__`` at the model's defaults
+  (``torch.Generator().manual_seed(row)``); the share whose end lies in the named band (the
+  evaluator's scale-end check), the share past it (nearer for a push-in, farther for a
+  pull-out) and the median end distance;
+- **short prompts of the held-out set**: its first ``--n`` moving shots with an end framing,
+  each prompted with its own movement and scale sentences, then with its velocity sentence
+  too, one sample each; the evaluator's scale-end accuracy per velocity label.
+
+Writes benchmarks/results/end_pose.json. No figure is asserted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+import torch
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from benchmarks.common import header, write_result  # noqa: E402
+
+QUICK = (
+    "The camera pushes in from a long shot to a close-up. Low angle. "
+    "The character is on the left of the frame."
+)
+#: (prompt, movement, named end band)
+PROMPTS = (
+    (QUICK, "push_in", "close_up"),
+    ("The camera pushes in to a close-up.", "push_in", "close_up"),
+    ("The camera pulls out to a long shot.", "pull_out", "long"),
+)
+#: a training caption's velocity sentence per word ("none": no sentence)
+VELOCITY_SENTENCES = {
+    "none": None,
+    "slow": "The camera moves slowly.",
+    "normal": "The motion is normal.",
+    "fast": "The move is rapid.",
+}
+
+
+def _end_scores(local: np.ndarray, movement: str, band: str) -> dict:
+    """Share in ``band`` at the end (the evaluator's check), share past it, median end."""
+    from cinecam.data.synthetic.properties import SCALES
+    from cinecam.eval.attributes import attribute_accuracy
+
+    labels = [{"movement": movement, "scale_end": band, "at": {"scale_end": "end"}}] * len(local)
+    acc = attribute_accuracy(local, labels)["scale_end"]["accuracy"]
+    d_end = np.linalg.norm(local[:, -1, :3], axis=-1)
+    lo, hi = SCALES[band]
+    past = d_end < lo if movement == "push_in" else d_end >= hi
+    return {
+        "in_band": 100.0 * acc,
+        "past": 100.0 * float(np.mean(past)),
+        "end_distance_median": float(np.median(d_end)),
+    }
+
+
+def hand_prompts(pipe, k: int) -> list[dict]:
+    rows = []
+    for j, (prompt, movement, band) in enumerate(PROMPTS):
+        for word, sentence in VELOCITY_SENTENCES.items():
+            text = prompt if sentence is None else f"{prompt} {sentence}"
+            gen = torch.Generator().manual_seed(j)
+            trajs = pipe(text, num_samples=k, generator=gen)
+            local = np.stack([t.local for t in trajs]).astype(np.float64)
+            rows.append({"prompt": text, "velocity": word, **_end_scores(local, movement, band)})
+    return rows
+
+
+def short_prompts(pipe, data: str, n: int, seed: int = 0) -> dict:
+    """Scale-end accuracy per velocity label of the first ``n`` moving shots with an end
+    framing, prompted with their movement and scale sentences, without and with velocity."""
+    from cinecam.data.dataset import load_dataset
+    from cinecam.eval.attributes import attribute_accuracy
+
+    ds = load_dataset(data)
+    rows = [
+        i
+        for i, m in enumerate(ds.meta)
+        if m.get("scale_end") is not None and m.get("velocity") is not None
+    ][:n]
+    if not rows:
+        from cinecam.errors import InputError
+
+        raise InputError(f"{data}: no moving shot with an end framing")
+    meta = [ds.meta[i] for i in rows]
+    out = {}
+    for tag, keep in (
+        ("without", ("movement", "scale")),
+        ("with", ("movement", "scale", "velocity")),
+    ):
+        clauses = []
+        for m in meta:
+            said = [s for s, p in zip(m["sentences"], m["sentence_properties"]) if p in keep]
+            clauses.append([c for s in said for c in pipe.prompt_clauses(s)])
+        cond = pipe.conditioning(clauses, text_tokens=pipe.embedder.tokens(clauses))
+        gen = torch.Generator().manual_seed(seed)
+        local = pipe.sample_local(cond, None, "dpmpp", pipe.default_guidance, generator=gen).local
+        local = local.astype(np.float64)
+        labels = [
+            {"scale_end": m["scale_end"], "at": m["at"], "movement": m["movement"]} for m in meta
+        ]
+        per = {}
+        for word in ("slow", "normal", "fast"):
+            idx = [r for r, m in enumerate(meta) if m["velocity"] == word]
+            acc = attribute_accuracy(local[idx], [labels[r] for r in idx])["scale_end"]
+            per[word] = {"accuracy": 100.0 * acc["accuracy"], "count": acc["count"]}
+        all_acc = attribute_accuracy(local, labels)["scale_end"]
+        out[f"{tag}_velocity"] = {"all": 100.0 * all_acc["accuracy"], **per}
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    from cinecam.pipeline import CameraPipeline
+    from cinecam.text.cache import EmbeddingCache
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--models", nargs="+", default=["cinecam-60"])
+    ap.add_argument("--data", default="data/eval60", help="held-out set for the short prompts")
+    ap.add_argument("--n", type=int, default=600, help="short prompts (0: skip them)")
+    ap.add_argument("--k", type=int, default=32, help="samples per hand prompt")
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--out", default="benchmarks/results/end_pose.json")
+    args = ap.parse_args(argv)
+    if args.k < 1 or args.n < 0:
+        from cinecam.errors import InputError
+
+        raise InputError(f"--k must be >= 1 and --n >= 0, got --k {args.k} --n {args.n}")
+    torch.set_num_threads(args.threads)
+    result = header("end pose", argv if argv is not None else sys.argv[1:])
+    result.update({"k": args.k, "n": args.n, "data": args.data, "models": {}})
+    for name in args.models:
+        pipe = CameraPipeline.from_pretrained(name, cache=EmbeddingCache())
+        rows = hand_prompts(pipe, args.k)
+        for r in rows:
+            print(
+                f"{name[:28]:28s} {r['prompt'][-60:]:60s} in band {r['in_band']:5.1f}%  "
+                f"past {r['past']:5.1f}%  end {r['end_distance_median']:.3f}"
+            )
+        entry = {"hand_prompts": rows}
+        if args.n:
+            entry["short_prompts"] = short_prompts(pipe, args.data, args.n)
+            for tag, per in entry["short_prompts"].items():
+                cells = "  ".join(
+                    f"{w} {per[w]['accuracy']:.1f}% ({per[w]['count']})"
+                    for w in ("slow", "normal", "fast")
+                )
+                print(
+                    f"{name[:28]:28s} short prompts {tag} velocity: all {per['all']:.1f}%  {cells}"
+                )
+        result["models"][name] = entry
+    write_result(args.out, result)
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    from benchmarks.common import run_cli
+
+    raise SystemExit(run_cli(main))
