@@ -70,19 +70,19 @@ def _end_scores(local: np.ndarray, movement: str, band: str) -> dict:
     }
 
 
-def hand_prompts(pipe, k: int) -> list[dict]:
+def hand_prompts(pipe, k: int, steps: int | None = None) -> list[dict]:
     rows = []
     for j, (prompt, movement, band) in enumerate(PROMPTS):
         for word, sentence in VELOCITY_SENTENCES.items():
             text = prompt if sentence is None else f"{prompt} {sentence}"
             gen = torch.Generator().manual_seed(j)
-            trajs = pipe(text, num_samples=k, generator=gen)
+            trajs = pipe(text, num_samples=k, steps=steps, generator=gen)
             local = np.stack([t.local for t in trajs]).astype(np.float64)
             rows.append({"prompt": text, "velocity": word, **_end_scores(local, movement, band)})
     return rows
 
 
-def short_prompts(pipe, data: str, n: int, seed: int = 0) -> dict:
+def short_prompts(pipe, data: str, n: int, steps: int | None = None, seed: int = 0) -> dict:
     """Scale-end accuracy per velocity label of the first ``n`` moving shots with an end
     framing, prompted with their movement and scale sentences, without and with velocity."""
     from cinecam.data.dataset import load_dataset
@@ -110,7 +110,7 @@ def short_prompts(pipe, data: str, n: int, seed: int = 0) -> dict:
             clauses.append([c for s in said for c in pipe.prompt_clauses(s)])
         cond = pipe.conditioning(clauses, text_tokens=pipe.embedder.tokens(clauses))
         gen = torch.Generator().manual_seed(seed)
-        local = pipe.sample_local(cond, None, "dpmpp", pipe.default_guidance, generator=gen).local
+        local = pipe.sample_local(cond, steps, "dpmpp", pipe.default_guidance, generator=gen).local
         local = local.astype(np.float64)
         labels = [
             {"scale_end": m["scale_end"], "at": m["at"], "movement": m["movement"]} for m in meta
@@ -134,6 +134,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--data", default="data/eval60", help="held-out set for the short prompts")
     ap.add_argument("--n", type=int, default=600, help="short prompts (0: skip them)")
     ap.add_argument("--k", type=int, default=32, help="samples per hand prompt")
+    ap.add_argument("--steps", type=int, default=None, help="sampling steps (the default: 20)")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--out", default="benchmarks/results/end_pose.json")
     args = ap.parse_args(argv)
@@ -146,7 +147,7 @@ def main(argv: list[str] | None = None) -> int:
     result.update({"k": args.k, "n": args.n, "data": args.data, "models": {}})
     for name in args.models:
         pipe = CameraPipeline.from_pretrained(name, cache=EmbeddingCache())
-        rows = hand_prompts(pipe, args.k)
+        rows = hand_prompts(pipe, args.k, args.steps)
         for r in rows:
             print(
                 f"{name[:28]:28s} {r['prompt'][-60:]:60s} in band {r['in_band']:5.1f}%  "
@@ -154,7 +155,7 @@ def main(argv: list[str] | None = None) -> int:
             )
         entry = {"hand_prompts": rows}
         if args.n:
-            entry["short_prompts"] = short_prompts(pipe, args.data, args.n)
+            entry["short_prompts"] = short_prompts(pipe, args.data, args.n, args.steps)
             for tag, per in entry["short_prompts"].items():
                 cells = "  ".join(
                     f"{w} {per[w]['accuracy']:.1f}% ({per[w]['count']})"

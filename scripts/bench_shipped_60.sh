@@ -19,7 +19,7 @@ set -x
 python benchmarks/bench_end_pose.py --models ${PREV:+"$PREV"} cinecam-60 --data data/eval60 --n 600 \
   --k 32 --threads 2 | tee $R/end_pose.log
 python benchmarks/bench_guidance_interval.py --model cinecam-60 --key "cinecam-60 stage $STAGE_N" \
-  --data data/eval60 --n 800 --settings 2 2@0,0.95 2@0.1,0.9 2@0.2,0.9 2.5@0.1,0.9 1 --threads 2 \
+  --data data/eval60 --n 800 --settings 2 2@0,0.95 2@0.1,0.9 2@0.2,0.9 --threads 2 \
   | tee "$R/guidance_interval-60-stage$STAGE_N.log"
 python benchmarks/bench_movement_prompts.py --models cinecam-60 cinecam-300 --threads 2 | tee $R/movement_prompts.log
 python benchmarks/bench_prompt_cuts.py --threads 2 | tee $R/prompt_cuts.log

@@ -299,11 +299,13 @@ case "${STAGE:-}" in
     # (runs/cpu60-end8, runs/cpu60-end0). Stage 5's weights come from git (the commit that last
     # wrote them)
     from_git cinecam-60-stage5.safetensors 2940de3 cinecam-60
-    W=${ENDW:-24} OUT=cpu60-end
+    # STARTW (tried: 8, runs/cpu60-end-start8) adds stage 8 of cinecam-300's start weight
+    W=${ENDW:-24} S=${STARTW:-0} OUT=cpu60-end
     [ "$W" = 24 ] || OUT="cpu60-end$W"
+    [ "$S" = 0 ] || OUT="$OUT-start$S"
     finetune "$OUT" runs/cinecam-60-stage5.safetensors "${C60[@]}" --hold-channel \
       --text-clauses transitions --steps "${STEPSE:-4000}" --lr 2e-4 --seed 6 \
-      --smooth-strides 1,4,16 --end-weight "$W" --threads "${THREADS:-1}" ;;
+      --smooth-strides 1,4,16 --end-weight "$W" --start-weight "$S" --threads "${THREADS:-1}" ;;
   orbit)
     finetune cpu60-orbit runs/cpu60-hold/checkpoint.safetensors "${C60[@]}" --hold-channel \
       --steps "${STEPSO:-18000}" --lr 2e-4 --smooth-strides 1,4,16 \

@@ -19,6 +19,7 @@ if str(ROOT) not in sys.path:  # `benchmarks` lives beside `src`, not in the pac
 
 from benchmarks import (  # noqa: E402
     bench_attribute_steps,
+    bench_end_pose,
     bench_exposure_bias,
     bench_guidance_interval,
     bench_memory_coldstart,
@@ -263,6 +264,43 @@ def test_bench_orbit_views_scores_the_real_shots_right(tmp_path, tiny_run, tiny_
     assert r["real"]["start_view"] == r["real"]["end_view"] == r["real"]["arc_within_45deg"] == 100
     for v in r["models"][str(tiny_run)].values():
         assert 0.0 <= v <= 100.0
+
+
+def test_bench_end_pose_scores_each_prompt_and_velocity(tmp_path, tiny_run, tiny_dataset):
+    out = tmp_path / "end_pose.json"
+    argv = ["--models", str(tiny_run), "--data", str(tiny_dataset), "--n", "24", "--k", "2"]
+    assert bench_end_pose.main([*argv, "--steps", "2", "--threads", "1", "--out", str(out)]) == 0
+    r = _read(out)["models"][str(tiny_run)]
+    rows = r["hand_prompts"]
+    assert len(rows) == len(bench_end_pose.PROMPTS) * len(bench_end_pose.VELOCITY_SENTENCES)
+    assert rows[1]["prompt"].endswith("The camera moves slowly.") and rows[1]["velocity"] == "slow"
+    for row in rows:
+        assert 0.0 <= row["in_band"] <= 100.0 and 0.0 <= row["past"] <= 100.0 - row["in_band"]
+        assert row["end_distance_median"] > 0
+    for tag in ("without_velocity", "with_velocity"):
+        per = r["short_prompts"][tag]
+        assert sum(per[w]["count"] for w in ("slow", "normal", "fast")) == 24
+        assert 0.0 <= per["all"] <= 100.0
+
+
+def test_end_scores_reads_the_band_and_the_overshoot_each_way():
+    from cinecam.data.synthetic.properties import SCALES
+
+    def shot(d_end):  # a straight push along the view axis, ending (and held) at d_end
+        local = np.zeros((30, 5))
+        local[:, 2] = np.concatenate([np.linspace(1.5, d_end, 20), np.full(10, d_end)])
+        return local
+
+    lo, hi = SCALES["close_up"]
+    local = np.stack([shot(0.25), shot(0.15), shot(0.35)])
+    got = bench_end_pose._end_scores(local, "push_in", "close_up")
+    assert got["in_band"] == pytest.approx(100 / 3) and got["past"] == pytest.approx(100 / 3)
+    assert got["end_distance_median"] == pytest.approx(0.25)
+    assert lo < 0.25 < hi
+    # a pull-out's overshoot is farther than the band
+    lo, hi = SCALES["long"]
+    far = np.stack([shot(hi * 1.5)])
+    assert bench_end_pose._end_scores(far, "pull_out", "long")["past"] == 100.0
 
 
 def test_bench_prompt_cuts_smoke(tmp_path, tiny_run):

@@ -109,6 +109,23 @@ def test_quick_start_prompt_starts_on_a_long_shot(pipe):
     assert np.mean((d0 >= lo * 0.9) & (d0 <= hi * 1.1)) >= 0.75, d0
 
 
+def test_quick_start_prompt_ends_on_a_close_up(pipe):
+    """Stage 6 (``--end-weight 24``) weighs each shot's held end alike however long it holds;
+    stage 5 ended this prompt past the close-up, on an extreme close-up, in most samples (13 of
+    these 32 in the band; stage 6: 26; ``benchmarks/bench_end_pose.py`` has the counts at the
+    defaults)."""
+    from cinecam.data.synthetic.properties import SCALES
+
+    prompt = (
+        "The camera pushes in from a long shot to a close-up. Low angle. "
+        "The character is on the left of the frame."
+    )
+    trajs = pipe(prompt, num_samples=32, steps=8, generator=torch.Generator().manual_seed(0))
+    d1 = np.array([np.linalg.norm(t.local[-1, :3]) for t in trajs])
+    lo, hi = SCALES["close_up"]
+    assert np.sum((d1 >= lo) & (d1 < hi)) >= 20, d1
+
+
 @pytest.mark.parametrize(
     "prompt, clause, way",
     [

@@ -156,8 +156,9 @@ def end_frame_weights(
 
     Why: a prompt names the end framing of the held padding, so a uniform loss weighs a fast
     move's end pose (a 60-frame shot that holds for 42 frames) seven times more than a slow
-    move's (6 frames). ``cinecam-60``'s pushes ended on the named close-up in 70% of the fast
-    samples and 14% of the slow ones, past it in the rest (docs/MODEL.md, "The end pose").
+    move's (6 frames). ``cinecam-60`` stage 5 ended "The camera pushes in to a close-up." on a
+    close-up in 81% of the fast samples and 16% of the slow ones, past it in most of the rest
+    (``benchmarks/bench_end_pose.py``; docs/MODEL.md, "The end pose").
     """
     held = (hold < 0).to(torch.float32)  # (B, T)
     k = max(1, hold.shape[1] // 20)
