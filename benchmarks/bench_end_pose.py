@@ -82,13 +82,12 @@ def hand_prompts(pipe, k: int, steps: int | None = None) -> list[dict]:
     return rows
 
 
-def short_prompts(pipe, data: str, n: int, steps: int | None = None, seed: int = 0) -> dict:
+def short_prompts(pipe, ds, n: int, steps: int | None = None, seed: int = 0) -> dict:
     """Scale-end accuracy per velocity label of the first ``n`` moving shots with an end
-    framing, prompted with their movement and scale sentences, without and with velocity."""
-    from cinecam.data.dataset import load_dataset
+    framing of dataset ``ds``, prompted with their movement and scale sentences, without and
+    with velocity."""
     from cinecam.eval.attributes import attribute_accuracy
 
-    ds = load_dataset(data)
     rows = [
         i
         for i, m in enumerate(ds.meta)
@@ -97,7 +96,7 @@ def short_prompts(pipe, data: str, n: int, steps: int | None = None, seed: int =
     if not rows:
         from cinecam.errors import InputError
 
-        raise InputError(f"{data}: no moving shot with an end framing")
+        raise InputError("the dataset has no moving shot with an end framing")
     meta = [ds.meta[i] for i in rows]
     out = {}
     for tag, keep in (
@@ -143,6 +142,9 @@ def main(argv: list[str] | None = None) -> int:
 
         raise InputError(f"--k must be >= 1 and --n >= 0, got --k {args.k} --n {args.n}")
     torch.set_num_threads(args.threads)
+    from cinecam.data.dataset import load_dataset
+
+    ds = load_dataset(args.data) if args.n else None  # a bad folder fails before any sampling
     result = header("end pose", argv if argv is not None else sys.argv[1:])
     result.update({"k": args.k, "n": args.n, "data": args.data, "models": {}})
     for name in args.models:
@@ -155,7 +157,7 @@ def main(argv: list[str] | None = None) -> int:
             )
         entry = {"hand_prompts": rows}
         if args.n:
-            entry["short_prompts"] = short_prompts(pipe, args.data, args.n, args.steps)
+            entry["short_prompts"] = short_prompts(pipe, ds, args.n, args.steps)
             for tag, per in entry["short_prompts"].items():
                 cells = "  ".join(
                     f"{w} {per[w]['accuracy']:.1f}% ({per[w]['count']})"

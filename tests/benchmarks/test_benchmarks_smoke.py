@@ -712,6 +712,8 @@ def test_bench_push_in_start_counts_the_first_frames_of_both_prompts(tmp_path, t
         ("bench_push_in_start.py", ["--models", "no-such-model"], "no such shipped model"),
         ("bench_attribute_steps.py", ["--data", "/nonexistent-set"], "no such dataset folder"),
         ("bench_scale_phrases.py", ["--totals-of", "/nonexistent.json"], "not a scale_phrases"),
+        ("bench_end_pose.py", ["--data", "/nonexistent-set"], "no such dataset folder"),
+        ("bench_end_pose.py", ["--k", "0"], "--k must be >= 1"),
     ],
 )
 def test_a_benchmark_answers_bad_input_in_one_line_with_exit_2(script, argv, says, tmp_path):
