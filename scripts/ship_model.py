@@ -119,10 +119,10 @@ def parse_members(specs: list[str]) -> tuple[list[Path], list[float]]:
     for spec in specs:
         path, sep, w = spec.rpartition(":")
         try:
-            weight = float(w)
-        except ValueError:  # no weight, or a colon of the path itself
-            path, weight = spec, 1.0
-        if not sep:
+            weight = float(w) if sep else None
+        except ValueError:  # a colon of the path itself
+            weight = None
+        if weight is None:  # no weight given: the whole entry is the path
             path, weight = spec, 1.0
         paths.append(Path(path))
         weights.append(weight)
