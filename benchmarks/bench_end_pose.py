@@ -14,6 +14,8 @@ word ("none": the prompt has no velocity sentence):
   (``torch.Generator().manual_seed(row)``); the share whose end lies in the named band (the
   evaluator's scale-end check), the share past it (nearer for a push-in, farther for a
   pull-out) and the median end distance;
+- **the data itself**: the held-out set's push-ins from a long shot to a close-up, per
+  velocity label, their median end distance and how many frames they hold after the move;
 - **short prompts of the held-out set**: its first ``--n`` moving shots with an end framing,
   each prompted with its own movement and scale sentences, then with its velocity sentence
   too, one sample each; the evaluator's scale-end accuracy per velocity label.
@@ -82,6 +84,33 @@ def hand_prompts(pipe, k: int, steps: int | None = None) -> list[dict]:
     return rows
 
 
+def real_ends(ds) -> dict:
+    """Per velocity label, over the dataset's push-ins from a long shot to a close-up: how many,
+    their median end distance (character heights) and median held frames after the move."""
+    from cinecam.eval.attributes import motion_length
+
+    lengths = motion_length(ds.local.astype(np.float64))
+    d_end = np.linalg.norm(ds.local[:, -1, :3].astype(np.float64), axis=-1)
+    frames = ds.local.shape[1]
+    out = {}
+    for word in ("slow", "normal", "fast"):
+        idx = [
+            i
+            for i, m in enumerate(ds.meta)
+            if m.get("movement") == "push_in"
+            and (m.get("scale_start"), m.get("scale_end"), m.get("velocity"))
+            == ("long", "close_up", word)
+        ]
+        out[word] = {
+            "count": len(idx),
+            "end_distance_median": float(np.median(d_end[idx])) if idx else float("nan"),
+            "held_frames_median": float(np.median(frames - lengths[idx] + 1))
+            if idx
+            else float("nan"),
+        }
+    return out
+
+
 def short_prompts(pipe, ds, n: int, steps: int | None = None, seed: int = 0) -> dict:
     """Scale-end accuracy per velocity label of the first ``n`` moving shots with an end
     framing of dataset ``ds``, prompted with their movement and scale sentences, without and
@@ -147,6 +176,13 @@ def main(argv: list[str] | None = None) -> int:
     ds = load_dataset(args.data) if args.n else None  # a bad folder fails before any sampling
     result = header("end pose", argv if argv is not None else sys.argv[1:])
     result.update({"k": args.k, "n": args.n, "data": args.data, "models": {}})
+    if ds is not None:  # what the data itself does: the end does not depend on the speed
+        result["real_long_to_close_push_ins"] = real_ends(ds)
+        for word, r in result["real_long_to_close_push_ins"].items():
+            print(
+                f"real data, {word:6s} push-ins long -> close-up: {r['count']:4d}, end "
+                f"{r['end_distance_median']:.3f}, held {r['held_frames_median']:.0f} frames"
+            )
     for name in args.models:
         pipe = CameraPipeline.from_pretrained(name, cache=EmbeddingCache())
         rows = hand_prompts(pipe, args.k, args.steps)

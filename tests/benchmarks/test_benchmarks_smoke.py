@@ -270,7 +270,10 @@ def test_bench_end_pose_scores_each_prompt_and_velocity(tmp_path, tiny_run, tiny
     out = tmp_path / "end_pose.json"
     argv = ["--models", str(tiny_run), "--data", str(tiny_dataset), "--n", "24", "--k", "2"]
     assert bench_end_pose.main([*argv, "--steps", "2", "--threads", "1", "--out", str(out)]) == 0
-    r = _read(out)["models"][str(tiny_run)]
+    result = _read(out)
+    real = result["real_long_to_close_push_ins"]
+    assert set(real) == {"slow", "normal", "fast"} and all(v["count"] >= 0 for v in real.values())
+    r = result["models"][str(tiny_run)]
     rows = r["hand_prompts"]
     assert len(rows) == len(bench_end_pose.PROMPTS) * len(bench_end_pose.VELOCITY_SENTENCES)
     assert rows[1]["prompt"].endswith("The camera moves slowly.") and rows[1]["velocity"] == "slow"

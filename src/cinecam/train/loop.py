@@ -155,8 +155,9 @@ def end_frame_weights(
     ``frame_weights`` (T,), the start weights, if given) is scaled to mean 1.
 
     Why: a prompt names the end framing of the held padding, so a uniform loss weighs a fast
-    move's end pose (a 60-frame shot that holds for 42 frames) seven times more than a slow
-    move's (6 frames). ``cinecam-60`` stage 5 ended "The camera pushes in to a close-up." on a
+    move's end pose (held-out 60-frame push-ins hold a median 43 frames when fast) about six
+    times more than a slow move's (7 frames; ``real_long_to_close_push_ins`` in
+    ``benchmarks/results/end_pose.json``). ``cinecam-60`` stage 5 ended "The camera pushes in to a close-up." on a
     close-up in 81% of the fast samples and 16% of the slow ones, past it in most of the rest
     (``benchmarks/bench_end_pose.py``; docs/MODEL.md, "The end pose").
     """
