@@ -5,17 +5,21 @@
 A prompt names a move's end framing ("... to a close-up"), which the data holds whatever the
 speed: in the training set a push-in from a long shot to a close-up ends at a median 0.25
 character heights whether it is slow, normal or fast. A network that integrates a speed
-instead of aiming at the end stops nearer when the move is slow. Two measures, per velocity
-word ("none": the prompt has no velocity sentence):
+instead of aiming at the end stops nearer when the move is slow. Three measures, per velocity
+word ("none": the prompt has no velocity sentence; "slow+duration": slow, and a duration
+sentence in the middle of the slow range, as a full description has):
 
 - **hand prompts**: the README's quick-start prompt, "The camera pushes in to a close-up." and
   "The camera pulls out to a long shot.", each as written and with a velocity sentence
   appended, ``--k`` samples each through ``CameraPipeline.__call__`` at the model's defaults
   (``torch.Generator().manual_seed(row)``); the share whose end lies in the named band (the
   evaluator's scale-end check), the share past it (nearer for a push-in, farther for a
-  pull-out) and the median end distance;
+  pull-out), the median end distance and the correlation of the samples' frames of motion
+  with their log end distance (:func:`stop_end_correlation`: a move that aims at its end has
+  none, one that goes on at a rate until it stops has one);
 - **the data itself**: the held-out set's push-ins from a long shot to a close-up, per
-  velocity label, their median end distance and how many frames they hold after the move;
+  velocity label, their median end distance, how many frames they hold after the move and the
+  same correlation;
 - **short prompts of the held-out set**: its first ``--n`` moving shots with an end framing,
   each prompted with its own movement and scale sentences, then with its velocity sentence
   too, one sample each; the evaluator's scale-end accuracy per velocity label.
@@ -52,11 +56,29 @@ VELOCITY_SENTENCES = {
     "slow": "The camera moves slowly.",
     "normal": "The motion is normal.",
     "fast": "The move is rapid.",
+    # the full descriptions name a duration too; a slow one's middle (255 to 284 frames of 300)
+    "slow+duration": "The camera moves slowly. Over about nine seconds.",
 }
 
 
+def stop_end_correlation(local: np.ndarray) -> float:
+    """Pearson correlation, over the sequences of (N, T, 5) local frames, between the frames of
+    motion (:func:`cinecam.eval.attributes.motion_length`) and the log end distance: near 0 when
+    a move aims at its end whenever it stops (the data), negative for a push-in whose end
+    depends on how long it went on. NaN when either is constant."""
+    from cinecam.eval.attributes import motion_length
+
+    x = np.asarray(local, dtype=np.float64)
+    length = motion_length(x).astype(np.float64)
+    log_end = np.log(np.linalg.norm(x[:, -1, :3], axis=-1))
+    if len(x) < 2 or np.ptp(length) == 0 or np.ptp(log_end) == 0:
+        return float("nan")
+    return float(np.corrcoef(length, log_end)[0, 1])
+
+
 def _end_scores(local: np.ndarray, movement: str, band: str) -> dict:
-    """Share in ``band`` at the end (the evaluator's check), share past it, median end."""
+    """Share in ``band`` at the end (the evaluator's check), share past it, median end, and how
+    the end goes with the stop (:func:`stop_end_correlation`)."""
     from cinecam.data.synthetic.properties import SCALES
     from cinecam.eval.attributes import attribute_accuracy
 
@@ -69,6 +91,7 @@ def _end_scores(local: np.ndarray, movement: str, band: str) -> dict:
         "in_band": 100.0 * acc,
         "past": 100.0 * float(np.mean(past)),
         "end_distance_median": float(np.median(d_end)),
+        "stop_end_correlation": stop_end_correlation(local),
     }
 
 
@@ -107,6 +130,7 @@ def real_ends(ds) -> dict:
             "held_frames_median": float(np.median(frames - lengths[idx] + 1))
             if idx
             else float("nan"),
+            "stop_end_correlation": stop_end_correlation(ds.local[idx]) if idx else float("nan"),
         }
     return out
 
@@ -181,7 +205,8 @@ def main(argv: list[str] | None = None) -> int:
         for word, r in result["real_long_to_close_push_ins"].items():
             print(
                 f"real data, {word:6s} push-ins long -> close-up: {r['count']:4d}, end "
-                f"{r['end_distance_median']:.3f}, held {r['held_frames_median']:.0f} frames"
+                f"{r['end_distance_median']:.3f}, held {r['held_frames_median']:.0f} frames, "
+                f"stop-end correlation {r['stop_end_correlation']:+.2f}"
             )
     for name in args.models:
         pipe = CameraPipeline.from_pretrained(name, cache=EmbeddingCache())
@@ -189,7 +214,8 @@ def main(argv: list[str] | None = None) -> int:
         for r in rows:
             print(
                 f"{name[:28]:28s} {r['prompt'][-60:]:60s} in band {r['in_band']:5.1f}%  "
-                f"past {r['past']:5.1f}%  end {r['end_distance_median']:.3f}"
+                f"past {r['past']:5.1f}%  end {r['end_distance_median']:.3f}  "
+                f"stop-end r {r['stop_end_correlation']:+.2f}"
             )
         entry = {"hand_prompts": rows}
         if args.n:

@@ -21,6 +21,10 @@ A default-guidance bias beyond the w = 1 one is the guidance's: it extrapolates 
 unconditional prediction, whose framing is the data's average. A log ratio of -0.1 is a
 distance about 10% short of the sequence's.
 
+``--velocity slow`` keeps the moves of one speed, and ``--prompts short`` gives each only its
+movement, scale and velocity sentences (what a user types; "The camera pushes in from a long
+shot to a close-up. The camera moves slowly.").
+
 Writes benchmarks/results/exposure_bias.json (one entry per ``--key``, other entries kept).
 No figure is asserted.
 """
@@ -46,6 +50,20 @@ LEVELS = (900, 700, 500, 300, 100)
 def log_distance(local: np.ndarray, frame: int) -> np.ndarray:
     """(N,) log camera distance of one frame of (N, T, 5) local frames."""
     return np.log(np.linalg.norm(np.asarray(local, dtype=np.float64)[:, frame, :3], axis=-1))
+
+
+#: the sentences of a short prompt: what a user types for a move (``--prompts short``)
+SHORT_PROPERTIES = ("movement", "scale", "velocity")
+
+
+def prompt_sentences(meta: dict, prompts: str) -> list[str]:
+    """A sequence's description ("full") or its movement, scale and velocity sentences
+    ("short")."""
+    if prompts == "full":
+        return list(meta["sentences"])
+    return [
+        s for s, p in zip(meta["sentences"], meta["sentence_properties"]) if p in SHORT_PROPERTIES
+    ]
 
 
 def one_step(pipe, local: np.ndarray, sentences, levels, seed: int = 0) -> dict:
@@ -83,6 +101,7 @@ def sampled(pipe, local: np.ndarray, sentences, guidance: float, batch: int) -> 
 
 def main(argv: list[str] | None = None) -> int:
     from cinecam.data.dataset import load_dataset
+    from cinecam.errors import InputError
     from cinecam.pipeline import CameraPipeline
     from cinecam.text.cache import EmbeddingCache
 
@@ -93,6 +112,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--levels", type=int, nargs="+", default=list(LEVELS))
     ap.add_argument("--batch", type=int, default=200)
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument(
+        "--velocity", choices=("slow", "normal", "fast"), help="only the moves of this speed"
+    )
+    ap.add_argument(
+        "--prompts",
+        choices=("full", "short"),
+        default="full",
+        help="the whole description, or only its movement, scale and velocity sentences",
+    )
     ap.add_argument("--key", help="the entry's name in --out (default: --model)")
     ap.add_argument("--out", default="benchmarks/results/exposure_bias.json")
     args = ap.parse_args(argv)
@@ -103,10 +131,17 @@ def main(argv: list[str] | None = None) -> int:
         raise SystemExit(f"--levels must lie in [0, {pipe.schedule.num_train_steps - 1}]")
     top = header("exposure bias", argv if argv is not None else sys.argv[1:])
     entry = {**top, "model": args.model, "data": args.data, "movements": {}}
+    entry.update(velocity=args.velocity, prompts=args.prompts)
     for mv in MOVEMENTS:
-        rows = [i for i, m in enumerate(ds.meta) if m["movement"] == mv][: args.n]
+        rows = [
+            i
+            for i, m in enumerate(ds.meta)
+            if m["movement"] == mv and args.velocity in (None, m.get("velocity"))
+        ][: args.n]
+        if not rows:
+            raise InputError(f"{args.data} has no {args.velocity or ''} {mv} to measure")
         local = ds.local[rows].astype(np.float64)
-        sentences = [ds.meta[i]["sentences"] for i in rows]
+        sentences = [prompt_sentences(ds.meta[i], args.prompts) for i in rows]
         cell = {
             "n": len(rows),
             "one_step": one_step(pipe, local, sentences, args.levels),

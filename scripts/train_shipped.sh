@@ -306,6 +306,17 @@ case "${STAGE:-}" in
     finetune "$OUT" runs/cinecam-60-stage5.safetensors "${C60[@]}" --hold-channel \
       --text-clauses transitions --steps "${STEPSE:-4000}" --lr 2e-4 --seed 6 \
       --smooth-strides 1,4,16 --end-weight "$W" --start-weight "$S" --threads "${THREADS:-1}" ;;
+  slow60)
+    # a seventh stage of cinecam-60 (tried) from the shipped stage 6: slow push-ins and pull-outs
+    # still end past the named framing, and the later such a move stops the farther it goes
+    # (docs/MODEL.md, "The end pose"); they are drawn SLOWX times as often, with stage 6's weights
+    from_git cinecam-60-stage6.safetensors 89b1c59 cinecam-60
+    X=${SLOWX:-3}
+    finetune "cpu60-slow$X" runs/cinecam-60-stage6.safetensors "${C60[@]}" --hold-channel \
+      --text-clauses transitions --steps "${STEPSE:-4000}" --lr 2e-4 --seed 7 \
+      --smooth-strides 1,4,16 --end-weight 24 --start-weight 8 \
+      --oversample "velocity=slow&movement=push_in:$X,velocity=slow&movement=pull_out:$X" \
+      --threads "${THREADS:-1}" ;;
   orbit)
     finetune cpu60-orbit runs/cpu60-hold/checkpoint.safetensors "${C60[@]}" --hold-channel \
       --steps "${STEPSO:-18000}" --lr 2e-4 --smooth-strides 1,4,16 \

@@ -280,6 +280,8 @@ def test_bench_end_pose_scores_each_prompt_and_velocity(tmp_path, tiny_run, tiny
     for row in rows:
         assert 0.0 <= row["in_band"] <= 100.0 and 0.0 <= row["past"] <= 100.0 - row["in_band"]
         assert row["end_distance_median"] > 0
+        r_stop = row["stop_end_correlation"]
+        assert np.isnan(r_stop) or -1.0 <= r_stop <= 1.0
     for tag in ("without_velocity", "with_velocity"):
         per = r["short_prompts"][tag]
         assert sum(per[w]["count"] for w in ("slow", "normal", "fast")) == 24
@@ -304,6 +306,23 @@ def test_end_scores_reads_the_band_and_the_overshoot_each_way():
     lo, hi = SCALES["long"]
     far = np.stack([shot(hi * 1.5)])
     assert bench_end_pose._end_scores(far, "pull_out", "long")["past"] == 100.0
+
+
+def test_stop_end_correlation_tells_a_rate_from_an_aim():
+    def push(stop, d_end, frames=60):  # linear push-in from 1.5 that arrives at frame stop - 1
+        local = np.zeros((frames, 5))
+        local[:stop, 2] = np.linspace(1.5, d_end, stop)
+        local[stop:, 2] = d_end
+        return local
+
+    stops = [30, 40, 50, 58]
+    # at a rate: the later it stops, the nearer it ends
+    rate = np.stack([push(s, 1.5 - 0.022 * (s - 1)) for s in stops])
+    assert bench_end_pose.stop_end_correlation(rate) < -0.9
+    # aimed: one end, whenever it stops
+    aim = np.stack([push(s, e) for s, e in zip(stops, (0.25, 0.26, 0.26, 0.25))])
+    assert abs(bench_end_pose.stop_end_correlation(aim)) < 0.2
+    assert np.isnan(bench_end_pose.stop_end_correlation(np.stack([push(40, 0.25)] * 3)))
 
 
 def test_bench_prompt_cuts_smoke(tmp_path, tiny_run):
@@ -571,6 +590,33 @@ def test_bench_exposure_bias_reports_one_step_and_sampled_biases(tmp_path, tiny_
             assert set(row) == {"start", "end"} and all(np.isfinite(v) for v in row.values())
     with pytest.raises(SystemExit, match="--levels"):
         bench_exposure_bias.main([*argv[:-2], "--levels", "1000", "--out", str(out)])
+    # one speed, short prompts: a keyed entry of its own beside the first
+    short = [*argv, "--velocity", "slow", "--prompts", "short", "--key", "slow short"]
+    assert bench_exposure_bias.main(short) == 0
+    models = _read(out)["models"]
+    assert set(models) == {str(tiny_run), "slow short"}
+    assert models["slow short"]["velocity"] == "slow" and models["slow short"]["prompts"] == "short"
+    assert all(
+        models["slow short"]["movements"][mv]["n"] >= 1 for mv in bench_exposure_bias.MOVEMENTS
+    )
+
+
+def test_short_prompt_sentences_keep_what_a_user_types():
+    meta = {
+        "sentences": [
+            "The camera pushes in.",
+            "Low angle.",
+            "From a wide shot to a CU.",
+            "Slowly.",
+        ],
+        "sentence_properties": ["movement", "angle", "scale", "velocity"],
+    }
+    assert bench_exposure_bias.prompt_sentences(meta, "full") == meta["sentences"]
+    assert bench_exposure_bias.prompt_sentences(meta, "short") == [
+        "The camera pushes in.",
+        "From a wide shot to a CU.",
+        "Slowly.",
+    ]
 
 
 def test_one_step_bias_is_the_log_ratio_of_the_estimate_to_the_sequence(tiny_run, tiny_dataset):
