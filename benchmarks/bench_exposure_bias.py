@@ -54,6 +54,7 @@ def log_distance(local: np.ndarray, frame: int) -> np.ndarray:
 
 #: the sentences of a short prompt: what a user types for a move (``--prompts short``)
 SHORT_PROPERTIES = ("movement", "scale", "velocity")
+PROMPT_KINDS = ("full", "short")
 
 
 def prompt_sentences(meta: dict, prompts: str) -> list[str]:
@@ -112,18 +113,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--levels", type=int, nargs="+", default=list(LEVELS))
     ap.add_argument("--batch", type=int, default=200)
     ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument(
-        "--velocity", choices=("slow", "normal", "fast"), help="only the moves of this speed"
-    )
+    ap.add_argument("--velocity", help="only the moves of this speed: slow, normal or fast")
     ap.add_argument(
         "--prompts",
-        choices=("full", "short"),
         default="full",
-        help="the whole description, or only its movement, scale and velocity sentences",
+        help="full (the whole description) or short (its movement, scale and velocity sentences)",
     )
     ap.add_argument("--key", help="the entry's name in --out (default: --model)")
     ap.add_argument("--out", default="benchmarks/results/exposure_bias.json")
     args = ap.parse_args(argv)
+    if args.n < 1:
+        raise InputError(f"--n must be >= 1, got {args.n}")
+    if args.velocity not in (None, "slow", "normal", "fast"):
+        raise InputError(f"--velocity must be slow, normal or fast, got {args.velocity!r}")
+    if args.prompts not in PROMPT_KINDS:
+        raise InputError(f"--prompts must be full or short, got {args.prompts!r}")
     torch.set_num_threads(args.threads)
     ds = load_dataset(args.data)
     pipe = CameraPipeline.from_pretrained(args.model, cache=EmbeddingCache())

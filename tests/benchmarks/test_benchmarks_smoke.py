@@ -763,6 +763,9 @@ def test_bench_push_in_start_counts_the_first_frames_of_both_prompts(tmp_path, t
         ("bench_scale_phrases.py", ["--totals-of", "/nonexistent.json"], "not a scale_phrases"),
         ("bench_end_pose.py", ["--data", "/nonexistent-set"], "no such dataset folder"),
         ("bench_end_pose.py", ["--k", "0"], "--k must be >= 1"),
+        ("bench_exposure_bias.py", ["--n", "0"], "--n must be >= 1"),
+        ("bench_exposure_bias.py", ["--velocity", "bogus"], "--velocity must be slow"),
+        ("bench_exposure_bias.py", ["--prompts", "long"], "--prompts must be full or short"),
     ],
 )
 def test_a_benchmark_answers_bad_input_in_one_line_with_exit_2(script, argv, says, tmp_path):
