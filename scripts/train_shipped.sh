@@ -5,7 +5,9 @@
 # (STAGE=drift) from runs/cpu60-ft, a fourth (STAGE=hold) from runs/cpu60-drift, and a fifth
 # (STAGE=orbit: orbits drawn 3x as often) from runs/cpu60-hold and a sixth (STAGE=clauses: a change
 # "from A to B" cut into two condition tokens) from runs/cpu60-hold, and the shipped chain's
-# sixth stage (STAGE=end60: each shot's held end weighted up) from the shipped stage 5; cinecam-300 a second
+# sixth stage (STAGE=end60 STARTW=8: each shot's held end and its first frames weighted up) from
+# the shipped stage 5, and a seventh (STAGE=slow60: slow dollies drawn more often; tried) from the
+# shipped stage 6; cinecam-300 a second
 # (STAGE=hold300) from runs/cpu300, a third (STAGE=long300) from runs/cpu300-hold and a fourth
 # (STAGE=clauses300, the same text front end as STAGE=clauses) from runs/cpu300-long, a fifth
 # (STAGE=more300, stage 4 continued) from the shipped stage-4 cinecam-300 and a sixth
@@ -294,12 +296,13 @@ case "${STAGE:-}" in
     # close-up" ended on one in 41% of the samples, 16% when slow, 81% when fast:
     # benchmarks/bench_end_pose.py): a slow move holds its end for few frames, so a uniform loss
     # weighs its end pose little. Each shot's held end now gets the same extra weight, ENDW x 3
-    # frames' worth, however long it holds (--end-weight; docs/MODEL.md, "The end pose"). Shipped:
-    # ENDW=24 (runs/cpu60-end); tried: ENDW=8 and ENDW=0, the same steps without the weight
-    # (runs/cpu60-end8, runs/cpu60-end0). Stage 5's weights come from git (the commit that last
-    # wrote them)
+    # frames' worth, however long it holds (--end-weight; docs/MODEL.md, "The end pose").
+    # Shipped: ENDW=24 STARTW=8 (runs/cpu60-end-start8), STARTW adding stage 8 of cinecam-300's
+    # start weight, since the end weight alone cost a point of start framing. Tried: ENDW=24
+    # alone (runs/cpu60-end, shipped first, now stage 6a), ENDW=8 and ENDW=0, the same steps
+    # without the weight (runs/cpu60-end8, runs/cpu60-end0). Stage 5's weights come from git
+    # (the commit that last wrote them)
     from_git cinecam-60-stage5.safetensors 2940de3 cinecam-60
-    # STARTW (tried: 8, runs/cpu60-end-start8) adds stage 8 of cinecam-300's start weight
     W=${ENDW:-24} S=${STARTW:-0} OUT=cpu60-end
     [ "$W" = 24 ] || OUT="cpu60-end$W"
     [ "$S" = 0 ] || OUT="$OUT-start$S"
@@ -308,8 +311,9 @@ case "${STAGE:-}" in
       --smooth-strides 1,4,16 --end-weight "$W" --start-weight "$S" --threads "${THREADS:-1}" ;;
   slow60)
     # a seventh stage of cinecam-60 (tried) from the shipped stage 6: slow push-ins and pull-outs
-    # still end past the named framing, and the later such a move stops the farther it goes
-    # (docs/MODEL.md, "The end pose"); they are drawn SLOWX times as often, with stage 6's weights
+    # still end past the named framing, the farther past the longer they move (docs/MODEL.md,
+    # "Slow moves: the end goes with the stop"); they are drawn SLOWX times as often, with stage
+    # 6's weights. Tried: SLOWX=3 (runs/cpu60-slow3), not shipped
     from_git cinecam-60-stage6.safetensors 89b1c59 cinecam-60
     X=${SLOWX:-3}
     finetune "cpu60-slow$X" runs/cinecam-60-stage6.safetensors "${C60[@]}" --hold-channel \
