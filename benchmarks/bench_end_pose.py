@@ -38,7 +38,7 @@ import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from benchmarks.common import header, write_result  # noqa: E402
+from benchmarks.common import header, stated_sentences, write_result  # noqa: E402
 
 QUICK = (
     "The camera pushes in from a long shot to a close-up. Low angle. "
@@ -158,7 +158,7 @@ def short_prompts(pipe, ds, n: int, steps: int | None = None, seed: int = 0) -> 
     ):
         clauses = []
         for m in meta:
-            said = [s for s, p in zip(m["sentences"], m["sentence_properties"]) if p in keep]
+            said = stated_sentences(m, keep)
             clauses.append([c for s in said for c in pipe.prompt_clauses(s)])
         cond = pipe.conditioning(clauses, text_tokens=pipe.embedder.tokens(clauses))
         gen = torch.Generator().manual_seed(seed)

@@ -41,7 +41,12 @@ import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from benchmarks.common import header, sample_descriptions, write_result  # noqa: E402
+from benchmarks.common import (  # noqa: E402
+    header,
+    sample_descriptions,
+    stated_sentences,
+    write_result,
+)
 
 MOVEMENTS = ("push_in", "pull_out")
 LEVELS = (900, 700, 500, 300, 100)
@@ -62,9 +67,7 @@ def prompt_sentences(meta: dict, prompts: str) -> list[str]:
     ("short")."""
     if prompts == "full":
         return list(meta["sentences"])
-    return [
-        s for s, p in zip(meta["sentences"], meta["sentence_properties"]) if p in SHORT_PROPERTIES
-    ]
+    return stated_sentences(meta, SHORT_PROPERTIES)
 
 
 def one_step(pipe, local: np.ndarray, sentences, levels, seed: int = 0) -> dict:

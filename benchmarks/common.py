@@ -223,6 +223,12 @@ def load_pipeline(spec: str, frames: int | None = None, device: str = "cpu", cac
     return pipe, note
 
 
+def stated_sentences(meta: dict, properties) -> list[str]:
+    """The sentences of a sequence's description (``meta["sentences"]``) that state one of
+    ``properties`` (``meta["sentence_properties"]``), in description order."""
+    return [s for s, p in zip(meta["sentences"], meta["sentence_properties"]) if p in properties]
+
+
 def sample_descriptions(
     pipe,
     sentences: list[list[str]],
