@@ -124,6 +124,13 @@ def sample_timesteps(b: int, num_train_steps: int, g, high_noise=(0.0, 0.9)) -> 
     return t
 
 
+def pose_frames(frames: int) -> int:
+    """K = max(1, frames // 20): the frames of a shot's start pose that
+    :func:`start_frame_weights` weighs up, and the frames' worth of extra weight that
+    :func:`end_frame_weights` gives each end pose (per unit of weight)."""
+    return max(1, frames // 20)
+
+
 def start_frame_weights(frames: int, start_weight: float) -> torch.Tensor | None:
     """(frames,) loss weight per frame: ``1 + start_weight * max(0, 1 - f / K)`` over the
     first K = max(1, frames // 20) frames, 1 elsewhere, scaled to mean 1 (None when the weight
@@ -137,7 +144,7 @@ def start_frame_weights(frames: int, start_weight: float) -> torch.Tensor | None
     """
     if start_weight == 0:
         return None
-    k = max(1, frames // 20)
+    k = pose_frames(frames)
     f = torch.arange(frames, dtype=torch.float32)
     w = 1.0 + start_weight * torch.clamp(1.0 - f / k, min=0.0)
     return w / w.mean()
@@ -149,9 +156,9 @@ def end_frame_weights(
     """(B, T) loss weight per frame with the held end of each shot weighted up.
 
     ``hold`` (B, T) is the clean sequences' hold channel (-1 from the frame the camera arrives).
-    Each shot's n held frames get ``end_weight * K / n`` more, K = max(1, T // 20), so every
-    shot's end pose gains the same total weight (``end_weight`` times K frames' worth, as
-    :func:`start_frame_weights` gives the start) however long it holds; the result (times
+    Each shot's n held frames get ``end_weight * K / n`` more, K = :func:`pose_frames` (T), the
+    start weights' window, so every shot's end pose gains the same total weight
+    (``end_weight`` times K frames' worth) however long it holds; the result (times
     ``frame_weights`` (T,), the start weights, if given) is scaled to mean 1.
 
     Why: a prompt names the end framing of the held padding, so a uniform loss weighs a fast
@@ -162,7 +169,7 @@ def end_frame_weights(
     (``benchmarks/bench_end_pose.py``; docs/MODEL.md, "The end pose").
     """
     held = (hold < 0).to(torch.float32)  # (B, T)
-    k = max(1, hold.shape[1] // 20)
+    k = pose_frames(hold.shape[1])
     n = held.sum(1, keepdim=True).clamp_min(1.0)
     w = 1.0 + end_weight * k * held / n
     if frame_weights is not None:
