@@ -22,7 +22,14 @@ sentence in the middle of the slow range, as a full description has):
   same correlation;
 - **short prompts of the held-out set**: its first ``--n`` moving shots with an end framing,
   each prompted with its own movement and scale sentences, then with its velocity sentence
-  too, one sample each; the evaluator's scale-end accuracy per velocity label.
+  too, one sample each; the evaluator's scale-end accuracy per velocity label;
+- **which clause** (``clauses``): the slow quick-start prompt with its angle and screen clauses
+  left out in turn, and the casual form a user types, ``--k`` samples each at w = 1 (the
+  conditional prediction alone) and at the model's default guidance, scored like the hand
+  prompts; and the held-out push-ins from a long shot to a close-up per velocity (slow,
+  normal) and angle, prompted with their own movement, scale and velocity sentences, then with
+  the angle sentence, then the screen-x sentence too: the mean log ratio of the sampled end
+  distance to the shot's own (:func:`clause_ends`), at the same two guidance scales.
 
 Writes benchmarks/results/end_pose.json. No figure is asserted.
 """
@@ -38,7 +45,12 @@ import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from benchmarks.common import header, stated_sentences, write_result  # noqa: E402
+from benchmarks.common import (  # noqa: E402
+    header,
+    sample_descriptions,
+    stated_sentences,
+    write_result,
+)
 
 QUICK = (
     "The camera pushes in from a long shot to a close-up. Low angle. "
@@ -59,6 +71,37 @@ VELOCITY_SENTENCES = {
     # the full descriptions name a duration too; a slow one's middle (255 to 284 frames of 300)
     "slow+duration": "The camera moves slowly. Over about nine seconds.",
 }
+
+
+SLOW_QUICK = f"{QUICK} {VELOCITY_SENTENCES['slow']}"
+#: (what is left out, prompt): the slow quick-start prompt without each of its other clauses,
+#: and the casual form of it that a user types
+CLAUSE_PROMPTS = (
+    ("nothing", SLOW_QUICK),
+    (
+        "the angle",
+        "The camera pushes in from a long shot to a close-up. The character is on the left of "
+        "the frame. The camera moves slowly.",
+    ),
+    (
+        "the screen position",
+        "The camera pushes in from a long shot to a close-up. Low angle. The camera moves slowly.",
+    ),
+    (
+        "both",
+        "The camera pushes in from a long shot to a close-up. The camera moves slowly.",
+    ),
+    (
+        "casual wording",
+        "slow push in from a long shot to a close-up, low angle, character on the left of the frame",
+    ),
+)
+#: the held-out shots' own sentences, a clause at a time
+CLAUSE_SETS = (
+    ("movement", "scale", "velocity"),
+    ("movement", "scale", "velocity", "angle"),
+    ("movement", "scale", "velocity", "angle", "screen_x"),
+)
 
 
 def stop_end_correlation(local: np.ndarray) -> float:
@@ -104,6 +147,50 @@ def hand_prompts(pipe, k: int, steps: int | None = None) -> list[dict]:
             trajs = pipe(text, num_samples=k, steps=steps, generator=gen)
             local = np.stack([t.local for t in trajs]).astype(np.float64)
             rows.append({"prompt": text, "velocity": word, **_end_scores(local, movement, band)})
+    return rows
+
+
+def clause_prompts(pipe, k: int, steps: int | None = None) -> list[dict]:
+    """The rows of :data:`CLAUSE_PROMPTS` at w = 1 and at the model's guidance, ``k`` samples
+    each (seeded per row), scored like the hand prompts."""
+    rows = []
+    for j, (left_out, text) in enumerate(CLAUSE_PROMPTS):
+        for w in (1.0, pipe.default_guidance):
+            gen = torch.Generator().manual_seed(j)
+            trajs = pipe(text, num_samples=k, steps=steps, guidance=w, generator=gen)
+            local = np.stack([t.local for t in trajs]).astype(np.float64)
+            scores = _end_scores(local, "push_in", "close_up")
+            rows.append({"left_out": left_out, "prompt": text, "guidance": w, **scores})
+    return rows
+
+
+def clause_ends(pipe, ds, steps: int | None = None, batch: int = 200) -> list[dict]:
+    """Per velocity (slow, normal), angle and sentence set of :data:`CLAUSE_SETS`: the held-out
+    push-ins from a long shot to a close-up, prompted with those of their own sentences, one
+    sample each at w = 1 and at the model's guidance; the mean log ratio of the sampled end
+    distance to the shot's own (negative: nearer, past a close-up)."""
+    rows = []
+    for word in ("slow", "normal"):
+        for angle in ("low", "eye_level", "high"):
+            idx = [
+                i
+                for i, m in enumerate(ds.meta)
+                if m.get("movement") == "push_in"
+                and (m.get("scale_start"), m.get("scale_end"), m.get("velocity"), m.get("angle"))
+                == ("long", "close_up", word, angle)
+            ]
+            if not idx:
+                continue
+            own = np.log(np.linalg.norm(ds.local[idx, -1, :3].astype(np.float64), axis=-1))
+            for props in CLAUSE_SETS:
+                said = [stated_sentences(ds.meta[i], props) for i in idx]
+                row = {"velocity": word, "angle": angle, "sentences": list(props)}
+                row["count"] = len(idx)
+                for tag, w in (("w1", 1.0), ("default", pipe.default_guidance)):
+                    got = sample_descriptions(pipe, said, batch, steps, w)
+                    end = np.log(np.linalg.norm(got[:, -1, :3], axis=-1))
+                    row[f"end_log_ratio_{tag}"] = float(np.mean(end - own))
+                rows.append(row)
     return rows
 
 
@@ -217,7 +304,16 @@ def main(argv: list[str] | None = None) -> int:
                 f"past {r['past']:5.1f}%  end {r['end_distance_median']:.3f}  "
                 f"stop-end r {r['stop_end_correlation']:+.2f}"
             )
-        entry = {"hand_prompts": rows}
+        entry = {
+            "hand_prompts": rows,
+            "clauses": {"prompts": clause_prompts(pipe, args.k, args.steps)},
+        }
+        for r in entry["clauses"]["prompts"]:
+            print(
+                f"{name[:28]:28s} slow quick-start without {r['left_out']:19s} w {r['guidance']:g}: "
+                f"in band {r['in_band']:5.1f}%  past {r['past']:5.1f}%  end "
+                f"{r['end_distance_median']:.3f}"
+            )
         if args.n:
             entry["short_prompts"] = short_prompts(pipe, ds, args.n, args.steps)
             for tag, per in entry["short_prompts"].items():
@@ -227,6 +323,13 @@ def main(argv: list[str] | None = None) -> int:
                 )
                 print(
                     f"{name[:28]:28s} short prompts {tag} velocity: all {per['all']:.1f}%  {cells}"
+                )
+            entry["clauses"]["held_out"] = clause_ends(pipe, ds, args.steps)
+            for r in entry["clauses"]["held_out"]:
+                print(
+                    f"{name[:28]:28s} held-out {r['velocity']:6s} {r['angle']:9s} "
+                    f"{'+'.join(r['sentences']):38s} ({r['count']:3d}) end log ratio w 1 "
+                    f"{r['end_log_ratio_w1']:+.3f}, default {r['end_log_ratio_default']:+.3f}"
                 )
         result["models"][name] = entry
     write_result(args.out, result)

@@ -286,6 +286,20 @@ def test_bench_end_pose_scores_each_prompt_and_velocity(tmp_path, tiny_run, tiny
         per = r["short_prompts"][tag]
         assert sum(per[w]["count"] for w in ("slow", "normal", "fast")) == 24
         assert 0.0 <= per["all"] <= 100.0
+    # which clause: each left-out prompt at w = 1 and at the model's guidance
+    rows = r["clauses"]["prompts"]
+    assert [(x["left_out"], x["guidance"]) for x in rows[:2]] == [
+        ("nothing", 1.0),
+        ("nothing", 2.0),
+    ]
+    assert len(rows) == 2 * len(bench_end_pose.CLAUSE_PROMPTS)
+    assert rows[0]["prompt"] == bench_end_pose.SLOW_QUICK
+    for row in rows:
+        assert 0.0 <= row["in_band"] <= 100.0 and 0.0 <= row["past"] <= 100.0 - row["in_band"]
+    for row in r["clauses"]["held_out"]:
+        assert row["velocity"] in ("slow", "normal") and row["count"] >= 1
+        assert tuple(row["sentences"]) in bench_end_pose.CLAUSE_SETS
+        assert np.isfinite(row["end_log_ratio_w1"]) and np.isfinite(row["end_log_ratio_default"])
 
 
 def test_end_scores_reads_the_band_and_the_overshoot_each_way():
@@ -837,3 +851,27 @@ def test_bench_model_average_scores_each_weight_and_refuses_other_networks(
     bad = ["--members", str(tiny_run), str(tmp_path / "wide"), "--weights", "0.5"]
     with pytest.raises(InputError, match="config differs"):
         bench_model_average.main([*bad, "--data", str(tiny_dataset), "--n", "4", "--out", str(out)])
+
+
+def test_clause_ends_measures_the_sampled_end_against_the_shots_own(tiny_run, tiny_dataset):
+    from types import SimpleNamespace
+
+    from benchmarks.common import sample_descriptions, stated_sentences
+    from cinecam.data.dataset import load_dataset
+    from cinecam.pipeline import CameraPipeline
+
+    ds = load_dataset(tiny_dataset)
+    # three shots labelled as slow low-angle push-ins from a long shot to a close-up
+    label = dict(
+        movement="push_in", scale_start="long", scale_end="close_up", velocity="slow", angle="low"
+    )
+    fake = SimpleNamespace(meta=[{**m, **label} for m in ds.meta[:3]], local=ds.local[:3])
+    pipe = CameraPipeline.from_pretrained(tiny_run)
+    rows = bench_end_pose.clause_ends(pipe, fake, steps=2)
+    assert [tuple(r["sentences"]) for r in rows] == list(bench_end_pose.CLAUSE_SETS)
+    assert all((r["count"], r["velocity"], r["angle"]) == (3, "slow", "low") for r in rows)
+    said = [stated_sentences(m, bench_end_pose.CLAUSE_SETS[1]) for m in fake.meta]
+    got = sample_descriptions(pipe, said, 200, 2, 1.0)
+    own = np.linalg.norm(fake.local[:, -1, :3].astype(np.float64), axis=-1)
+    want = np.mean(np.log(np.linalg.norm(got[:, -1, :3], axis=-1)) - np.log(own))
+    assert rows[1]["end_log_ratio_w1"] == pytest.approx(want)
