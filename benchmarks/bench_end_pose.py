@@ -29,7 +29,8 @@ sentence in the middle of the slow range, as a full description has):
   prompts; and the held-out push-ins from a long shot to a close-up per velocity (slow,
   normal) and angle, prompted with their own movement, scale and velocity sentences, then with
   the angle sentence, then the screen-x sentence too: the mean log ratio of the sampled end
-  distance to the shot's own (:func:`clause_ends`), at the same two guidance scales.
+  distance to the shot's own (:func:`clause_ends`), at the same two guidance scales, and that of
+  the network's one-step x0 estimate from the shot noised to each of a few levels.
 
 Writes benchmarks/results/end_pose.json. No figure is asserted.
 """
@@ -96,6 +97,8 @@ CLAUSE_PROMPTS = (
         "slow push in from a long shot to a close-up, low angle, character on the left of the frame",
     ),
 )
+#: noise levels t of the one-step x0 estimate in :func:`clause_ends`
+ONE_STEP_LEVELS = (999, 900, 700, 500, 300)
 #: the held-out shots' own sentences, a clause at a time
 CLAUSE_SETS = (
     ("movement", "scale", "velocity"),
@@ -164,11 +167,20 @@ def clause_prompts(pipe, k: int, steps: int | None = None) -> list[dict]:
     return rows
 
 
-def clause_ends(pipe, ds, steps: int | None = None, batch: int = 200) -> list[dict]:
+def clause_ends(
+    pipe, ds, steps: int | None = None, repeats: int = 8, batch: int = 256
+) -> list[dict]:
     """Per velocity (slow, normal), angle and sentence set of :data:`CLAUSE_SETS`: the held-out
-    push-ins from a long shot to a close-up, prompted with those of their own sentences, one
-    sample each at w = 1 and at the model's guidance; the mean log ratio of the sampled end
-    distance to the shot's own (negative: nearer, past a close-up)."""
+    push-ins from a long shot to a close-up, prompted with those of their own sentences,
+    ``repeats`` samples each at w = 1 and at the model's guidance; the mean log ratio of the
+    sampled end distance to the shot's own (negative: nearer, past a close-up) and its standard
+    error over the samples (a cell holds some 20 to 35 shots: one sample each would leave it
+    about 0.04 wide); and the same ratio for the network's one-step x0 estimate from the shot
+    noised with q at each of :data:`ONE_STEP_LEVELS`, over ``repeats`` noise draws
+    (:func:`benchmarks.bench_exposure_bias.one_step`): a bias there is the denoiser's own, one
+    that its training loss sees, not the chain's."""
+    from benchmarks.bench_exposure_bias import one_step
+
     rows = []
     for word in ("slow", "normal"):
         for angle in ("low", "eye_level", "high"):
@@ -182,14 +194,25 @@ def clause_ends(pipe, ds, steps: int | None = None, batch: int = 200) -> list[di
             if not idx:
                 continue
             own = np.log(np.linalg.norm(ds.local[idx, -1, :3].astype(np.float64), axis=-1))
+            own = np.repeat(own, repeats)
             for props in CLAUSE_SETS:
-                said = [stated_sentences(ds.meta[i], props) for i in idx]
+                said = [stated_sentences(ds.meta[i], props) for i in idx for _ in range(repeats)]
                 row = {"velocity": word, "angle": angle, "sentences": list(props)}
-                row["count"] = len(idx)
+                row.update(count=len(idx), samples=len(said))
+                local = ds.local[idx].astype(np.float64)
+                steps_once = [
+                    one_step(pipe, local, said[::repeats], ONE_STEP_LEVELS, seed=1000 * r)
+                    for r in range(repeats)
+                ]
+                row["one_step_end_log_ratio"] = {
+                    str(t): float(np.mean([o[str(t)]["end"] for o in steps_once]))
+                    for t in ONE_STEP_LEVELS
+                }
                 for tag, w in (("w1", 1.0), ("default", pipe.default_guidance)):
                     got = sample_descriptions(pipe, said, batch, steps, w)
-                    end = np.log(np.linalg.norm(got[:, -1, :3], axis=-1))
-                    row[f"end_log_ratio_{tag}"] = float(np.mean(end - own))
+                    ratio = np.log(np.linalg.norm(got[:, -1, :3], axis=-1)) - own
+                    row[f"end_log_ratio_{tag}"] = float(np.mean(ratio))
+                    row[f"end_log_ratio_{tag}_se"] = float(np.std(ratio) / np.sqrt(len(ratio)))
                 rows.append(row)
     return rows
 
@@ -329,7 +352,10 @@ def main(argv: list[str] | None = None) -> int:
                 print(
                     f"{name[:28]:28s} held-out {r['velocity']:6s} {r['angle']:9s} "
                     f"{'+'.join(r['sentences']):38s} ({r['count']:3d}) end log ratio w 1 "
-                    f"{r['end_log_ratio_w1']:+.3f}, default {r['end_log_ratio_default']:+.3f}"
+                    f"{r['end_log_ratio_w1']:+.3f} ± {r['end_log_ratio_w1_se']:.3f}, default "
+                    f"{r['end_log_ratio_default']:+.3f} ± {r['end_log_ratio_default_se']:.3f}; "
+                    "one step "
+                    + " ".join(f"{t}: {v:+.3f}" for t, v in r["one_step_end_log_ratio"].items())
                 )
         result["models"][name] = entry
     write_result(args.out, result)

@@ -6,8 +6,9 @@
 # (STAGE=orbit: orbits drawn 3x as often) from runs/cpu60-hold and a sixth (STAGE=clauses: a change
 # "from A to B" cut into two condition tokens) from runs/cpu60-hold, and the shipped chain's
 # sixth stage (STAGE=end60 STARTW=8: each shot's held end and its first frames weighted up) from
-# the shipped stage 5, and a seventh (STAGE=slow60: slow dollies drawn more often; tried) from the
-# shipped stage 6; cinecam-300 a second
+# the shipped stage 5, and a seventh (STAGE=slow60: slow dollies drawn more often; tried) and
+# another (STAGE=noise60: more timesteps from the top of the schedule) from the shipped stage 6;
+# cinecam-300 a second
 # (STAGE=hold300) from runs/cpu300, a third (STAGE=long300) from runs/cpu300-hold and a fourth
 # (STAGE=clauses300, the same text front end as STAGE=clauses) from runs/cpu300-long, a fifth
 # (STAGE=more300, stage 4 continued) from the shipped stage-4 cinecam-300 and a sixth
@@ -321,6 +322,19 @@ case "${STAGE:-}" in
       --smooth-strides 1,4,16 --end-weight 24 --start-weight 8 \
       --oversample "velocity=slow&movement=push_in:$X,velocity=slow&movement=pull_out:$X" \
       --threads "${THREADS:-1}" ;;
+  noise60)
+    # a seventh stage of cinecam-60 from the shipped stage 6: the slow push-ins from a long shot
+    # to a close-up end past it, and a prompt's angle and screen clauses take the end nearer;
+    # the one-step x0 estimate already ends 2 to 5% too near at t / T >= 0.7 with those clauses
+    # (docs/MODEL.md, "Slow moves: the end goes with the stop"), where the text alone sets the
+    # end framing. NOISEP of each batch's timesteps (default 0.25) are drawn from t / T in
+    # [0.7, 1), with stage 6's weights
+    from_git cinecam-60-stage6.safetensors 89b1c59 cinecam-60
+    P=${NOISEP:-0.25}
+    finetune "cpu60-noise$P" runs/cinecam-60-stage6.safetensors "${C60[@]}" --hold-channel \
+      --text-clauses transitions --steps "${STEPSE:-4000}" --lr 2e-4 --seed 8 \
+      --smooth-strides 1,4,16 --end-weight 24 --start-weight 8 \
+      --high-noise-share "$P" --high-noise-from 0.7 --threads "${THREADS:-1}" ;;
   orbit)
     finetune cpu60-orbit runs/cpu60-hold/checkpoint.safetensors "${C60[@]}" --hold-channel \
       --steps "${STEPSO:-18000}" --lr 2e-4 --smooth-strides 1,4,16 \

@@ -867,11 +867,16 @@ def test_clause_ends_measures_the_sampled_end_against_the_shots_own(tiny_run, ti
     )
     fake = SimpleNamespace(meta=[{**m, **label} for m in ds.meta[:3]], local=ds.local[:3])
     pipe = CameraPipeline.from_pretrained(tiny_run)
-    rows = bench_end_pose.clause_ends(pipe, fake, steps=2)
+    rows = bench_end_pose.clause_ends(pipe, fake, steps=2, repeats=2)
     assert [tuple(r["sentences"]) for r in rows] == list(bench_end_pose.CLAUSE_SETS)
-    assert all((r["count"], r["velocity"], r["angle"]) == (3, "slow", "low") for r in rows)
-    said = [stated_sentences(m, bench_end_pose.CLAUSE_SETS[1]) for m in fake.meta]
-    got = sample_descriptions(pipe, said, 200, 2, 1.0)
-    own = np.linalg.norm(fake.local[:, -1, :3].astype(np.float64), axis=-1)
-    want = np.mean(np.log(np.linalg.norm(got[:, -1, :3], axis=-1)) - np.log(own))
-    assert rows[1]["end_log_ratio_w1"] == pytest.approx(want)
+    assert all((r["count"], r["samples"]) == (3, 6) for r in rows)
+    assert all((r["velocity"], r["angle"]) == ("slow", "low") for r in rows)
+    said = [stated_sentences(m, bench_end_pose.CLAUSE_SETS[1]) for m in fake.meta for _ in "ab"]
+    got = sample_descriptions(pipe, said, 256, 2, 1.0)
+    own = np.linalg.norm(fake.local[:, -1, :3].astype(np.float64), axis=-1).repeat(2)
+    ratio = np.log(np.linalg.norm(got[:, -1, :3], axis=-1)) - np.log(own)
+    assert rows[1]["end_log_ratio_w1"] == pytest.approx(ratio.mean())
+    assert rows[1]["end_log_ratio_w1_se"] == pytest.approx(ratio.std() / np.sqrt(6))
+    levels = [str(t) for t in bench_end_pose.ONE_STEP_LEVELS]
+    assert all(list(r["one_step_end_log_ratio"]) == levels for r in rows)
+    assert all(np.isfinite(v) for r in rows for v in r["one_step_end_log_ratio"].values())
