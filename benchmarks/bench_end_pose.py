@@ -75,25 +75,25 @@ VELOCITY_SENTENCES = {
 
 
 SLOW_QUICK = f"{QUICK} {VELOCITY_SENTENCES['slow']}"
-#: (what is left out, prompt): the slow quick-start prompt without each of its other clauses,
-#: and the casual form of it that a user types
+#: (variant, prompt): the slow quick-start prompt as written, without each of its other clauses,
+#: and in the casual words a user types
 CLAUSE_PROMPTS = (
-    ("nothing", SLOW_QUICK),
+    ("as written", SLOW_QUICK),
     (
-        "the angle",
+        "without the angle",
         "The camera pushes in from a long shot to a close-up. The character is on the left of "
         "the frame. The camera moves slowly.",
     ),
     (
-        "the screen position",
+        "without the screen position",
         "The camera pushes in from a long shot to a close-up. Low angle. The camera moves slowly.",
     ),
     (
-        "both",
+        "without either",
         "The camera pushes in from a long shot to a close-up. The camera moves slowly.",
     ),
     (
-        "casual wording",
+        "in casual words",
         "slow push in from a long shot to a close-up, low angle, character on the left of the frame",
     ),
 )
@@ -157,13 +157,13 @@ def clause_prompts(pipe, k: int, steps: int | None = None) -> list[dict]:
     """The rows of :data:`CLAUSE_PROMPTS` at w = 1 and at the model's guidance, ``k`` samples
     each (seeded per row), scored like the hand prompts."""
     rows = []
-    for j, (left_out, text) in enumerate(CLAUSE_PROMPTS):
+    for j, (variant, text) in enumerate(CLAUSE_PROMPTS):
         for w in (1.0, pipe.default_guidance):
             gen = torch.Generator().manual_seed(j)
             trajs = pipe(text, num_samples=k, steps=steps, guidance=w, generator=gen)
             local = np.stack([t.local for t in trajs]).astype(np.float64)
             scores = _end_scores(local, "push_in", "close_up")
-            rows.append({"left_out": left_out, "prompt": text, "guidance": w, **scores})
+            rows.append({"variant": variant, "prompt": text, "guidance": w, **scores})
     return rows
 
 
@@ -333,7 +333,7 @@ def main(argv: list[str] | None = None) -> int:
         }
         for r in entry["clauses"]["prompts"]:
             print(
-                f"{name[:28]:28s} slow quick-start without {r['left_out']:19s} w {r['guidance']:g}: "
+                f"{name[:28]:28s} slow quick-start {r['variant']:27s} w {r['guidance']:g}: "
                 f"in band {r['in_band']:5.1f}%  past {r['past']:5.1f}%  end "
                 f"{r['end_distance_median']:.3f}"
             )

@@ -286,11 +286,11 @@ def test_bench_end_pose_scores_each_prompt_and_velocity(tmp_path, tiny_run, tiny
         per = r["short_prompts"][tag]
         assert sum(per[w]["count"] for w in ("slow", "normal", "fast")) == 24
         assert 0.0 <= per["all"] <= 100.0
-    # which clause: each left-out prompt at w = 1 and at the model's guidance
+    # which clause: each variant of the slow prompt at w = 1 and at the model's guidance
     rows = r["clauses"]["prompts"]
-    assert [(x["left_out"], x["guidance"]) for x in rows[:2]] == [
-        ("nothing", 1.0),
-        ("nothing", 2.0),
+    assert [(x["variant"], x["guidance"]) for x in rows[:2]] == [
+        ("as written", 1.0),
+        ("as written", 2.0),
     ]
     assert len(rows) == 2 * len(bench_end_pose.CLAUSE_PROMPTS)
     assert rows[0]["prompt"] == bench_end_pose.SLOW_QUICK
