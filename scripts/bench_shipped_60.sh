@@ -8,7 +8,9 @@
 # STAGE_N". PREV, when given, is the checkpoint of the stage it replaces, measured beside it in
 # end_pose.json, velocity-60.json and orbit_views-60.json (velocity.json and orbit_views.json
 # keep the stage-5 comparisons the docs quote; the *-stage6a.json copies keep stage 6a's). The
-# held-out set is made first (seed 12345).
+# held-out set is made first (seed 12345). The last five (seams, exposure bias, text at noise,
+# attribute and quality against steps) take about 40 min of the script's time; the sampling
+# timings (bench_sampling.py) depend on the network's shape, not its weights, and are not rerun.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -30,3 +32,11 @@ python benchmarks/bench_velocity.py --models ${PREV:+"$PREV"} cinecam-60 --data 
   --out $R/velocity-60.json | tee $R/velocity-60.log
 python benchmarks/bench_orbit_views.py --models ${PREV:+"$PREV"} cinecam-60 --data data/eval60 --threads 2 \
   --out $R/orbit_views-60.json | tee $R/orbit_views-60.log
+python benchmarks/bench_seams.py --models cinecam-300 cinecam-60 --n 200 --threads 2 | tee $R/seams.log
+python benchmarks/bench_exposure_bias.py --model cinecam-60 --n 200 | tee -a $R/exposure_bias.log
+python benchmarks/bench_text_at_noise.py --models cinecam-60 --n 128 --threads 2 \
+  --out $R/text_at_noise-60.json | tee $R/text_at_noise-60.log
+python benchmarks/bench_attribute_steps.py --model cinecam-60 --n 2000 --steps 10 20 50 --threads 2 \
+  | tee $R/attribute_steps.log
+python benchmarks/bench_quality_steps.py --model cinecam-60 --steps 1000 50 20 10 --n 100 \
+  --paired-n 500 --data data/eval60 --threads 2 | tee $R/quality_steps.log
