@@ -193,13 +193,12 @@ def clause_ends(
             ]
             if not idx:
                 continue
-            own = np.log(np.linalg.norm(ds.local[idx, -1, :3].astype(np.float64), axis=-1))
-            own = np.repeat(own, repeats)
+            local = ds.local[idx].astype(np.float64)
+            own = np.repeat(np.log(np.linalg.norm(local[:, -1, :3], axis=-1)), repeats)
             for props in CLAUSE_SETS:
                 said = [stated_sentences(ds.meta[i], props) for i in idx for _ in range(repeats)]
                 row = {"velocity": word, "angle": angle, "sentences": list(props)}
                 row.update(count=len(idx), samples=len(said))
-                local = ds.local[idx].astype(np.float64)
                 steps_once = [
                     one_step(pipe, local, said[::repeats], ONE_STEP_LEVELS, seed=1000 * r)
                     for r in range(repeats)

@@ -7,7 +7,8 @@
 # "from A to B" cut into two condition tokens) from runs/cpu60-hold, and the shipped chain's
 # sixth stage (STAGE=end60 STARTW=8: each shot's held end and its first frames weighted up) from
 # the shipped stage 5, and a seventh (STAGE=slow60: slow dollies drawn more often; tried) and
-# another (STAGE=noise60: more timesteps from the top of the schedule) from the shipped stage 6;
+# another (STAGE=noise60: more timesteps from the top of the schedule; tried) from the shipped
+# stage 6;
 # cinecam-300 a second
 # (STAGE=hold300) from runs/cpu300, a third (STAGE=long300) from runs/cpu300-hold and a fourth
 # (STAGE=clauses300, the same text front end as STAGE=clauses) from runs/cpu300-long, a fifth
@@ -325,10 +326,10 @@ case "${STAGE:-}" in
   noise60)
     # a seventh stage of cinecam-60 from the shipped stage 6: the slow push-ins from a long shot
     # to a close-up end past it, and a prompt's angle and screen clauses take the end nearer;
-    # the one-step x0 estimate already ends 2 to 5% too near at t / T >= 0.7 with those clauses
-    # (docs/MODEL.md, "Slow moves: the end goes with the stop"), where the text alone sets the
-    # end framing. NOISEP of each batch's timesteps (default 0.25) are drawn from t / T in
-    # [0.7, 1), with stage 6's weights
+    # the one-step x0 estimate already ends 3 to 4.5% too near at t / T >= 0.7 with a low-angle
+    # sentence (docs/MODEL.md, "Which clause"), where the text alone sets the end framing.
+    # NOISEP of each batch's timesteps (default 0.25) are drawn from t / T in [0.7, 1), with
+    # stage 6's weights. Tried: NOISEP=0.25 (runs/cpu60-noise0.25): the bias stayed, not shipped
     from_git cinecam-60-stage6.safetensors 89b1c59 cinecam-60
     P=${NOISEP:-0.25}
     finetune "cpu60-noise$P" runs/cinecam-60-stage6.safetensors "${C60[@]}" --hold-channel \
