@@ -141,15 +141,33 @@ def _end_scores(local: np.ndarray, movement: str, band: str) -> dict:
     }
 
 
+def _prompt_end_scores(pipe, text: str, movement: str, band: str, k: int, seed: int, **kw) -> dict:
+    """:func:`_end_scores` of ``k`` samples of ``text`` through ``CameraPipeline.__call__``
+    (``torch.Generator().manual_seed(seed)``; ``kw``: its other arguments)."""
+    trajs = pipe(text, num_samples=k, generator=torch.Generator().manual_seed(seed), **kw)
+    return _end_scores(np.stack([t.local for t in trajs]).astype(np.float64), movement, band)
+
+
+def long_to_close_push_ins(meta, velocity: str, angle: str | None = None) -> list[int]:
+    """Indices of the push-ins from a long shot to a close-up at ``velocity`` (and ``angle``,
+    when given) in a dataset's ``meta``."""
+    return [
+        i
+        for i, m in enumerate(meta)
+        if m.get("movement") == "push_in"
+        and (m.get("scale_start"), m.get("scale_end"), m.get("velocity"))
+        == ("long", "close_up", velocity)
+        and angle in (None, m.get("angle"))
+    ]
+
+
 def hand_prompts(pipe, k: int, steps: int | None = None) -> list[dict]:
     rows = []
     for j, (prompt, movement, band) in enumerate(PROMPTS):
         for word, sentence in VELOCITY_SENTENCES.items():
             text = prompt if sentence is None else f"{prompt} {sentence}"
-            gen = torch.Generator().manual_seed(j)
-            trajs = pipe(text, num_samples=k, steps=steps, generator=gen)
-            local = np.stack([t.local for t in trajs]).astype(np.float64)
-            rows.append({"prompt": text, "velocity": word, **_end_scores(local, movement, band)})
+            scores = _prompt_end_scores(pipe, text, movement, band, k, j, steps=steps)
+            rows.append({"prompt": text, "velocity": word, **scores})
     return rows
 
 
@@ -159,10 +177,9 @@ def clause_prompts(pipe, k: int, steps: int | None = None) -> list[dict]:
     rows = []
     for j, (variant, text) in enumerate(CLAUSE_PROMPTS):
         for w in (1.0, pipe.default_guidance):
-            gen = torch.Generator().manual_seed(j)
-            trajs = pipe(text, num_samples=k, steps=steps, guidance=w, generator=gen)
-            local = np.stack([t.local for t in trajs]).astype(np.float64)
-            scores = _end_scores(local, "push_in", "close_up")
+            scores = _prompt_end_scores(
+                pipe, text, "push_in", "close_up", k, j, steps=steps, guidance=w
+            )
             rows.append({"variant": variant, "prompt": text, "guidance": w, **scores})
     return rows
 
@@ -179,22 +196,16 @@ def clause_ends(
     noised with q at each of :data:`ONE_STEP_LEVELS`, over ``repeats`` noise draws
     (:func:`benchmarks.bench_exposure_bias.one_step`): a bias there is the denoiser's own, one
     that its training loss sees, not the chain's."""
-    from benchmarks.bench_exposure_bias import one_step
+    from benchmarks.bench_exposure_bias import log_distance, one_step
 
     rows = []
     for word in ("slow", "normal"):
         for angle in ("low", "eye_level", "high"):
-            idx = [
-                i
-                for i, m in enumerate(ds.meta)
-                if m.get("movement") == "push_in"
-                and (m.get("scale_start"), m.get("scale_end"), m.get("velocity"), m.get("angle"))
-                == ("long", "close_up", word, angle)
-            ]
+            idx = long_to_close_push_ins(ds.meta, word, angle)
             if not idx:
                 continue
             local = ds.local[idx].astype(np.float64)
-            own = np.repeat(np.log(np.linalg.norm(local[:, -1, :3], axis=-1)), repeats)
+            own = np.repeat(log_distance(local, -1), repeats)
             for props in CLAUSE_SETS:
                 said = [stated_sentences(ds.meta[i], props) for i in idx for _ in range(repeats)]
                 row = {"velocity": word, "angle": angle, "sentences": list(props)}
@@ -209,7 +220,7 @@ def clause_ends(
                 }
                 for tag, w in (("w1", 1.0), ("default", pipe.default_guidance)):
                     got = sample_descriptions(pipe, said, batch, steps, w)
-                    ratio = np.log(np.linalg.norm(got[:, -1, :3], axis=-1)) - own
+                    ratio = log_distance(got, -1) - own
                     row[f"end_log_ratio_{tag}"] = float(np.mean(ratio))
                     row[f"end_log_ratio_{tag}_se"] = float(np.std(ratio) / np.sqrt(len(ratio)))
                 rows.append(row)
@@ -226,13 +237,7 @@ def real_ends(ds) -> dict:
     frames = ds.local.shape[1]
     out = {}
     for word in ("slow", "normal", "fast"):
-        idx = [
-            i
-            for i, m in enumerate(ds.meta)
-            if m.get("movement") == "push_in"
-            and (m.get("scale_start"), m.get("scale_end"), m.get("velocity"))
-            == ("long", "close_up", word)
-        ]
+        idx = long_to_close_push_ins(ds.meta, word)
         out[word] = {
             "count": len(idx),
             "end_distance_median": float(np.median(d_end[idx])) if idx else float("nan"),
