@@ -80,10 +80,11 @@ from_git() {
 }
 C300=(--config cpu --data data/paper300 --hold-channel --smooth-strides 1,4,16)
 C60=(--config cpu60 --data data/paper60)
-# cinecam-60 stage 6's recipe (STAGE=end60 STARTW=8), which the stages tried from it keep, each
-# from stage 6's weights (STAGE=slow60, STAGE=noise60)
+# cinecam-60 stage 6's recipe (STAGE=end60, with its end and start weights), which the stages
+# tried from stage 6's weights keep with its shipped weights (STAGE=slow60, STAGE=noise60)
 END60=(--hold-channel --text-clauses transitions --steps "${STEPSE:-4000}" --lr 2e-4
-  --smooth-strides 1,4,16 --end-weight 24 --start-weight 8 --threads "${THREADS:-1}")
+  --smooth-strides 1,4,16 --threads "${THREADS:-1}")
+STAGE6_WEIGHTS=(--end-weight 24 --start-weight 8)
 # stage 9's recipe, which stages 10 and 11 keep: the change cut, a fifth of the timesteps from the
 # top 5% of the schedule, the first frames weighted up to 17 times a later frame's
 START16=(--text-clauses transitions --high-noise-share 0.2 --high-noise-from 0.95 --start-weight 16)
@@ -312,9 +313,8 @@ case "${STAGE:-}" in
     W=${ENDW:-24} S=${STARTW:-0} OUT=cpu60-end
     [ "$W" = 24 ] || OUT="cpu60-end$W"
     [ "$S" = 0 ] || OUT="$OUT-start$S"
-    finetune "$OUT" runs/cinecam-60-stage5.safetensors "${C60[@]}" --hold-channel \
-      --text-clauses transitions --steps "${STEPSE:-4000}" --lr 2e-4 --seed 6 \
-      --smooth-strides 1,4,16 --end-weight "$W" --start-weight "$S" --threads "${THREADS:-1}" ;;
+    finetune "$OUT" runs/cinecam-60-stage5.safetensors "${C60[@]}" "${END60[@]}" --seed 6 \
+      --end-weight "$W" --start-weight "$S" ;;
   slow60)
     # a seventh stage of cinecam-60 (tried) from the shipped stage 6: slow push-ins and pull-outs
     # still end past the named framing, the farther past the longer they move (docs/MODEL.md,
@@ -322,7 +322,8 @@ case "${STAGE:-}" in
     # 6's weights. Tried: SLOWX=3 (runs/cpu60-slow3), not shipped
     from_git cinecam-60-stage6.safetensors 89b1c59 cinecam-60
     X=${SLOWX:-3}
-    finetune "cpu60-slow$X" runs/cinecam-60-stage6.safetensors "${C60[@]}" "${END60[@]}" --seed 7 \
+    finetune "cpu60-slow$X" runs/cinecam-60-stage6.safetensors "${C60[@]}" "${END60[@]}" \
+      "${STAGE6_WEIGHTS[@]}" --seed 7 \
       --oversample "velocity=slow&movement=push_in:$X,velocity=slow&movement=pull_out:$X" ;;
   noise60)
     # a seventh stage of cinecam-60 from the shipped stage 6: the slow push-ins from a long shot
@@ -333,7 +334,8 @@ case "${STAGE:-}" in
     # stage 6's weights. Tried: NOISEP=0.25 (runs/cpu60-noise0.25): the bias stayed, not shipped
     from_git cinecam-60-stage6.safetensors 89b1c59 cinecam-60
     P=${NOISEP:-0.25}
-    finetune "cpu60-noise$P" runs/cinecam-60-stage6.safetensors "${C60[@]}" "${END60[@]}" --seed 8 \
+    finetune "cpu60-noise$P" runs/cinecam-60-stage6.safetensors "${C60[@]}" "${END60[@]}" \
+      "${STAGE6_WEIGHTS[@]}" --seed 8 \
       --high-noise-share "$P" --high-noise-from 0.7 ;;
   orbit)
     finetune cpu60-orbit runs/cpu60-hold/checkpoint.safetensors "${C60[@]}" --hold-channel \
