@@ -4,6 +4,7 @@
     python -m benchmarks.run_all --device cuda        # sampling and training on the GPU too
     python -m benchmarks.run_all --only sampling coldstart
     python -m benchmarks.run_all --quick --model-60 RUN   # seconds: tiny settings (smoke run)
+    python -m benchmarks.run_all --table-only         # the table again from the files there now
 
 Writes ``benchmarks/results/<name>.json`` per benchmark (``sampling_cuda.json`` and
 ``training_cuda.json`` for a GPU), ``summary.json`` (every target, met or missed by how much)
@@ -187,10 +188,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--model-60", default="cinecam-60")
     parser.add_argument("--quick", action="store_true", help="tiny settings (a smoke run)")
     parser.add_argument("--results", default=str(RESULTS_DIR), help="folder of the result files")
+    parser.add_argument(
+        "--table-only",
+        action="store_true",
+        help="run nothing: write README_table.md and summary.json again from the result files "
+        "in --results (after a benchmark was rerun on its own, with its own --out)",
+    )
     args = parser.parse_args(argv)
     results = Path(args.results)
     results.mkdir(parents=True, exist_ok=True)
-    names = [n for n in (args.only or BENCHMARKS) if n not in args.skip]
+    names = [] if args.table_only else [n for n in (args.only or BENCHMARKS) if n not in args.skip]
     status = {}
     for name in names:
         out = results / result_name(name, args.device)
@@ -213,6 +220,8 @@ def main(argv: list[str] | None = None) -> int:
     atomic_write_text(results / "README_table.md", table + "\n")
     summary = header("all benchmarks", argv, args.device, __file__)
     summary.update({"quick": args.quick, "benchmarks": status, "targets": targets})
+    if args.table_only:  # the runs themselves: each result file's own date, machine and command
+        summary["table_only"] = True
     write_result(results / "summary.json", summary)
     print(table)
     print(f"wrote {results / 'README_table.md'} and {results / 'summary.json'}")

@@ -880,3 +880,22 @@ def test_clause_ends_measures_the_sampled_end_against_the_shots_own(tiny_run, ti
     levels = [str(t) for t in bench_end_pose.ONE_STEP_LEVELS]
     assert all(list(r["one_step_end_log_ratio"]) == levels for r in rows)
     assert all(np.isfinite(v) for r in rows for v in r["one_step_end_log_ratio"].values())
+
+
+def test_run_all_table_only_runs_nothing_and_reads_the_files_there(tmp_path):
+    import shutil
+
+    from benchmarks.common import RESULTS_DIR
+
+    shutil.copy(RESULTS_DIR / "sampling.json", tmp_path / "sampling.json")
+    assert run_all.main(["--table-only", "--results", str(tmp_path)]) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "README_table.md",
+        "sampling.json",
+        "summary.json",
+    ]
+    date = _read(tmp_path / "sampling.json")["date"]
+    table = (tmp_path / "README_table.md").read_text()
+    assert "**Sampling**" in table and date in table
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["benchmarks"] == {} and summary["table_only"] is True
