@@ -8,7 +8,8 @@
 # sixth stage (STAGE=end60 STARTW=8: each shot's held end and its first frames weighted up) from
 # the shipped stage 5, and a seventh (STAGE=slow60: slow dollies drawn more often; tried) and
 # another (STAGE=noise60: more timesteps from the top of the schedule; tried) from the shipped
-# stage 6;
+# stage 6, and a seventh (STAGE=average60, shipped: no training, the weight average of the
+# slow60 and noise60 runs);
 # cinecam-300 a second
 # (STAGE=hold300) from runs/cpu300, a third (STAGE=long300) from runs/cpu300-hold and a fourth
 # (STAGE=clauses300, the same text front end as STAGE=clauses) from runs/cpu300-long, a fifth
@@ -337,6 +338,29 @@ case "${STAGE:-}" in
     finetune "cpu60-noise$P" runs/cinecam-60-stage6.safetensors "${C60[@]}" "${END60[@]}" \
       "${STAGE6_WEIGHTS[@]}" --seed 8 \
       --high-noise-share "$P" --high-noise-from 0.7 ;;
+  average60)
+    # stage 7 of cinecam-60: no training. The two stages tried from stage 6, STAGE=slow60
+    # (SLOWX=3: slow dollies drawn three times as often, runs/cpu60-slow3) and STAGE=noise60
+    # (NOISEP=0.25: a quarter of the timesteps from t / T >= 0.7, runs/cpu60-noise0.25), each
+    # moved the hand prompts' end framings both ways; the equal-weight average of their EMA weights
+    # ("model soup", as STAGE=average300) keeps what each gained (docs/MODEL.md, "Averaging the
+    # stage-7 runs"). Train both first; each is shipped to a folder of its own, then averaged
+    # stage 6's card note comes from git (the commit that shipped stage 6), stage 7's is added
+    C="bash scripts/train_shipped.sh; then STAGE=finetune, STAGE=drift, STAGE=hold, STAGE=clauses,"
+    C+=" STAGE=end60 STARTW=8, STAGE=slow60 SLOWX=3 and STAGE=noise60 NOISEP=0.25 bash"
+    C+=" scripts/train_shipped.sh"
+    for m in slow3:cpu60-slow3 noise:cpu60-noise0.25; do
+      [ -f "runs/stage7-60-${m%%:*}/cinecam-60.safetensors" ] || python scripts/ship_model.py \
+        "runs/${m#*:}" cinecam-60 --out-dir "runs/stage7-60-${m%%:*}" --guidance-interval 0.1,0.9 \
+        --command "$C"
+    done
+    NOTE6=$(git show 89b1c59:src/cinecam/assets/models/cinecam-60.json \
+      | python -c 'import json, sys; print(json.load(sys.stdin)["note"])')
+    python scripts/ship_model.py cinecam-60 --average runs/stage7-60-slow3/cinecam-60.safetensors \
+      runs/stage7-60-noise/cinecam-60.safetensors --guidance-interval 0.1,0.9 \
+      --machine "Intel(R) Xeon(R) Processor, 2 cores, cpu, 2 torch thread(s) per run (stages 6 and 7: 1 thread)" \
+      --note "$NOTE6 Stage 7 (STAGE=average60): no training; the equal-weight average of the EMA weights of two 4,000-step runs from the shipped stage 6's EMA weights with its recipe and seeds 7 and 8, each on 1 thread beside other work, uninterrupted: STAGE=slow60 SLOWX=3 (runs/cpu60-slow3: slow push-ins and pull-outs drawn three times as often) and STAGE=noise60 NOISEP=0.25 (runs/cpu60-noise0.25: a quarter of the timesteps from t / T in [0.7, 1)). The card's stages list both runs; their chains share stages 1 to 6."
+    exit 0 ;;
   orbit)
     finetune cpu60-orbit runs/cpu60-hold/checkpoint.safetensors "${C60[@]}" --hold-channel \
       --steps "${STEPSO:-18000}" --lr 2e-4 --smooth-strides 1,4,16 \
