@@ -3,7 +3,7 @@
 # model, after a new stage is shipped (nothing else should share the CPU). Every output goes
 # under benchmarks/results/. The evaluator's reports are remade by
 # `bash scripts/evaluate_shipped.sh cinecam-60` (FULL=1 for the keyframe protocols at 12,000).
-#   STAGE_N=6 PREV=runs/cinecam-60-stage6a.safetensors bash scripts/bench_shipped_60.sh
+#   STAGE_N=7 PREV=runs/cinecam-60-stage6.safetensors bash scripts/bench_shipped_60.sh
 # STAGE_N is the shipped stage: its entry in guidance_interval.json is "cinecam-60 stage
 # STAGE_N". PREV, when given, is the checkpoint of the stage it replaces, measured beside it in
 # end_pose.json, velocity-60.json and orbit_views-60.json (velocity.json and orbit_views.json

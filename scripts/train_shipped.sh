@@ -6,10 +6,9 @@
 # (STAGE=orbit: orbits drawn 3x as often) from runs/cpu60-hold and a sixth (STAGE=clauses: a change
 # "from A to B" cut into two condition tokens) from runs/cpu60-hold, and the shipped chain's
 # sixth stage (STAGE=end60 STARTW=8: each shot's held end and its first frames weighted up) from
-# the shipped stage 5, and a seventh (STAGE=slow60: slow dollies drawn more often; tried) and
-# another (STAGE=noise60: more timesteps from the top of the schedule; tried) from the shipped
-# stage 6, and a seventh (STAGE=average60, shipped: no training, the weight average of the
-# slow60 and noise60 runs);
+# the shipped stage 5, and two runs from the shipped stage 6 (STAGE=slow60: slow dollies drawn
+# more often; STAGE=noise60: more timesteps from the top of the schedule), whose weight average
+# is the shipped seventh (STAGE=average60: no training);
 # cinecam-300 a second
 # (STAGE=hold300) from runs/cpu300, a third (STAGE=long300) from runs/cpu300-hold and a fourth
 # (STAGE=clauses300, the same text front end as STAGE=clauses) from runs/cpu300-long, a fifth
@@ -320,7 +319,8 @@ case "${STAGE:-}" in
     # a seventh stage of cinecam-60 (tried) from the shipped stage 6: slow push-ins and pull-outs
     # still end past the named framing, the farther past the longer they move (docs/MODEL.md,
     # "Slow moves: the end goes with the stop"); they are drawn SLOWX times as often, with stage
-    # 6's weights. Tried: SLOWX=3 (runs/cpu60-slow3), not shipped
+    # 6's weights. Tried: SLOWX=3 (runs/cpu60-slow3), not shipped alone: half of stage 7
+    # (STAGE=average60)
     from_git cinecam-60-stage6.safetensors 89b1c59 cinecam-60
     X=${SLOWX:-3}
     finetune "cpu60-slow$X" runs/cinecam-60-stage6.safetensors "${C60[@]}" "${END60[@]}" \
@@ -333,6 +333,7 @@ case "${STAGE:-}" in
     # sentence (docs/MODEL.md, "Which clause"), where the text alone sets the end framing.
     # NOISEP of each batch's timesteps (default 0.25) are drawn from t / T in [0.7, 1), with
     # stage 6's weights. Tried: NOISEP=0.25 (runs/cpu60-noise0.25): the bias stayed, not shipped
+    # alone: half of stage 7 (STAGE=average60)
     from_git cinecam-60-stage6.safetensors 89b1c59 cinecam-60
     P=${NOISEP:-0.25}
     finetune "cpu60-noise$P" runs/cinecam-60-stage6.safetensors "${C60[@]}" "${END60[@]}" \

@@ -112,7 +112,7 @@ def test_quick_start_prompt_starts_on_a_long_shot(pipe):
 def test_quick_start_prompt_ends_on_a_close_up(pipe):
     """Stage 6 (``--end-weight 24 --start-weight 8``) weighs each shot's held end alike however
     long it holds; stage 5 ended this prompt past the close-up, on an extreme close-up, in most
-    samples (13 of these 32 in the band; stages 6 and 6a: 26, counted by hand;
+    samples (13 of these 32 in the band; stages 6 and 6a: 26, stage 7: 23, counted by hand;
     ``benchmarks/bench_end_pose.py`` has the counts at the defaults)."""
     from cinecam.data.synthetic.properties import SCALES
 
