@@ -345,10 +345,10 @@ case "${STAGE:-}" in
     # (NOISEP=0.25: a quarter of the timesteps from t / T >= 0.7, runs/cpu60-noise0.25), each
     # moved the hand prompts' end framings both ways; the equal-weight average of their EMA weights
     # ("model soup", as STAGE=average300) keeps what each gained (docs/MODEL.md, "Averaging the
-    # stage-7 runs"). Train both first; each is shipped to a folder of its own, then averaged.
-    # Its guidance interval was then re-measured and recorded with `ship_model.py --defaults`
-    # (the card's defaults_chosen_by)
-    # stage 6's card note comes from git (the commit that shipped stage 6), stage 7's is added
+    # stage-7 runs"). Train both first; each is shipped to a folder of its own, then averaged,
+    # under stage 6's card note (from the commit that shipped stage 6) with stage 7's added. Its
+    # guidance interval was then re-measured and recorded with `ship_model.py --defaults` (the
+    # card's defaults_chosen_by)
     C="bash scripts/train_shipped.sh; then STAGE=finetune, STAGE=drift, STAGE=hold, STAGE=clauses,"
     C+=" STAGE=end60 STARTW=8, STAGE=slow60 SLOWX=3 and STAGE=noise60 NOISEP=0.25 bash"
     C+=" scripts/train_shipped.sh"
