@@ -245,6 +245,6 @@ def test_cinecam_300_push_in_starts_on_the_named_framing():
     # (runs/cinecam-300-stage7.safetensors): 16 and 24, a median first distance of 1.99.
     # (stages 13 to 23: benchmarks/bench_push_in_start.py, benchmarks/results/push_in_start.json)
     # Stage 14 read "a long shot" farther than stage 13, and this bound was 19 while it was
-    # shipped; stage 18 drew the long band's own phrases more often (README, stages 18 and 19)
+    # shipped; stage 18 drew the long band's own phrases more often (docs/HISTORY.md, stages 18 and 19)
     assert np.sum((far >= 1.2) & (far <= 2.0)) >= 22, far
     assert np.sum((mid >= 0.6) & (mid <= 1.2)) >= 26, mid
