@@ -15,7 +15,10 @@ how a prompt is cut, the prompt is also run cut without that rule ("without ..."
 - the movement rule: a clause that names the movement and a change ("pushes in from a long
   shot to a close-up") is cut in three; without it the movement stays in the start clause;
 - the end rule: a movement that names only its end framing ("pushes in to a close-up") is cut
-  into the movement and "to a close-up."; whole, it reads as a shot held on that framing.
+  into the movement and "to a close-up."; whole, it reads as a shot held on that framing;
+- the velocity rule: a speed inside the movement clause ("slow push in", "The camera slowly
+  pushes in") leaves it as the captions' own velocity sentence ("A slow move.", "The camera
+  moves slowly."); without it the speed stays in the movement clause.
 
 ``--setting W@LO,HI[+FRAC,W0]`` samples at that guidance instead of each model's (``1@0,1``:
 the conditional prediction alone, which tells the network's own framing from the guidance's
@@ -80,12 +83,26 @@ PROMPTS = (
         "The camera pushes in from a long shot to a close-up.",
         {k: _QUICK[k] for k in list(_QUICK)[:3]},
     ),
+    # a speed inside the movement clause, as an adverb and as an adjective (the velocity rule)
+    (
+        "The camera slowly pushes in to a close-up.",
+        {"movement": "push_in", "scale_end": "close_up", "velocity": "slow"},
+    ),
+    (
+        "A fast push in to a close-up.",
+        {"movement": "push_in", "scale_end": "close_up", "velocity": "fast"},
+    ),
+    (
+        "The camera quickly pans to the left.",
+        {"movement": "pan", "direction": "left", "velocity": "fast"},
+    ),
 )
 #: the rules of text.clauses a row can be cut without: name -> module attribute
 RULES = {
     "the pan rule": ("_PAN_FROM_TO",),
     "the movement rule": ("_MOVEMENT_HEAD",),
     "the end rule": ("_MOVEMENT_TO",),
+    "the velocity rule": ("_VELOCITY_WORD",),
 }
 
 

@@ -372,14 +372,22 @@ def test_prompt_cuts_without_a_rule_is_the_cut_before_it():
     assert front.prompt_clauses(pan) == ["The camera pans to the right."]  # restored
     push = "slow push in from a long shot to a close-up"
     assert bench_prompt_cuts.clauses_without(front, push, "the movement rule") == [
-        "slow push in from a long shot.",
+        "push in from a long shot.",
         "to a close-up.",
+        "A slow move.",
     ]
     assert bench_prompt_cuts.clauses_without(front, push, "the pan rule") == [
+        "push in.",
+        "From a long shot.",
+        "to a close-up.",
+        "A slow move.",
+    ]
+    assert bench_prompt_cuts.clauses_without(front, push, "the velocity rule") == [
         "slow push in.",
         "From a long shot.",
         "to a close-up.",
     ]
+    assert front.prompt_clauses(push)[-1] == "A slow move."  # restored
     end = "The camera pushes in to a close-up."
     assert front.prompt_clauses(end) == ["The camera pushes in.", "to a close-up."]
     assert bench_prompt_cuts.clauses_without(front, end, "the end rule") == [end]

@@ -9,7 +9,7 @@ import pytest
 
 from cinecam.data.synthetic.captions import read_sentence
 from cinecam.errors import InputError
-from cinecam.text.clauses import CLAUSE_MODES, condition_clauses, split_transition
+from cinecam.text.clauses import CLAUSE_MODES, condition_clauses, split_transition, split_velocity
 
 
 @pytest.mark.parametrize(
@@ -32,8 +32,8 @@ from cinecam.text.clauses import CLAUSE_MODES, condition_clauses, split_transiti
         ("a full shot to an extreme wide shot", ["a full shot", "to an extreme wide shot"]),
         # a user's movement and start framing in one clause: the movement becomes its own
         (
-            "slow push in from a long shot to a close-up",
-            ["slow push in", "From a long shot", "to a close-up"],
+            "push in from a long shot to a close-up",
+            ["push in", "From a long shot", "to a close-up"],
         ),
         (
             "The camera pushes in from a long shot to a close-up.",
@@ -42,7 +42,7 @@ from cinecam.text.clauses import CLAUSE_MODES, condition_clauses, split_transiti
         ("Orbit from the front to the left side", ["Orbit", "From the front", "to the left side"]),
         # a movement that names only its end framing: the movement, then the end
         ("The camera pushes in to a close-up.", ["The camera pushes in.", "to a close-up."]),
-        ("slow push in into an extreme close-up", ["slow push in", "to an extreme close-up"]),
+        ("push in into an extreme close-up", ["push in", "to an extreme close-up"]),
         ("The camera pulls back to a wide shot.", ["The camera pulls back.", "to a wide shot."]),
         ("It dollies in to a MCU", ["It dollies in", "to a MCU"]),
         (
@@ -77,7 +77,7 @@ def test_other_clauses_stay_whole(clause):
     "clause, rewritten",
     [
         ("The camera pans from left to right.", "The camera pans to the right."),
-        ("slow pan from the right to the left", "slow pan to the left"),
+        ("pan from the right to the left", "pan to the left"),
         ("Whip pan left to right.", "Whip pan to the right."),
         (
             "The camera swivels from right to left to follow him.",
@@ -90,6 +90,77 @@ def test_a_pan_from_one_side_to_the_other_names_its_direction(clause, rewritten)
     # not two views ("From left." / "to right."): the captions' way of saying it, one clause
     assert split_transition(clause) == [rewritten]
     assert split_transition(rewritten) == [rewritten]
+
+
+@pytest.mark.parametrize(
+    "clause, parts, speed",
+    [
+        # the captions' velocity sentence, from the user's adjective or adverb
+        (
+            "slow push in from a long shot to a close-up",
+            ["push in", "From a long shot", "to a close-up", "A slow move"],
+            "slow",
+        ),
+        (
+            "slow push in into an extreme close-up",
+            ["push in", "to an extreme close-up", "A slow move"],
+            "slow",
+        ),
+        ("Slow pan from the left to the right.", ["Pan to the right.", "A slow move."], "slow"),
+        (
+            "The camera slowly pushes in to a close-up.",
+            ["The camera pushes in.", "to a close-up.", "The camera moves slowly."],
+            "slow",
+        ),
+        ("A fast push in to a close-up.", ["A push in.", "to a close-up.", "A fast move."], "fast"),
+        (
+            "The camera quickly pans to the left.",
+            ["The camera pans to the left.", "The camera moves quickly."],
+            "fast",
+        ),
+        (
+            "The camera orbits around him gently.",
+            ["The camera orbits around him.", "The camera moves gently."],
+            "slow",
+        ),
+        (
+            "The camera pushes in at a relaxed pace.",
+            ["The camera pushes in.", "The camera moves at a relaxed pace."],
+            "slow",
+        ),
+        ("A gradual crane up.", ["A crane up.", "A gradual move."], "slow"),
+        (
+            "The camera moves in slowly.",
+            ["The camera moves in.", "The camera moves slowly."],
+            "slow",
+        ),
+        ("steady dolly in", ["dolly in", "A steady move"], "normal"),
+    ],
+)
+def test_a_speed_inside_the_movement_becomes_the_captions_velocity_sentence(clause, parts, speed):
+    assert split_transition(clause) == parts
+    assert condition_clauses(parts, "transitions") == parts  # idempotent
+    # the new clause is a sentence the captions use for that speed
+    sentence = parts[-1] if parts[-1].endswith(".") else parts[-1] + "."
+    assert read_sentence("velocity", sentence) == {speed}
+
+
+@pytest.mark.parametrize(
+    "clause",
+    [
+        "The camera moves slowly.",  # the captions' own velocity sentence: no movement in it
+        "A slow move.",
+        "Steady camera movement.",
+        "slow motion",
+        "Neither fast nor slow.",
+        "slow and fast push in",  # two speeds: left for the model to read whole
+        "The camera pans quickly and steadily.",
+        "A slowish push in.",  # not one of the captions' words
+        "The camera pushes in slowly-ish.",
+    ],
+)
+def test_clauses_without_one_speed_and_a_movement_stay_whole(clause):
+    assert split_velocity(clause) == [clause]
 
 
 def test_an_orbit_from_side_to_side_is_still_two_views():
@@ -167,9 +238,10 @@ def test_training_and_generation_use_the_cut(
     assert pipe.config.text_clauses == "transitions"
     prompt = "slow push in from a long shot to a close-up, low angle"
     assert pipe.prompt_clauses(prompt) == [
-        "slow push in.",
+        "push in.",
         "From a long shot.",
         "to a close-up.",
+        "A slow move.",
         "low angle.",
     ]
     (shot,) = pipe(prompt, steps=2, generator=__import__("torch").Generator().manual_seed(0))

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import re
 
+from cinecam.data.synthetic.templates import VELOCITY_WORDS
 from cinecam.errors import InputError
 
 # Periods between digits ("1.5 seconds") are not sentence ends.
@@ -83,6 +84,75 @@ _PAN_FROM_TO = re.compile(
     flags=re.IGNORECASE,
 )
 
+# A user's "slow push in", "The camera slowly pans left", "A fast push in to a close-up": the
+# speed inside the movement clause. The captions state it in a sentence of its own ("The camera
+# moves slowly.", "A slow move."), and a mean-pooled embedding of "slow push in." is mostly
+# "push in.": `cinecam-60` read the issue's run-on prompt as slow in 44% of its samples
+# (`bench_prompt_cuts.py`, "without the velocity rule"). The velocity word leaves the clause
+# and becomes the captions' own velocity sentence. The words are the captions' own
+# (:data:`~cinecam.data.synthetic.templates.VELOCITY_WORDS`), adverbs and adjectives.
+_VELOCITY_LABEL = {
+    word.lower(): (label, kind)
+    for label, forms in VELOCITY_WORDS.items()
+    for kind, words in zip(("adverb", "adjective"), forms)
+    for word in words
+}
+_VELOCITY_WORD = re.compile(
+    r"(?<![\w-])(?P<w>"
+    + "|".join(re.escape(w).replace(r"\ ", r"\s+") for w in sorted(_VELOCITY_LABEL, key=len)[::-1])
+    + r")(?![\w-])",
+    flags=re.IGNORECASE,
+)
+# The movement a clause must still name once the velocity word is gone ("The camera moves
+# slowly." names none and stays whole).
+_MOVEMENT_WORD = re.compile(
+    r"\b(?:push(?:es|ing)?\s+in|pull(?:s|ing)?\s+(?:out|back)|dolly|dollies|dollying|"
+    r"orbit(?:s|ing)?|circl(?:e|es|ing)|arc(?:s|ing)?|pan(?:s|ning)?|swivel(?:s|s?ing)?|"
+    r"boom(?:s|ing)?|cran(?:e|es|ing)|jib(?:s|bing)?|ris(?:e|es|ing)|lower(?:s|ing)?|"
+    r"track(?:s|ing)?\s+(?:in|out|back)|zoom(?:s|ing)?|"
+    r"mov(?:e|es|ing)\s+(?:in|out|closer|away|back|up|down|around))\b",
+    flags=re.IGNORECASE,
+)
+
+
+def split_velocity(clause: str) -> list[str]:
+    """Move a velocity word out of a movement clause into the captions' velocity sentence.
+
+    A clause that names a movement and its speed ("slow push in", "The camera slowly pans
+    left.") gives the movement without the word, then "A slow move." (an adjective) or "The
+    camera moves slowly." (an adverb), with the clause's final punctuation. A clause with no
+    velocity word, with no movement once the word is gone, or with two words of different speeds
+    comes back whole.
+
+    Example:
+        >>> split_velocity("slow push in")
+        ['push in', 'A slow move']
+        >>> split_velocity("The camera slowly pans to the left.")
+        ['The camera pans to the left.', 'The camera moves slowly.']
+        >>> split_velocity("The camera moves slowly.")
+        ['The camera moves slowly.']
+    """
+    found = list(_VELOCITY_WORD.finditer(clause))
+    if not found:
+        return [clause]
+    speeds = {_VELOCITY_LABEL[" ".join(m.group("w").lower().split())][0] for m in found}
+    if len(speeds) != 1:
+        return [clause]
+    rest = _VELOCITY_WORD.sub(" ", clause)
+    rest = re.sub(r"\s+([.!?,])", r"\1", " ".join(rest.split()))
+    rest = re.sub(r"^(?:and|,)\s+|\s+(?:and|,)$|\s+and(?=[.!?]$)", "", rest)
+    if not _MOVEMENT_WORD.search(rest):
+        return [clause]
+    if clause[:1].isupper():
+        rest = rest[:1].upper() + rest[1:]
+    stop = _TERMINAL.search(clause)
+    end = stop.group(0) if stop else ""
+    word = " ".join(found[0].group("w").lower().split())
+    if _VELOCITY_LABEL[word][1] == "adjective":
+        article = "An" if word[0] in "aeiou" else "A"
+        return [rest, f"{article} {word} move{end}"]
+    return [rest, f"The camera moves {word}{end}"]
+
 
 def split_clauses(prompt: str) -> list[str]:
     """Split ``prompt`` into clauses, in order, stripped, empties dropped.
@@ -137,6 +207,9 @@ def split_transition(clause: str) -> list[str]:
         ['The camera pans to the left.']
     """
     text = clause.strip()
+    moved = split_velocity(text)
+    if len(moved) > 1:
+        return split_transition(moved[0]) + moved[1:]
     stop = _TERMINAL.search(text)
     end = stop.group(0) if stop else ""
     body = text[: len(text) - len(end)].rstrip()
