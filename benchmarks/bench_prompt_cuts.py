@@ -141,7 +141,12 @@ def score(
     acc = attribute_accuracy(local, [labels] * k)
     out = {p: 100.0 * a["accuracy"] for p, a in acc.items() if a["count"]}
     movement = labels["movement"]
-    out["movement"] = 100.0 * float(np.mean(predict(clf, local) == movement_class(movement)))
+    taken = predict(clf, local)
+    out["movement"] = 100.0 * float(np.mean(taken == movement_class(movement)))
+    # what the classifier took each sample for (a misread pan: static, orbit, ...)
+    out["movements"] = {
+        clf.classes[c]: int(np.sum(taken == c)) for c in sorted(set(taken.tolist()))
+    }
     if "scale_start" in labels or "scale_end" in labels:  # where a miss lands
         d = np.linalg.norm(local[..., :3], axis=-1)
         out["distance_first_last_median"] = [float(np.median(d[:, 0])), float(np.median(d[:, -1]))]

@@ -351,6 +351,9 @@ def test_bench_prompt_cuts_smoke(tmp_path, tiny_run):
         assert all(0.0 <= row[p] <= 100.0 for p in labels)
         if "direction" in labels:
             assert sum(row["directions"].values()) == 2
+        assert sum(row["movements"].values()) == 2  # what each sample was taken for
+        named = row["movements"].get(labels["movement"].replace("boom_up", "boom"), 0)
+        assert row["movement"] == pytest.approx(100.0 * named / 2)
     # another guidance setting (here none: the conditional alone) is recorded with the result
     assert bench_prompt_cuts.main([*argv, "--setting", "1@0,1", "--out", str(out)]) == 0
     assert _read(out)["setting"] == "1@0,1"
