@@ -28,6 +28,7 @@ from cinecam.geometry import (
     world_from_local,
 )
 from cinecam.text import check_texts, split_clauses
+from cinecam.text.clauses import condition_clauses
 
 API = settings(
     max_examples=150,
@@ -112,6 +113,33 @@ def test_text_checks(texts):
     if isinstance(texts, str):
         clauses = clean(split_clauses, texts)
         assert clauses is None or all(isinstance(c, str) and c.strip() for c in clauses)
+        if clauses:  # the cut a "transitions" model applies never empties a clause
+            parts = condition_clauses(clauses, "transitions")
+            assert parts and all(isinstance(c, str) and c.strip() for c in parts)
+
+
+_WORDS = st.sampled_from(
+    "slow slowly fast quickly gently steady at a relaxed pace push pushes in pull out pan pans "
+    "orbit dolly crane moves closer from to the left right long shot close-up and then , . "
+    "camera The A".split(" ")
+)
+
+
+@API
+@given(words=st.lists(_WORDS, min_size=1, max_size=14))
+def test_clause_rules_on_film_words(words):
+    """Every rule of the front end on run-on film words: no error, no empty clause, and at most
+    one velocity sentence, the last part of a velocity cut."""
+    from cinecam.text.clauses import split_transition, split_velocity
+
+    prompt = " ".join(words)
+    clauses = clean(split_clauses, prompt)
+    for clause in clauses or []:
+        parts = split_transition(clause)
+        assert parts and all(p.strip() for p in parts)
+        moved = split_velocity(clause)
+        if len(moved) > 1:
+            assert len(moved) == 2 and moved[1].startswith(("A ", "An ", "The camera moves "))
 
 
 @pytest.fixture(scope="module")
