@@ -597,6 +597,7 @@ class CameraPipeline:
                     ),
                     seam_filter=self.seam_filter_frames(seam_filter),
                     sample_index=i,
+                    **({} if text_embeddings is not None else {"clauses": list(clauses)}),
                 ),
             )
             out.append(traj)

@@ -186,8 +186,12 @@ def test_trim_padding_cuts_after_the_motion(pipe, tmp_path, monkeypatch, embeddi
     # borderline hold frame of this tiny model
     assert cli_main([*argv, "--model", pipe.source, "--seed", "4", "--num-samples", "4"]) == 0
     shot = load_trajectories(out)[0]
-    assert f"sample 0: {shot.n_frames} frames" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert f"sample 0: {shot.n_frames} frames" in printed
     assert shot.n_frames == trimmed[0].n_frames
+    # the file and the summary say how the front end read the prompt: the model's clauses
+    assert shot.extra["clauses"] == pipe.prompt_clauses("The camera pushes in fast.")
+    assert f"read as: {' | '.join(shot.extra['clauses'])}\n" in printed
 
 
 def test_blend_endpoints_match_prompts(pipe):

@@ -354,6 +354,8 @@ def run(args: argparse.Namespace) -> int:
     if args.smooth is not None:
         trajs = smooth_all(trajs, args.smooth, args.smooth_tolerance)
     written = write_outputs(trajs, plan)
+    if trajs and trajs[0].extra.get("clauses"):  # how the text front end read the prompt
+        print("read as: " + " | ".join(trajs[0].extra["clauses"]))
     for traj in trajs[:8]:
         retimed = traj.extra.get("retimed")
         note = f" (motion retimed from {retimed['from_frames']} frames)" if retimed else ""
