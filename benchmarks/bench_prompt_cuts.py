@@ -18,7 +18,10 @@ how a prompt is cut, the prompt is also run cut without that rule ("without ..."
   into the movement and "to a close-up."; whole, it reads as a shot held on that framing;
 - the velocity rule: a speed inside the movement clause ("slow push in", "The camera slowly
   pushes in") leaves it as the captions' own velocity sentence ("A slow move.", "The camera
-  moves slowly."); without it the speed stays in the movement clause.
+  moves slowly."); without it the speed stays in the movement clause;
+- the start rule: for a pan or a boom, a bare framing or angle ("long shot.", "low angle.")
+  becomes the captions' start phrasing ("It starts on a long shot."); without it the clause reads
+  as a framing held all through, which only a static shot or an orbit has.
 
 ``--setting W@LO,HI[+FRAC,W0]`` samples at that guidance instead of each model's (``1@0,1``:
 the conditional prediction alone, which tells the network's own framing from the guidance's
@@ -96,6 +99,16 @@ PROMPTS = (
         "The camera quickly pans to the left.",
         {"movement": "pan", "direction": "left", "velocity": "fast"},
     ),
+    # a pan or a boom with a bare framing or angle (the start rule)
+    (
+        "The camera pans to the right, long shot.",
+        {"movement": "pan", "direction": "right", "scale_start": "long"},
+    ),
+    ("The camera booms up. Long shot.", {"movement": "boom_up", "scale_start": "long"}),
+    (
+        "The camera pans to the left, low angle.",
+        {"movement": "pan", "direction": "left", "angle": "low"},
+    ),
 )
 #: the rules of text.clauses a row can be cut without: name -> module attribute
 RULES = {
@@ -103,6 +116,7 @@ RULES = {
     "the movement rule": ("_MOVEMENT_HEAD",),
     "the end rule": ("_MOVEMENT_TO",),
     "the velocity rule": ("_VELOCITY_WORD",),
+    "the start rule": ("_BARE_SCALE", "_BARE_ANGLE"),
 }
 
 

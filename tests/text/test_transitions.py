@@ -9,7 +9,13 @@ import pytest
 
 from cinecam.data.synthetic.captions import read_sentence
 from cinecam.errors import InputError
-from cinecam.text.clauses import CLAUSE_MODES, condition_clauses, split_transition, split_velocity
+from cinecam.text.clauses import (
+    CLAUSE_MODES,
+    condition_clauses,
+    split_transition,
+    split_velocity,
+    start_framing,
+)
 
 
 @pytest.mark.parametrize(
@@ -161,6 +167,57 @@ def test_a_speed_inside_the_movement_becomes_the_captions_velocity_sentence(clau
 )
 def test_clauses_without_one_speed_and_a_movement_stay_whole(clause):
     assert split_velocity(clause) == [clause]
+
+
+@pytest.mark.parametrize(
+    "clauses, rewritten",
+    [
+        (["The camera pans to the right.", "long shot."], "It starts on a long shot."),
+        (["The camera booms up.", "Long shot."], "It starts on a long shot."),
+        (["Pan right.", "ECU"], "It starts on an ECU"),
+        (["pan to the left.", "a wide shot."], "It starts on a wide shot."),
+        (["The camera cranes down.", "low angle."], "The camera starts at a low angle."),
+        (["The camera pans left.", "eye level."], "The camera starts at eye level."),
+        (["The camera pans left.", "High-angle shot."], "The camera starts at a high angle."),
+    ],
+)
+def test_a_pan_or_boom_names_its_framing_at_the_start(clauses, rewritten):
+    # the captions' phrasing for the moves whose framing changes (LABEL_FRAMES: "first")
+    assert start_framing(clauses) == [clauses[0], rewritten]
+    assert condition_clauses(clauses, "transitions") == [clauses[0], rewritten]
+    assert condition_clauses(clauses, "sentences") == clauses  # whole-sentence models: as typed
+    label = read_sentence(
+        "scale" if "starts on" in rewritten else "angle", rewritten.rstrip(".") + "."
+    )
+    assert len(label) == 1
+
+
+@pytest.mark.parametrize(
+    "clauses",
+    [
+        ["The camera orbits around him.", "long shot."],  # an orbit holds its framing
+        ["The camera stays still.", "A close-up."],
+        ["The camera pushes in.", "close-up."],
+        ["The camera pans.", "The camera orbits.", "long shot."],  # two movements: not a pan
+        ["The camera pans to the left.", "a close-up of him."],  # more than a framing
+        ["The camera pans to the left.", "It starts on a long shot."],
+        ["A long shot."],
+    ],
+)
+def test_other_framings_stay_as_typed(clauses):
+    assert start_framing(clauses) == clauses
+
+
+def test_no_caption_sequence_is_rewritten_by_the_start_rule(tiny_dataset):
+    from cinecam.data.dataset import load_dataset
+
+    seqs = load_dataset(tiny_dataset).sentences
+    pans = 0
+    for sents in seqs:
+        parts = [p for c in sents for p in split_transition(c)]
+        assert start_framing(parts) == parts, sents
+        pans += any("pan" in c.lower() for c in sents)
+    assert pans > 5
 
 
 def test_an_orbit_from_side_to_side_is_still_two_views():

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import re
 
-from cinecam.data.synthetic.templates import VELOCITY_WORDS
+from cinecam.data.synthetic.templates import ANGLE_START_PHRASES, SCALE_NOUNS, VELOCITY_WORDS
 from cinecam.errors import InputError
 
 # Periods between digits ("1.5 seconds") are not sentence ends.
@@ -238,8 +238,72 @@ def check_clause_mode(mode: str, what: str = "text clause mode") -> str:
     return mode
 
 
+# A user's "The camera pans to the right, long shot.": a pan or a boom changes the framing and the
+# angle as it goes, so the captions name them only at the start ("It starts on a long shot.",
+# "The camera starts at a low angle."; `LABEL_FRAMES` in `data/synthetic/generator.py`). A bare
+# "long shot." is the captions' phrasing of a framing held all through, which only a static shot
+# or an orbit has: `cinecam-60` read a pan with it as an orbit and a boom with it as a push-in
+# (`bench_prompt_cuts.py`, "without the start rule").
+_START_ONLY_MOVEMENT = re.compile(
+    r"\b(?:pan(?:s|ning|ned)?|swivel\w*|boom(?:s|ing|ed)?|cran(?:e|es|ing|ed)|jib\w*)\b",
+    flags=re.IGNORECASE,
+)
+_OTHER_MOVEMENT = re.compile(
+    r"\b(?:orbit\w*|circl\w+|arc(?:s|ing)?|push\w*\s+in|pull\w*\s+(?:out|back)|doll(?:y|ies|ying)|"
+    r"zoom\w*|track\w*|stays?\s+still|static|locks?\s+off)\b",
+    flags=re.IGNORECASE,
+)
+#: framing phrase without its article (lower case) -> the captions' noun phrase
+_SCALE_NP = {np.split(" ", 1)[1].lower(): np for nps in SCALE_NOUNS.values() for np in nps}
+_BARE_SCALE = re.compile(
+    r"^(?:(?:an?|the)\s+)?(?P<np>"
+    + "|".join(re.escape(k) for k in sorted(_SCALE_NP, key=len, reverse=True))
+    + r")(?P<end>[.!?]*)$",
+    flags=re.IGNORECASE,
+)
+_BARE_ANGLE = re.compile(
+    r"^(?:(?:an?|the)\s+)?(?P<a>low|high|eye[\s-]level)(?:[\s-]angle)?(?:\s+shot)?(?P<end>[.!?]*)$",
+    flags=re.IGNORECASE,
+)
+
+
+def start_framing(clauses: list[str]) -> list[str]:
+    """For a pan or a boom, a bare framing or angle clause becomes the captions' start phrasing.
+
+    A prompt whose movement is a pan or a boom (and no other movement) has each clause that is
+    only a framing ("long shot.", "A close-up.", "ECU") or only an angle ("low angle.", "eye
+    level") rewritten as the captions say it for those moves: "It starts on a long shot.", "The
+    camera starts at a low angle.". Other prompts, and other clauses, come back as they are.
+
+    Example:
+        >>> start_framing(["The camera pans to the right.", "long shot."])
+        ['The camera pans to the right.', 'It starts on a long shot.']
+        >>> start_framing(["The camera orbits.", "long shot."])
+        ['The camera orbits.', 'long shot.']
+    """
+    text = " ".join(clauses)
+    if not _START_ONLY_MOVEMENT.search(text) or _OTHER_MOVEMENT.search(text):
+        return list(clauses)
+    out = []
+    for clause in clauses:
+        c = clause.strip()
+        scale, angle = _BARE_SCALE.match(c), _BARE_ANGLE.match(c)
+        if scale:
+            c = f"It starts on {_SCALE_NP[scale.group('np').lower()]}{scale.group('end')}"
+        elif angle:
+            label = (
+                "eye_level"
+                if angle.group("a").lower().startswith("eye")
+                else angle.group("a").lower()
+            )
+            phrase = ANGLE_START_PHRASES[label][0].replace("{cam}", "The camera")
+            c = phrase[:-1] + angle.group("end")
+        out.append(c if c != clause.strip() else clause)
+    return out
+
+
 def condition_clauses(clauses: list[str], mode: str) -> list[str]:
     """The clauses a model of clause ``mode`` (:data:`CLAUSE_MODES`) embeds, one token each."""
     if check_clause_mode(mode) == "sentences":
         return list(clauses)
-    return [part for c in clauses for part in split_transition(c)]
+    return start_framing([part for c in clauses for part in split_transition(c)])
