@@ -120,8 +120,8 @@ def test_text_checks(texts):
 
 _WORDS = st.sampled_from(
     "slow slowly fast quickly gently steady at a relaxed pace push pushes in pull out pan pans "
-    "orbit dolly crane moves closer from to the left right long shot close-up and then , . "
-    "camera The A".split(" ")
+    "orbit dolly crane booms moves closer from to the left right long shot close-up ECU low "
+    "angle eye level and then , . camera The A".split(" ")
 )
 
 
@@ -140,6 +140,10 @@ def test_clause_rules_on_film_words(words):
         moved = split_velocity(clause)
         if len(moved) > 1:
             assert len(moved) == 2 and moved[1].startswith(("A ", "An ", "The camera moves "))
+    if clauses:  # the whole-prompt rules (the start rule) keep one clause per clause
+        parts = [p for c in clauses for p in split_transition(c)]
+        framed = condition_clauses(clauses, "transitions")
+        assert len(framed) == len(parts) and all(c.strip() for c in framed)
 
 
 @pytest.fixture(scope="module")
