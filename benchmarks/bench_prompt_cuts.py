@@ -19,9 +19,10 @@ how a prompt is cut, the prompt is also run cut without that rule ("without ..."
 - the velocity rule: a speed inside the movement clause ("slow push in", "The camera slowly
   pushes in") leaves it as the captions' own velocity sentence ("A slow move.", "The camera
   moves slowly."); without it the speed stays in the movement clause;
-- the start rule: for a pan or a boom, a bare framing or angle ("long shot.", "low angle.")
-  becomes the captions' start phrasing ("It starts on a long shot."); without it the clause reads
-  as a framing held all through, which only a static shot or an orbit has.
+- the start rule: for a pan, a boom or an orbit, a bare framing, angle or view that the move
+  changes ("long shot.", "low angle.", "front view.") becomes the captions' start phrasing ("It
+  starts on a long shot.", "It starts from the front."); without it the clause reads as a
+  property held all through.
 
 ``--setting W@LO,HI[+FRAC,W0]`` samples at that guidance instead of each model's (``1@0,1``:
 the conditional prediction alone, which tells the network's own framing from the guidance's
@@ -109,6 +110,11 @@ PROMPTS = (
         "The camera pans to the left, low angle.",
         {"movement": "pan", "direction": "left", "angle": "low"},
     ),
+    ("The camera orbits around him, front view.", {"movement": "orbit", "view_start": "front"}),
+    (
+        "The camera orbits around him. Shot from behind.",
+        {"movement": "orbit", "view_start": "back"},
+    ),
 )
 #: the rules of text.clauses a row can be cut without: name -> module attribute
 RULES = {
@@ -116,7 +122,7 @@ RULES = {
     "the movement rule": ("_MOVEMENT_HEAD",),
     "the end rule": ("_MOVEMENT_TO",),
     "the velocity rule": ("_VELOCITY_WORD",),
-    "the start rule": ("_BARE_SCALE", "_BARE_ANGLE"),
+    "the start rule": ("_BARE_SCALE", "_BARE_ANGLE", "_BARE_VIEW"),
 }
 
 

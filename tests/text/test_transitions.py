@@ -179,6 +179,11 @@ def test_clauses_without_one_speed_and_a_movement_stay_whole(clause):
         (["The camera cranes down.", "low angle."], "The camera starts at a low angle."),
         (["The camera pans left.", "eye level."], "The camera starts at eye level."),
         (["The camera pans left.", "High-angle shot."], "The camera starts at a high angle."),
+        (["The camera orbits around him.", "front view."], "It starts from the front."),
+        (["The camera circles him.", "Shot from behind."], "It starts from behind."),
+        (["The camera orbits him.", "a left side view"], "It starts from the left side"),
+        (["The camera orbits him.", "Rear right view."], "It starts from the back right."),
+        (["The camera pans left.", "rear view."], "It starts from behind."),
     ],
 )
 def test_a_pan_or_boom_names_its_framing_at_the_start(clauses, rewritten):
@@ -186,10 +191,8 @@ def test_a_pan_or_boom_names_its_framing_at_the_start(clauses, rewritten):
     assert start_framing(clauses) == [clauses[0], rewritten]
     assert condition_clauses(clauses, "transitions") == [clauses[0], rewritten]
     assert condition_clauses(clauses, "sentences") == clauses  # whole-sentence models: as typed
-    label = read_sentence(
-        "scale" if "starts on" in rewritten else "angle", rewritten.rstrip(".") + "."
-    )
-    assert len(label) == 1
+    prop = "scale" if "starts on" in rewritten else "view" if "from" in rewritten else "angle"
+    assert len(read_sentence(prop, rewritten.rstrip(".") + ".")) == 1  # one of the captions
 
 
 @pytest.mark.parametrize(
@@ -202,10 +205,34 @@ def test_a_pan_or_boom_names_its_framing_at_the_start(clauses, rewritten):
         ["The camera pans to the left.", "a close-up of him."],  # more than a framing
         ["The camera pans to the left.", "It starts on a long shot."],
         ["A long shot."],
+        ["The camera orbits him.", "Shot from above."],  # an angle, and an orbit holds it
+        ["The camera orbits him.", "From the front."],  # already the captions' start clause
+        ["The camera booms up.", "front view."],  # a boom holds its view
     ],
 )
 def test_other_framings_stay_as_typed(clauses):
     assert start_framing(clauses) == clauses
+
+
+def test_the_start_rule_follows_the_generators_label_frames():
+    """The properties the rule rewrites per movement are those the captions state at the start."""
+    from cinecam.data.synthetic.generator import LABEL_FRAMES
+    from cinecam.text.clauses import _START_ONLY
+
+    for name, movements in (
+        ("pan", ["pan"]),
+        ("boom", ["boom_up", "boom_down"]),
+        ("orbit", ["orbit"]),
+    ):
+        for m in movements:
+            first = {
+                p
+                for p in ("scale", "angle", "view")
+                if LABEL_FRAMES[m]["angle" if p == "angle" else f"{p}_start"] == "first"
+            }
+            assert set(_START_ONLY[name][1]) == first, m
+    held = [m for m, at in LABEL_FRAMES.items() if all(v in ("all", None) for v in at.values())]
+    assert held == ["static"]  # no rule for a static shot: it holds everything
 
 
 def test_no_caption_sequence_is_rewritten_by_the_start_rule(tiny_dataset):

@@ -20,7 +20,12 @@ from __future__ import annotations
 
 import re
 
-from cinecam.data.synthetic.templates import ANGLE_START_PHRASES, SCALE_NOUNS, VELOCITY_WORDS
+from cinecam.data.synthetic.templates import (
+    ANGLE_START_PHRASES,
+    SCALE_NOUNS,
+    VELOCITY_WORDS,
+    VIEW_WORDS,
+)
 from cinecam.errors import InputError
 
 # Periods between digits ("1.5 seconds") are not sentence ends.
@@ -238,19 +243,26 @@ def check_clause_mode(mode: str, what: str = "text clause mode") -> str:
     return mode
 
 
-# A user's "The camera pans to the right, long shot.": a pan or a boom changes the framing and the
-# angle as it goes, so the captions name them only at the start ("It starts on a long shot.",
-# "The camera starts at a low angle."; `LABEL_FRAMES` in `data/synthetic/generator.py`). A bare
-# "long shot." is the captions' phrasing of a framing held all through, which only a static shot
-# or an orbit has: `cinecam-60` read a pan with it as an orbit and a boom with it as a push-in
-# (`bench_prompt_cuts.py`, "without the start rule").
-_START_ONLY_MOVEMENT = re.compile(
-    r"\b(?:pan(?:s|ning|ned)?|swivel\w*|boom(?:s|ing|ed)?|cran(?:e|es|ing|ed)|jib\w*)\b",
-    flags=re.IGNORECASE,
-)
+# A user's "The camera pans to the right, long shot." or "The camera orbits him, front view.": a
+# move that changes a property names it in the captions only at the start ("It starts on a long
+# shot.", "It starts from the front."; `LABEL_FRAMES` in `data/synthetic/generator.py`: a pan's
+# framing, angle and view, a boom's framing and angle, an orbit's view). A bare "long shot." or
+# "front view." is the captions' phrasing of a property held all through, so `cinecam-60` read a
+# pan with "long shot." as an orbit, a boom with it as a push-in and an orbit with "front view."
+# as a pull-out (`bench_prompt_cuts.py`, "without the start rule").
+#: movement -> its words, and the properties its captions state at the start only
+_START_ONLY = {
+    "pan": (r"pan(?:s|ning|ned)?|swivel\w*", ("scale", "angle", "view")),
+    "boom": (r"boom(?:s|ing|ed)?|cran(?:e|es|ing|ed)|jib\w*", ("scale", "angle")),
+    "orbit": (r"orbit\w*|circl\w+|arc(?:s|ing)?", ("view",)),
+}
+_MOVEMENT_OF = {
+    name: re.compile(rf"\b(?:{words})\b", flags=re.IGNORECASE)
+    for name, (words, _) in _START_ONLY.items()
+}
 _OTHER_MOVEMENT = re.compile(
-    r"\b(?:orbit\w*|circl\w+|arc(?:s|ing)?|push\w*\s+in|pull\w*\s+(?:out|back)|doll(?:y|ies|ying)|"
-    r"zoom\w*|track\w*|stays?\s+still|static|locks?\s+off)\b",
+    r"\b(?:push\w*\s+in|pull\w*\s+(?:out|back)|doll(?:y|ies|ying)|zoom\w*|track\w*|"
+    r"stays?\s+still|static|locks?\s+off)\b",
     flags=re.IGNORECASE,
 )
 #: framing phrase without its article (lower case) -> the captions' noun phrase
@@ -265,41 +277,72 @@ _BARE_ANGLE = re.compile(
     r"^(?:(?:an?|the)\s+)?(?P<a>low|high|eye[\s-]level)(?:[\s-]angle)?(?:\s+shot)?(?P<end>[.!?]*)$",
     flags=re.IGNORECASE,
 )
+#: a view's name as a user writes it ("front", "rear", "front left", "left side") -> label
+_VIEW_LABEL = {"front": "front", "back": "back", "rear": "back"}
+for _side in ("left", "right"):
+    _VIEW_LABEL.update({_side: _side, f"{_side} side": _side, f"{_side} profile": _side})
+    for _end, _label in (("front", "front"), ("back", "back"), ("rear", "back")):
+        _VIEW_LABEL[f"{_side} {_end}"] = _VIEW_LABEL[f"{_end} {_side}"] = f"{_side}_{_label}"
+#: the captions' own view phrases ("from behind", "from the left side", "in left profile", ...)
+_VIEW_FROM = {v for froms, _ in VIEW_WORDS.values() for v in froms}
+# "front view.", "A rear view.", "Left side view", "Shot from behind." (not a bare "From the
+# front.", which is already the captions' start clause)
+_BARE_VIEW = re.compile(
+    r"^(?:(?:an?|the)\s+)?(?P<name>"
+    + "|".join(re.escape(k) for k in sorted(_VIEW_LABEL, key=len, reverse=True))
+    + r")[\s-]+view(?P<end>[.!?]*)$"
+    r"|^(?:shot|seen|viewed|filmed)\s+(?P<vf>"
+    + "|".join(re.escape(v) for v in sorted(_VIEW_FROM, key=len, reverse=True))
+    + r")(?P<end2>[.!?]*)$",
+    flags=re.IGNORECASE,
+)
+
+
+def _start_phrase(clause: str, props: tuple[str, ...]) -> str:
+    """``clause`` in the captions' start phrasing if it is only a framing, an angle or a view
+    (among ``props``); else ``clause``."""
+    c = clause.strip()
+    m = _BARE_SCALE.match(c) if "scale" in props else None
+    if m:
+        return f"It starts on {_SCALE_NP[m.group('np').lower()]}{m.group('end')}"
+    m = _BARE_ANGLE.match(c) if "angle" in props else None
+    if m:
+        word = m.group("a").lower()
+        label = "eye_level" if word.startswith("eye") else word
+        return ANGLE_START_PHRASES[label][0].replace("{cam}", "The camera")[:-1] + m.group("end")
+    m = _BARE_VIEW.match(c) if "view" in props else None
+    if m and m.group("name"):
+        label = _VIEW_LABEL[" ".join(m.group("name").lower().split())]
+        return f"It starts {VIEW_WORDS[label][0][0]}{m.group('end')}"
+    if m:
+        return f"It starts {m.group('vf')}{m.group('end2')}"
+    return clause
 
 
 def start_framing(clauses: list[str]) -> list[str]:
-    """For a pan or a boom, a bare framing or angle clause becomes the captions' start phrasing.
+    """For a pan, a boom or an orbit, a bare framing, angle or view becomes a start phrasing.
 
-    A prompt whose movement is a pan or a boom (and no other movement) has each clause that is
-    only a framing ("long shot.", "A close-up.", "ECU") or only an angle ("low angle.", "eye
-    level") rewritten as the captions say it for those moves: "It starts on a long shot.", "The
-    camera starts at a low angle.". Other prompts, and other clauses, come back as they are.
+    A prompt with one movement among a pan, a boom and an orbit (and no other movement) has each
+    clause that is only a property its captions state at the start (a pan's framing, angle and
+    view, a boom's framing and angle, an orbit's view: "long shot.", "ECU", "low angle.", "front
+    view.", "Shot from behind.") rewritten the captions' way: "It starts on a long shot.", "The
+    camera starts at a low angle.", "It starts from the front.". Other prompts, and other
+    clauses, come back as they are.
 
     Example:
         >>> start_framing(["The camera pans to the right.", "long shot."])
         ['The camera pans to the right.', 'It starts on a long shot.']
-        >>> start_framing(["The camera orbits.", "long shot."])
-        ['The camera orbits.', 'long shot.']
+        >>> start_framing(["The camera orbits him.", "front view."])
+        ['The camera orbits him.', 'It starts from the front.']
+        >>> start_framing(["The camera orbits him.", "long shot."])
+        ['The camera orbits him.', 'long shot.']
     """
     text = " ".join(clauses)
-    if not _START_ONLY_MOVEMENT.search(text) or _OTHER_MOVEMENT.search(text):
+    moves = [name for name, words in _MOVEMENT_OF.items() if words.search(text)]
+    if len(moves) != 1 or _OTHER_MOVEMENT.search(text):
         return list(clauses)
-    out = []
-    for clause in clauses:
-        c = clause.strip()
-        scale, angle = _BARE_SCALE.match(c), _BARE_ANGLE.match(c)
-        if scale:
-            c = f"It starts on {_SCALE_NP[scale.group('np').lower()]}{scale.group('end')}"
-        elif angle:
-            label = (
-                "eye_level"
-                if angle.group("a").lower().startswith("eye")
-                else angle.group("a").lower()
-            )
-            phrase = ANGLE_START_PHRASES[label][0].replace("{cam}", "The camera")
-            c = phrase[:-1] + angle.group("end")
-        out.append(c if c != clause.strip() else clause)
-    return out
+    props = _START_ONLY[moves[0]][1]
+    return [_start_phrase(c, props) for c in clauses]
 
 
 def condition_clauses(clauses: list[str], mode: str) -> list[str]:
