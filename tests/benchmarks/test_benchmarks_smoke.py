@@ -19,6 +19,7 @@ if str(ROOT) not in sys.path:  # `benchmarks` lives beside `src`, not in the pac
 
 from benchmarks import (  # noqa: E402
     bench_attribute_steps,
+    bench_clause_rules,
     bench_end_pose,
     bench_exposure_bias,
     bench_guidance_interval,
@@ -337,6 +338,19 @@ def test_stop_end_correlation_tells_a_rate_from_an_aim():
     aim = np.stack([push(s, e) for s, e in zip(stops, (0.25, 0.26, 0.26, 0.25))])
     assert abs(bench_end_pose.stop_end_correlation(aim)) < 0.2
     assert np.isnan(bench_end_pose.stop_end_correlation(np.stack([push(40, 0.25)] * 3)))
+
+
+def test_bench_clause_rules_counts_what_the_rules_touch(tmp_path, tiny_dataset):
+    out = tmp_path / "rules.json"
+    assert bench_clause_rules.main(["--data", str(tiny_dataset), "--out", str(out)]) == 0
+    r = _read(out)["datasets"][str(tiny_dataset)]
+    assert r["sequences"] > 0 and r["distinct_sentences"] > 0
+    assert r["velocity_rule_cuts"] == 0 and r["start_rule_rewrites"] == 0  # captions untouched
+    # a user's wording is counted: one cut sentence, one rewritten sequence
+    user = [["slow push in."], ["The camera pans to the right.", "long shot."]]
+    counts = bench_clause_rules.rule_counts(user)
+    assert (counts["velocity_rule_cuts"], counts["start_rule_rewrites"]) == (1, 1)
+    assert counts["velocity_rule_examples"] == ["slow push in."]
 
 
 def test_bench_prompt_cuts_smoke(tmp_path, tiny_run):
