@@ -230,7 +230,7 @@ def test_the_start_rule_follows_the_generators_label_frames():
                 for p in ("scale", "angle", "view")
                 if LABEL_FRAMES[m]["angle" if p == "angle" else f"{p}_start"] == "first"
             }
-            assert set(_START_ONLY[name][1]) == first, m
+            assert set(_START_ONLY[name]) == first, m
     held = [m for m, at in LABEL_FRAMES.items() if all(v in ("all", None) for v in at.values())]
     assert held == ["static"]  # no rule for a static shot: it holds everything
 
@@ -342,3 +342,46 @@ def test_training_and_generation_use_the_cut(
         cli_main([*argv[:-1], str(tmp_path / "bad"), "--text-clauses", "words"])
     assert exc.value.code == 2 and not (tmp_path / "bad").exists()
     assert "invalid choice: 'words'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "clause, parts",
+    [
+        # every rule reads the one table of movement words (MOVEMENT_WORDS), so a word's other
+        # forms are cut like its present tense
+        (
+            "The camera pushed in from a long shot to a close-up.",
+            ["The camera pushed in.", "From a long shot.", "to a close-up."],
+        ),
+        (
+            "The camera swivels from a long shot to a close-up.",
+            ["The camera swivels.", "From a long shot.", "to a close-up."],
+        ),
+        (
+            "The camera arcs around him from the front to the back.",
+            ["The camera arcs around him.", "From the front.", "to the back."],
+        ),
+        ("The camera tracks back to a close-up.", ["The camera tracks back.", "to a close-up."]),
+        ("The camera fast panned to the left.", ["The camera panned to the left.", "A fast move."]),
+        (
+            "The camera slowly dollied in to a close-up.",
+            ["The camera dollied in.", "to a close-up.", "The camera moves slowly."],
+        ),
+    ],
+)
+def test_every_form_of_a_movement_word_is_cut_alike(clause, parts):
+    assert split_transition(clause) == parts
+
+
+def test_the_start_rule_takes_the_movement_table_words():
+    assert start_framing(["The camera panned right.", "long shot."]) == [
+        "The camera panned right.",
+        "It starts on a long shot.",
+    ]
+    assert start_framing(["The camera jibs up.", "low angle."]) == [
+        "The camera jibs up.",
+        "The camera starts at a low angle.",
+    ]
+    # a second movement from the table (a track) leaves the prompt as typed
+    clauses = ["The camera pans right and tracks him.", "long shot."]
+    assert start_framing(clauses) == clauses

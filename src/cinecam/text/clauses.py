@@ -58,12 +58,39 @@ _SHOT_TO = re.compile(
     flags=re.IGNORECASE,
 )
 _TERMINAL = re.compile(r"[.!?]+$")
+#: A user's movement words, the one vocabulary of every rule below: a name -> the word's forms,
+#: as regex alternatives without groups. Each rule names the words it is about
+#: (:func:`_movement_words`), and the rules differ on purpose: "moves away from him" names what it
+#: leaves, not a start framing, so "move in" is not a movement head; "tracks him" is a movement
+#: (the start rule must not take it for a pan's lone move) but it names no way to cut.
+MOVEMENT_WORDS = {
+    "push in": r"push(?:es|ing|ed)?\s+in",
+    "pull out": r"pull(?:s|ing|ed)?\s+(?:out|back)",
+    "dolly": r"doll(?:y|ies|ying|ied)",
+    "track in": r"track(?:s|ing|ed)?\s+(?:in|out|back)",
+    "track": r"track\w*",
+    "zoom": r"zoom(?:s|ing|ed)?",
+    "move in": r"mov(?:e|es|ing|ed)\s+(?:in|out|closer|away|back)",
+    "move up": r"mov(?:e|es|ing|ed)\s+(?:up|down|around)",
+    "pan": r"pan(?:s|ning|ned)?|swivel(?:s|s?ing|led|ed)?",
+    "boom": r"boom(?:s|ing|ed)?|cran(?:e|es|ing|ed)|jib(?:s|bing|bed)?",
+    "rise": r"ris(?:e|es|ing)|lower(?:s|ing)?",
+    "orbit": r"orbit(?:s|ing|ed)?|circl(?:e|es|ing|ed)|arc(?:s|ing|ed)?",
+    "still": r"stays?\s+still|static|locks?\s+off",
+}
+
+
+def _movement_words(*names: str) -> str:
+    """One regex group matching any form of the named :data:`MOVEMENT_WORDS`."""
+    return "(?:" + "|".join(MOVEMENT_WORDS[n] for n in names) + ")"
+
+
 # A user's "The camera pushes in from a long shot": a movement and a start framing in one
 # clause. The captions never say both in one sentence, so the movement becomes its own clause.
 _MOVEMENT_HEAD = re.compile(
-    r"^(?P<m>.*\b(?:push(?:es|ing)?\s+in|pull(?:s|ing)?\s+(?:out|back)|dolly|dollies|"
-    r"dollying|orbit(?:s|ing)?|circl(?:e|es|ing)|pan(?:s|ning)?|boom(?:s|ing)?|cran(?:e|es|ing)|"
-    r"track(?:s|ing)?\s+(?:in|out)|zoom(?:s|ing)?)\b[\w\s-]*?)\s+(?P<f>from\s+\S.*)$",
+    r"^(?P<m>.*\b"
+    + _movement_words("push in", "pull out", "dolly", "orbit", "pan", "boom", "track in", "zoom")
+    + r"\b[\w\s-]*?)\s+(?P<f>from\s+\S.*)$",
     flags=re.IGNORECASE,
 )
 
@@ -71,9 +98,9 @@ _MOVEMENT_HEAD = re.compile(
 # clause, with no start. Whole, the model read it as a shot held on that framing (a push-in "to a
 # close-up" started on one); the captions say the end in a clause of its own ("to a close-up.").
 _MOVEMENT_TO = re.compile(
-    r"^(?P<m>.*\b(?:push(?:es|ing)?\s+in|pull(?:s|ing)?\s+(?:out|back)|dolly|dollies|"
-    r"dollying|track(?:s|ing)?\s+(?:in|out)|zoom(?:s|ing)?(?:\s+(?:in|out))?|"
-    r"mov(?:e|es|ing)\s+(?:in|out|closer|away|back))\b[\w\s-]*?)\s+(?:in)?to\s+"
+    r"^(?P<m>.*\b"
+    + _movement_words("push in", "pull out", "dolly", "track in", "zoom", "move in")
+    + r"\b[\w\s-]*?)\s+(?:in)?to\s+"
     r"(?P<b>(?:an?|the)\s+[\w\s-]*?\b(?:shot|close-?up|closeup|ECU|MCU|CU|ELS|LS|MS|wide))$",
     flags=re.IGNORECASE,
 )
@@ -83,7 +110,7 @@ _MOVEMENT_TO = re.compile(
 # the view turns (the captions' "It pans to the right."), not a start and an end view; without
 # this rule _FROM_TO would cut it into "From left." / "to right.", which the model reads as views.
 _PAN_FROM_TO = re.compile(
-    r"^(?P<m>.*?\b(?:pan(?:s|ning|ned)?|swivel(?:s|s?ing|led|ed)?|whip(?:s|ping|ped)?)\b.*?)"
+    r"^(?P<m>.*?\b(?:" + MOVEMENT_WORDS["pan"] + r"|whip(?:s|ping|ped)?)\b.*?)"
     r"\s+(?:from\s+)?(?:the\s+)?(?P<a>left|right)(?:\s+side)?\s+(?:over\s+)?to\s+(?:the\s+)?"
     r"(?P<b>left|right)(?:\s+side)?\b(?P<rest>.*)$",
     flags=re.IGNORECASE,
@@ -109,13 +136,9 @@ _VELOCITY_WORD = re.compile(
     flags=re.IGNORECASE,
 )
 # The movement a clause must still name once the velocity word is gone ("The camera moves
-# slowly." names none and stays whole).
+# slowly." names none and stays whole): any but a bare "track" and a still camera.
 _MOVEMENT_WORD = re.compile(
-    r"\b(?:push(?:es|ing)?\s+in|pull(?:s|ing)?\s+(?:out|back)|dolly|dollies|dollying|"
-    r"orbit(?:s|ing)?|circl(?:e|es|ing)|arc(?:s|ing)?|pan(?:s|ning)?|swivel(?:s|s?ing)?|"
-    r"boom(?:s|ing)?|cran(?:e|es|ing)|jib(?:s|bing)?|ris(?:e|es|ing)|lower(?:s|ing)?|"
-    r"track(?:s|ing)?\s+(?:in|out|back)|zoom(?:s|ing)?|"
-    r"mov(?:e|es|ing)\s+(?:in|out|closer|away|back|up|down|around))\b",
+    r"\b" + _movement_words(*(n for n in MOVEMENT_WORDS if n not in ("track", "still"))) + r"\b",
     flags=re.IGNORECASE,
 )
 
@@ -250,19 +273,13 @@ def check_clause_mode(mode: str, what: str = "text clause mode") -> str:
 # "front view." is the captions' phrasing of a property held all through, so `cinecam-60` read a
 # pan with "long shot." as an orbit, a boom with it as a push-in and an orbit with "front view."
 # as a pull-out (`bench_prompt_cuts.py`, "without the start rule").
-#: movement -> its words, and the properties its captions state at the start only
-_START_ONLY = {
-    "pan": (r"pan(?:s|ning|ned)?|swivel\w*", ("scale", "angle", "view")),
-    "boom": (r"boom(?:s|ing|ed)?|cran(?:e|es|ing|ed)|jib\w*", ("scale", "angle")),
-    "orbit": (r"orbit\w*|circl\w+|arc(?:s|ing)?", ("view",)),
-}
+#: movement (its words: :data:`MOVEMENT_WORDS`) -> the properties its captions state at the start only
+_START_ONLY = {"pan": ("scale", "angle", "view"), "boom": ("scale", "angle"), "orbit": ("view",)}
 _MOVEMENT_OF = {
-    name: re.compile(rf"\b(?:{words})\b", flags=re.IGNORECASE)
-    for name, (words, _) in _START_ONLY.items()
+    name: re.compile(rf"\b{_movement_words(name)}\b", flags=re.IGNORECASE) for name in _START_ONLY
 }
 _OTHER_MOVEMENT = re.compile(
-    r"\b(?:push\w*\s+in|pull\w*\s+(?:out|back)|doll(?:y|ies|ying)|zoom\w*|track\w*|"
-    r"stays?\s+still|static|locks?\s+off)\b",
+    rf"\b{_movement_words('push in', 'pull out', 'dolly', 'zoom', 'track', 'still')}\b",
     flags=re.IGNORECASE,
 )
 #: framing phrase without its article (lower case) -> the captions' noun phrase
@@ -341,7 +358,7 @@ def start_framing(clauses: list[str]) -> list[str]:
     moves = [name for name, words in _MOVEMENT_OF.items() if words.search(text)]
     if len(moves) != 1 or _OTHER_MOVEMENT.search(text):
         return list(clauses)
-    props = _START_ONLY[moves[0]][1]
+    props = _START_ONLY[moves[0]]
     return [_start_phrase(c, props) for c in clauses]
 
 
