@@ -353,6 +353,28 @@ def test_bench_clause_rules_counts_what_the_rules_touch(tmp_path, tiny_dataset):
     assert counts["velocity_rule_examples"] == ["slow push in."]
 
 
+def test_bench_clause_rules_snapshot_finds_a_changed_rule(tmp_path, tiny_dataset, monkeypatch):
+    import re
+
+    import cinecam.text.clauses as C
+
+    snap, out = tmp_path / "before.json", tmp_path / "rules.json"
+    argv = ["--data", str(tiny_dataset), "--out", str(out)]
+    assert bench_clause_rules.main([*argv, "--snapshot", str(snap)]) == 0
+    assert "pushes in" in " ".join(bench_clause_rules.repository_prompts())  # the README's prompt
+    assert bench_clause_rules.main([*argv, "--against", str(snap)]) == 0
+    same = _read(out)["against"]
+    assert same["captions"][str(tiny_dataset)]["changed"] == 0
+    assert same["prompts"]["changed"] == 0 and same["prompts"]["compared"] > 100
+    # the movement head switched off: users' "pushes in from a long shot" is cut otherwise
+    monkeypatch.setattr(C, "_MOVEMENT_HEAD", re.compile(r"(?!)"))
+    assert bench_clause_rules.main([*argv, "--against", str(snap)]) == 0
+    changed = _read(out)["against"]["prompts"]
+    assert changed["changed"] > 0
+    prompt, before, after = changed["examples"][0]
+    assert before != after
+
+
 def test_bench_prompt_cuts_smoke(tmp_path, tiny_run):
     out = tmp_path / "cuts.json"
     argv = ["--models", str(tiny_run), "--k", "2", "--steps", "2", "--threads", "1"]
