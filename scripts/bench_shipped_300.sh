@@ -9,8 +9,10 @@
 # keeps) is re-measured under its own name where the entry "cinecam-300" is overwritten
 # (exposure_bias.json). PUSH_OLDER lists the earlier stages' checkpoints that push_in_start.json
 # compares; ORBIT_OLDER, when given, those of orbit_views-300.json and text_at_noise.json
-# (which are rerun only then, and must repeat every row the docs quote). The held-out set is
-# made first (seed 12345).
+# (which are rerun only then, and must repeat every row the docs quote); PUSH_OUT names
+# push_in_start's output (default push_in_start: .json and .log under benchmarks/results), for
+# a machine that lacks the earlier stages the file compares. The held-out set is made first
+# (seed 12345).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -36,7 +38,8 @@ python benchmarks/bench_pan_paths.py --model cinecam-300 --data data/eval300 --n
 python benchmarks/bench_movement_prompts.py --models cinecam-60 cinecam-300 --threads 2 | tee $R/movement_prompts.log
 python benchmarks/bench_prompt_cuts.py --threads 2 | tee $R/prompt_cuts.log
 python benchmarks/bench_seams.py --models cinecam-300 cinecam-60 --n 200 --threads 2 | tee $R/seams.log
-python benchmarks/bench_push_in_start.py --models cinecam-300 "${PUSH[@]}" | tee $R/push_in_start.log
+python benchmarks/bench_push_in_start.py --models cinecam-300 "${PUSH[@]}" \
+  --out "$R/${PUSH_OUT:-push_in_start}.json" | tee "$R/${PUSH_OUT:-push_in_start}.log"
 if [ -n "${PREV_N:-}" ]; then
   python benchmarks/bench_exposure_bias.py --model "runs/cinecam-300-stage$PREV_N.safetensors" \
     --key "cinecam-300 stage $PREV_N" \

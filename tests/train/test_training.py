@@ -338,6 +338,22 @@ def test_ship_model_average_ships_the_mean_of_two_stages_with_their_shared_chain
     assert not list(assets.glob("tiny-bad*"))
     with pytest.raises(InputError, match="denoiser config differs"):
         average_checkpoints([a, wide / "checkpoint.safetensors"])
+    # text statistics of the same data embedded on another CPU (float32 rounding) are one
+    # model's; statistics of other data are refused
+    from cinecam.train.checkpoint import save_checkpoint
+
+    for shift, accepted in ((4e-8, True), (1e-3, False)):
+        other = load_checkpoint(b)
+        other.text_mean = other.text_mean + shift
+        moved = save_checkpoint(other, tmp_path / f"moved-{shift}.safetensors")
+        if accepted:
+            mean = average_checkpoints([a, moved]).model
+            for k in wa:
+                half = ((wa[k].double() + wb[k].double()) / 2).to(wa[k].dtype)
+                torch.testing.assert_close(mean[k], half)
+        else:
+            with pytest.raises(InputError, match="text statistics differ"):
+                average_checkpoints([a, moved])
     # the same network with another text front end (the change cut) reads its tokens otherwise
     cut = dataclasses.replace(cfg.replace_train(steps=1), text_clauses="transitions")
     data_cut = prepare_data(tiny_dataset, cut, cache=embedding_cache)

@@ -210,7 +210,8 @@ def average_checkpoints(paths, weights=None) -> Checkpoint:
     Args:
         paths: two or more checkpoint files (run checkpoints or shipped models) of the same
             network (denoiser and diffusion config), text front end (``text_clauses``), text
-            encoder, normaliser and text statistics; anything else is refused.
+            encoder, normaliser and text statistics (to float32 rounding: 1e-6); anything else
+            is refused.
         weights: one positive number per path, normalised to sum 1 (default: equal).
 
     Returns:
@@ -246,9 +247,11 @@ def average_checkpoints(paths, weights=None) -> Checkpoint:
             raise InputError(
                 f"{path}: text encoder {ckpt.text_encoder_id!r}, not {first.text_encoder_id!r}"
             )
-        same_stats = torch.equal(ckpt.text_mean, first.text_mean) and torch.equal(
-            ckpt.text_std, first.text_std
-        )
+        # the same data embedded on another CPU differs in float32 rounding (up to 4e-8 between
+        # the Intel Xeon and the AMD EPYC for cinecam-300's stages); other data by far more
+        same_stats = torch.allclose(
+            ckpt.text_mean, first.text_mean, rtol=1e-5, atol=1e-6
+        ) and torch.allclose(ckpt.text_std, first.text_std, rtol=1e-5, atol=1e-6)
         if ckpt.normaliser != first.normaliser or not same_stats:
             raise InputError(
                 f"{path}: its normaliser or text statistics differ from {paths[0]}'s "
