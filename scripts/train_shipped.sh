@@ -34,7 +34,8 @@
 # twenty-first (STAGE=start300m: stage 19's recipe again; tried) from the stage-20 run, and a
 # twenty-second (STAGE=start300n: the same for longer, with a weak path-shape loss on the pans;
 # tried) from the stage-21 one, and a twenty-third (STAGE=average300, shipped: no training, the
-# weight average of stages 19 and 21).
+# weight average of stages 19 and 21), and a twenty-fourth (STAGE=long300b, shipped: stage 19's
+# recipe for 6,000 steps) from the stage-23 one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -284,6 +285,16 @@ case "${STAGE:-}" in
     from_git cinecam-300-stage21.safetensors 05c9a89
     finetune "cpu300-panpath${PATHW:-5}-long" runs/cinecam-300-stage21.safetensors "${C300[@]}" "${START16[@]}" \
       --steps "${STEPS300N:-3000}" --lr 1e-4 --seed 21 --path-weight "${PATHW:-5}" --path-only movement=pan \
+      --oversample "movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES},${LONGPHRASES},movement=pan&scale_start=extreme_long:4" \
+      "${T[@]}" ;;
+  long300b)
+    # stage 24 of cinecam-300 (shipped) from the shipped stage 23: its loss was
+    # still falling through the long stages, and every stage since 14 ran 1,500 to 3,000
+    # steps. Stage 19's recipe (without a path-shape loss) for STEPS300P (6,000) steps at peak
+    # lr 1e-4, seed 24, into runs/cpu300-long2
+    keep_shipped cinecam-300-stage23.safetensors 81200
+    finetune cpu300-long2 runs/cinecam-300-stage23.safetensors "${C300[@]}" "${START16[@]}" \
+      --steps "${STEPS300P:-6000}" --lr 1e-4 --seed 24 \
       --oversample "movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES},${LONGPHRASES},movement=pan&scale_start=extreme_long:4" \
       "${T[@]}" ;;
   average300)
