@@ -124,7 +124,23 @@ def snapshot_changes(before: dict, after: dict) -> dict:
     return out
 
 
+def read_snapshot(path: str) -> dict:
+    """A ``--snapshot`` file as written; else InputError (missing, unreadable, another file)."""
+    from cinecam.errors import InputError
+
+    try:
+        snap = json.loads(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError(f"{path}: snapshot not found (write one with --snapshot)") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise InputError(f"{path}: cannot read the snapshot ({exc})") from None
+    if not isinstance(snap, dict) or not {"captions", "prompts"} <= set(snap):
+        raise InputError(f"{path}: not a --snapshot file (no 'captions' and 'prompts')")
+    return snap
+
+
 def main(argv: list[str] | None = None) -> int:
+    from cinecam.atomic import atomic_write_text
     from cinecam.data.dataset import load_dataset
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -133,6 +149,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--snapshot", metavar="FILE", help="write every caption's and prompt's clauses")
     ap.add_argument("--against", metavar="FILE", help="count what is cut unlike a --snapshot FILE")
     args = ap.parse_args(argv)
+    before = read_snapshot(args.against) if args.against else None  # before the long work
     result = header("clause rules on the captions", argv if argv is not None else sys.argv[1:])
     result["datasets"] = {}
     sentences = {path: load_dataset(path).sentences for path in args.data}
@@ -147,7 +164,6 @@ def main(argv: list[str] | None = None) -> int:
     if args.snapshot or args.against:
         snap = clause_snapshot(sentences, repository_prompts())
         if args.against:
-            before = json.loads(Path(args.against).read_text(encoding="utf-8"))
             result["against"] = snapshot_changes(before, snap)
             for name, c in result["against"]["captions"].items():
                 print(
@@ -160,7 +176,7 @@ def main(argv: list[str] | None = None) -> int:
             for p, a, b in c["examples"]:
                 print(f"  {p!r}: {a} -> {b}")
         if args.snapshot:
-            Path(args.snapshot).write_text(json.dumps(snap), encoding="utf-8")
+            atomic_write_text(args.snapshot, json.dumps(snap))
             print(f"wrote the snapshot {args.snapshot}")
     write_result(args.out, result)
     print(f"wrote {args.out}")

@@ -353,7 +353,9 @@ def test_bench_clause_rules_counts_what_the_rules_touch(tmp_path, tiny_dataset):
     assert counts["velocity_rule_examples"] == ["slow push in."]
 
 
-def test_bench_clause_rules_snapshot_finds_a_changed_rule(tmp_path, tiny_dataset, monkeypatch):
+def test_bench_clause_rules_snapshot_finds_a_changed_rule(
+    tmp_path, tiny_dataset, monkeypatch, capsys
+):
     import re
 
     import cinecam.text.clauses as C
@@ -373,6 +375,17 @@ def test_bench_clause_rules_snapshot_finds_a_changed_rule(tmp_path, tiny_dataset
     assert changed["changed"] > 0
     prompt, before, after = changed["examples"][0]
     assert before != after
+    # a missing or foreign snapshot: one line, exit 2, read before any work (no result written)
+    from benchmarks.common import run_cli
+
+    out.unlink()
+    (tmp_path / "other.json").write_text('{"a": 1}')
+    capsys.readouterr()
+    for bad in (tmp_path / "missing.json", tmp_path / "other.json"):
+        assert run_cli(bench_clause_rules.main, [*argv, "--against", str(bad)]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and str(bad) in err, err
+    assert not out.exists()
 
 
 def test_bench_prompt_cuts_smoke(tmp_path, tiny_run):
