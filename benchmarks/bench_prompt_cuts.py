@@ -19,6 +19,8 @@ how a prompt is cut, the prompt is also run cut without that rule ("without ..."
 - the velocity rule: a speed inside the movement clause ("slow push in", "The camera slowly
   pushes in") leaves it as the captions' own velocity sentence ("A slow move.", "The camera
   moves slowly."); without it the speed stays in the movement clause;
+- the bare speed rule: a speed as a clause of its own ("..., slowly.", "Fast.") becomes that
+  sentence too; without it the bare word is embedded as typed;
 - the start rule: for a pan, a boom or an orbit, a bare framing, angle or view that the move
   changes ("long shot.", "low angle.", "front view.") becomes the captions' start phrasing ("It
   starts on a long shot.", "It starts from the front."); without it the clause reads as a
@@ -26,7 +28,8 @@ how a prompt is cut, the prompt is also run cut without that rule ("without ..."
 
 ``--setting W@LO,HI[+FRAC,W0]`` samples at that guidance instead of each model's (``1@0,1``:
 the conditional prediction alone, which tells the network's own framing from the guidance's
-push past it). Writes benchmarks/results/prompt_cuts.json.
+push past it). ``--match TEXT...`` runs only the prompts that hold one of the texts, each from
+its own seed, so its rows are those of a full run. Writes benchmarks/results/prompt_cuts.json.
 """
 
 from __future__ import annotations
@@ -115,12 +118,28 @@ PROMPTS = (
         "The camera orbits around him. Shot from behind.",
         {"movement": "orbit", "view_start": "back"},
     ),
+    # a speed as a clause of its own (the bare speed rule)
+    (
+        "The camera pushes in to a close-up, slowly.",
+        {"movement": "push_in", "scale_end": "close_up", "velocity": "slow"},
+    ),
+    (
+        "The camera pans to the left. Fast.",
+        {"movement": "pan", "direction": "left", "velocity": "fast"},
+    ),
+    (
+        "The camera pulls out to a long shot, nice and slow.",
+        {"movement": "pull_out", "scale_end": "long", "velocity": "slow"},
+    ),
 )
 #: the rules of text.clauses a row can be cut without: name -> module attribute
 RULES = {
     "the pan rule": ("_PAN_FROM_TO",),
     "the movement rule": ("_MOVEMENT_HEAD",),
     "the end rule": ("_MOVEMENT_TO",),
+    # before the velocity rule, whose switch turns the bare speed rule off too: a prompt both
+    # change the same way runs once, as "without the bare speed rule"
+    "the bare speed rule": ("_BARE_VELOCITY_REST",),
     "the velocity rule": ("_VELOCITY_WORD",),
     "the start rule": ("_BARE_SCALE", "_BARE_ANGLE", "_BARE_VIEW"),
 }
@@ -191,6 +210,12 @@ def main(argv: list[str] | None = None) -> int:
         default="default",
         help="default (each model's guidance) or W@LO,HI[+FRAC,W0], e.g. 1@0,1: no guidance",
     )
+    ap.add_argument(
+        "--match",
+        nargs="+",
+        metavar="TEXT",
+        help="only the prompts that contain one of the TEXTs (each keeps its seed)",
+    )
     ap.add_argument("--out", default="benchmarks/results/prompt_cuts.json")
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
@@ -202,11 +227,13 @@ def main(argv: list[str] | None = None) -> int:
         sampling = parse_setting(args.setting, pipe)
         rows = []
         for j, (prompt, labels) in enumerate(PROMPTS):
+            if args.match and not any(text in prompt for text in args.match):
+                continue
             clauses = pipe.prompt_clauses(prompt)
             variants = [("", clauses)]
             for rule in RULES:
                 other = clauses_without(pipe, prompt, rule)
-                if other != clauses:
+                if all(other != cut for _, cut in variants):
                     variants.append((f" (without {rule})", other))
             for tag, cut in variants:
                 r = score(pipe, clf, cut, labels, args.k, args.steps, seed=j, sampling=sampling)

@@ -35,7 +35,8 @@
 # twenty-second (STAGE=start300n: the same for longer, with a weak path-shape loss on the pans;
 # tried) from the stage-21 one, and a twenty-third (STAGE=average300, shipped: no training, the
 # weight average of stages 19 and 21), and a twenty-fourth (STAGE=long300b, shipped: stage 19's
-# recipe for 6,000 steps) from the stage-23 one.
+# recipe for 6,000 steps) from the stage-23 one, and a twenty-sixth (STAGE=end300: the same with
+# cinecam-60's end weight) from the stage-24 one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -295,6 +296,16 @@ case "${STAGE:-}" in
     keep_shipped cinecam-300-stage23.safetensors 81200
     finetune cpu300-long2 runs/cinecam-300-stage23.safetensors "${C300[@]}" "${START16[@]}" \
       --steps "${STEPS300P:-6000}" --lr 1e-4 --seed 24 \
+      --oversample "movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES},${LONGPHRASES},movement=pan&scale_start=extreme_long:4" \
+      "${T[@]}" ;;
+  end300)
+    # stage 26 of cinecam-300 (tried) from the shipped stage 24: its push-ins "to a close-up"
+    # end past the close-up (prompt_cuts.json), the weakness that cinecam-60 stage 6's end
+    # weight narrowed (STAGE=end60). Stage 24's recipe with --end-weight 24 for STEPS300E (5,000)
+    # steps at peak lr 1e-4, seed 26, into runs/cpu300-end
+    keep_shipped cinecam-300-stage24.safetensors 87200
+    finetune cpu300-end runs/cinecam-300-stage24.safetensors "${C300[@]}" "${START16[@]}" \
+      --end-weight "${ENDW:-24}" --steps "${STEPS300E:-5000}" --lr 1e-4 --seed 26 \
       --oversample "movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES},${LONGPHRASES},movement=pan&scale_start=extreme_long:4" \
       "${T[@]}" ;;
   average300)

@@ -406,6 +406,13 @@ def test_bench_prompt_cuts_smoke(tmp_path, tiny_run):
     # another guidance setting (here none: the conditional alone) is recorded with the result
     assert bench_prompt_cuts.main([*argv, "--setting", "1@0,1", "--out", str(out)]) == 0
     assert _read(out)["setting"] == "1@0,1"
+    # --match: only the prompts that hold the text, each with its own seed (its row as before)
+    rows = {row["prompt"]: row for row in r["rows"]}
+    assert bench_prompt_cuts.main([*argv, "--match", "Fast.", "--out", str(out)]) == 0
+    (only,) = _read(out)["models"][str(tiny_run)]["rows"]
+    assert only["prompt"] == "The camera pans to the left. Fast."
+    assert only["direction"] == rows[only["prompt"]]["direction"]
+    assert only["movements"] == rows[only["prompt"]]["movements"]
     from cinecam.errors import InputError
 
     with pytest.raises(InputError, match="--setting"):
@@ -443,6 +450,10 @@ def test_prompt_cuts_without_a_rule_is_the_cut_before_it():
     end = "The camera pushes in to a close-up."
     assert front.prompt_clauses(end) == ["The camera pushes in.", "to a close-up."]
     assert bench_prompt_cuts.clauses_without(front, end, "the end rule") == [end]
+    bare = "The camera pushes in to a close-up, slowly."
+    assert front.prompt_clauses(bare)[-1] == "The camera moves slowly."
+    without = bench_prompt_cuts.clauses_without(front, bare, "the bare speed rule")
+    assert without == ["The camera pushes in.", "to a close-up.", "slowly."]
 
 
 def test_bench_attribute_steps_scores_every_setting(tmp_path, tiny_run, tiny_dataset):

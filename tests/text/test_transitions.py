@@ -12,6 +12,7 @@ from cinecam.errors import InputError
 from cinecam.text.clauses import (
     CLAUSE_MODES,
     condition_clauses,
+    split_clauses,
     split_transition,
     split_velocity,
     start_framing,
@@ -149,6 +150,33 @@ def test_a_speed_inside_the_movement_becomes_the_captions_velocity_sentence(clau
     # the new clause is a sentence the captions use for that speed
     sentence = parts[-1] if parts[-1].endswith(".") else parts[-1] + "."
     assert read_sentence("velocity", sentence) == {speed}
+
+
+@pytest.mark.parametrize(
+    "clause, sentence, speed",
+    [
+        # a speed as a clause of its own: the captions' velocity sentence alone
+        ("slowly.", "The camera moves slowly.", "slow"),
+        ("Slowly", "The camera moves slowly", "slow"),
+        ("Fast!", "A fast move!", "fast"),
+        ("very slow", "A slow move", "slow"),
+        ("nice and slow", "A slow move", "slow"),
+        ("at a steady pace.", "The camera moves at a steady pace.", "normal"),
+        ("Quite gradual.", "A gradual move.", "slow"),
+    ],
+)
+def test_a_bare_speed_becomes_the_captions_velocity_sentence(clause, sentence, speed):
+    assert split_velocity(clause) == [sentence]
+    assert split_transition(clause) == [sentence]
+    assert condition_clauses([sentence], "transitions") == [sentence]  # idempotent
+    assert read_sentence("velocity", sentence.rstrip(".!") + ".") == {speed}
+
+
+def test_a_bare_speed_after_a_move_is_its_own_sentence():
+    clauses = condition_clauses(
+        split_clauses("The camera pushes in to a close-up, slowly."), "transitions"
+    )
+    assert clauses == ["The camera pushes in", "to a close-up", "The camera moves slowly"]
 
 
 @pytest.mark.parametrize(

@@ -143,14 +143,32 @@ _MOVEMENT_WORD = re.compile(
 )
 
 
+# A user's speed as a clause of its own ("The camera pushes in to a close-up, slowly.", "Pan left.
+# Fast!", "nice and slow"): the words left once the velocity word is gone, when they say nothing
+# else. Such a clause becomes the captions' velocity sentence, as the velocity rule's speed does.
+_BARE_VELOCITY_REST = re.compile(
+    r"^(?:(?:very|really|quite|rather|pretty|super|so|nice|and|but|yet|,)\s*)*[.!?]*$",
+    flags=re.IGNORECASE,
+)
+
+
+def _velocity_sentence(word: str, end: str) -> str:
+    """The captions' velocity sentence for velocity ``word`` (lower case), ending ``end``."""
+    if _VELOCITY_LABEL[word][1] == "adjective":
+        article = "An" if word[0] in "aeiou" else "A"
+        return f"{article} {word} move{end}"
+    return f"The camera moves {word}{end}"
+
+
 def split_velocity(clause: str) -> list[str]:
     """Move a velocity word out of a movement clause into the captions' velocity sentence.
 
     A clause that names a movement and its speed ("slow push in", "The camera slowly pans
     left.") gives the movement without the word, then "A slow move." (an adjective) or "The
-    camera moves slowly." (an adverb), with the clause's final punctuation. A clause with no
-    velocity word, with no movement once the word is gone, or with two words of different speeds
-    comes back whole.
+    camera moves slowly." (an adverb), with the clause's final punctuation. A clause that is only
+    a speed ("slowly.", "Fast!", "very slow", "nice and slow") becomes that sentence alone. A
+    clause with no velocity word, with other words but no movement once the word is gone, or with
+    two words of different speeds comes back whole.
 
     Example:
         >>> split_velocity("slow push in")
@@ -158,6 +176,8 @@ def split_velocity(clause: str) -> list[str]:
         >>> split_velocity("The camera slowly pans to the left.")
         ['The camera pans to the left.', 'The camera moves slowly.']
         >>> split_velocity("The camera moves slowly.")
+        ['The camera moves slowly.']
+        >>> split_velocity("slowly.")
         ['The camera moves slowly.']
     """
     found = list(_VELOCITY_WORD.finditer(clause))
@@ -169,17 +189,16 @@ def split_velocity(clause: str) -> list[str]:
     rest = _VELOCITY_WORD.sub(" ", clause)
     rest = re.sub(r"\s+([.!?,])", r"\1", " ".join(rest.split()))
     rest = re.sub(r"^(?:and|,)\s+|\s+(?:and|,)$|\s+and(?=[.!?]$)", "", rest)
+    stop = _TERMINAL.search(clause)
+    end = stop.group(0) if stop else ""
+    word = " ".join(found[0].group("w").lower().split())
+    if _BARE_VELOCITY_REST.match(rest):
+        return [_velocity_sentence(word, end)]
     if not _MOVEMENT_WORD.search(rest):
         return [clause]
     if clause[:1].isupper():
         rest = rest[:1].upper() + rest[1:]
-    stop = _TERMINAL.search(clause)
-    end = stop.group(0) if stop else ""
-    word = " ".join(found[0].group("w").lower().split())
-    if _VELOCITY_LABEL[word][1] == "adjective":
-        article = "An" if word[0] in "aeiou" else "A"
-        return [rest, f"{article} {word} move{end}"]
-    return [rest, f"The camera moves {word}{end}"]
+    return [rest, _velocity_sentence(word, end)]
 
 
 def split_clauses(prompt: str) -> list[str]:
@@ -238,6 +257,8 @@ def split_transition(clause: str) -> list[str]:
     moved = split_velocity(text)
     if len(moved) > 1:
         return split_transition(moved[0]) + moved[1:]
+    if moved != [text]:  # a bare speed: the captions' velocity sentence
+        return moved
     stop = _TERMINAL.search(text)
     end = stop.group(0) if stop else ""
     body = text[: len(text) - len(end)].rstrip()
