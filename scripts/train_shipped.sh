@@ -299,7 +299,7 @@ case "${STAGE:-}" in
       --oversample "movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES},${LONGPHRASES},movement=pan&scale_start=extreme_long:4" \
       "${T[@]}" ;;
   end300)
-    # stage 26 of cinecam-300 (tried) from the shipped stage 24: its push-ins "to a close-up"
+    # stage 26 of cinecam-300 (shipped) from the shipped stage 24: its push-ins "to a close-up"
     # end past the close-up (prompt_cuts.json), the weakness that cinecam-60 stage 6's end
     # weight narrowed (STAGE=end60). Stage 24's recipe with --end-weight 24 for STEPS300E (5,000)
     # steps at peak lr 1e-4, seed 26, into runs/cpu300-end
