@@ -236,8 +236,9 @@ def test_cinecam_300_push_in_starts_on_the_named_framing():
 
     far = starts("The camera pushes in from a long shot to a close-up.")
     mid = starts("The camera pushes in. The camera moves from a medium shot to a close-up.")
-    # stage 24 (shipped, stage 23 trained 6,000 steps more): 28 of 32 on a long shot (1.2-2 h), 4
-    # farther (median 1.74), and 31 on a medium one (0.6-1.2 h); stage 23 (stages 19 and 21
+    # stage 26 (shipped, stage 24 trained 5,000 steps more with the end weight): 27 of 32 on a
+    # long shot (1.2-2 h), 5 farther (median 1.78), and 32 on a medium one (0.6-1.2 h); stage 24
+    # (stage 23 trained 6,000 steps more): 28, 4 farther (median 1.74), and 31; stage 23 (stages 19 and 21
     # averaged): 30, 2 farther (median 1.63), and 31; stage 21: 26 (6 farther) and 32; stage
     # 19: 30 (2 farther, median 1.62) and 31; stage 18: 25 (7 farther) and 30; stage 14: 20 (12 farther) and
     # 31; stage 13: 29 (3 farther) and 32; stage 10: 25 and 30; stage 9
@@ -245,7 +246,7 @@ def test_cinecam_300_push_in_starts_on_the_named_framing():
     # (runs/cinecam-300-stage8.safetensors): 24 and 28; stage 7
     # (runs/cinecam-300-stage7.safetensors): 16 and 24, a median first distance of 1.99.
     # (stages 13 to 23: benchmarks/bench_push_in_start.py, benchmarks/results/push_in_start.json;
-    # stages 23 and 24: push_in_start-stage24.json)
+    # stages 23 and 24: push_in_start-stage24.json; stages 24 and 26: push_in_start-stage26.json)
     # Stage 14 read "a long shot" farther than stage 13, and this bound was 19 while it was
     # shipped; stage 18 drew the long band's own phrases more often (docs/HISTORY.md, stages 18 and 19)
     assert np.sum((far >= 1.2) & (far <= 2.0)) >= 22, far
