@@ -97,6 +97,9 @@ PHRASES+=",sentence=a very wide shot:1.5,sentence=an extreme wide shot:1.5"
 PHRASES+=",sentence=an extreme close-up:1.5,sentence=an extreme closeup:1.5"
 # stage 18's: the long band's own phrases, which stage 14 read farther than stage 13
 LONGPHRASES="sentence=a long shot:1.5,sentence=a full shot:1.5,sentence=a full-body shot:1.5"
+# stage 19's oversampling (pans, orbits, close-up and long starts, stages 14 and 18's phrases,
+# the pans that open on an extreme long shot), which every later cinecam-300 stage keeps
+OVER19=(--oversample "movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES},${LONGPHRASES},movement=pan&scale_start=extreme_long:4")
 case "${STAGE:-}" in
   hold300)
     # stage 2 of cinecam-300: grow the hold channel and fine-tune stage 1's EMA weights with
@@ -257,7 +260,7 @@ case "${STAGE:-}" in
     keep_shipped cinecam-300-stage18.safetensors 73700
     finetune cpu300-elpan runs/cinecam-300-stage18.safetensors "${C300[@]}" "${START16[@]}" \
       --steps "${STEPS300K:-3000}" --lr 1.5e-4 --seed 18 \
-      --oversample "movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES},${LONGPHRASES},movement=pan&scale_start=extreme_long:4" \
+      "${OVER19[@]}" \
       "${T[@]}" ;;
   start300l)
     # stage 20 of cinecam-300 (tried): the path-shape loss of stage 15 (weight PATHW, 20) on the
@@ -266,7 +269,7 @@ case "${STAGE:-}" in
     keep_shipped cinecam-300-stage19.safetensors 76700
     finetune "cpu300-panpath${PATHW:-20}" runs/cinecam-300-stage19.safetensors "${C300[@]}" "${START16[@]}" \
       --steps "${STEPS300L:-3000}" --lr 1.5e-4 --seed 19 --path-weight "${PATHW:-20}" --path-only movement=pan \
-      --oversample "movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES},${LONGPHRASES},movement=pan&scale_start=extreme_long:4" \
+      "${OVER19[@]}" \
       "${T[@]}" ;;
   start300m)
     # stage 21 of cinecam-300 (tried): stage 20 read 95% of its pans as pans but lost the
@@ -274,7 +277,7 @@ case "${STAGE:-}" in
     # 19's recipe without the path loss from stage 20's run, to give the framing back
     finetune cpu300-panpath-cool runs/cpu300-panpath20/checkpoint.safetensors "${C300[@]}" "${START16[@]}" \
       --steps "${STEPS300M:-1500}" --lr 1e-4 --seed 20 \
-      --oversample "movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES},${LONGPHRASES},movement=pan&scale_start=extreme_long:4" \
+      "${OVER19[@]}" \
       "${T[@]}" ;;
   start300n)
     # stage 22 of cinecam-300 (tried): stage 21 was still taking back the framing that stage 20's path
@@ -286,7 +289,7 @@ case "${STAGE:-}" in
     from_git cinecam-300-stage21.safetensors 05c9a89
     finetune "cpu300-panpath${PATHW:-5}-long" runs/cinecam-300-stage21.safetensors "${C300[@]}" "${START16[@]}" \
       --steps "${STEPS300N:-3000}" --lr 1e-4 --seed 21 --path-weight "${PATHW:-5}" --path-only movement=pan \
-      --oversample "movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES},${LONGPHRASES},movement=pan&scale_start=extreme_long:4" \
+      "${OVER19[@]}" \
       "${T[@]}" ;;
   long300b)
     # stage 24 of cinecam-300 (shipped) from the shipped stage 23: its loss was
@@ -296,7 +299,7 @@ case "${STAGE:-}" in
     keep_shipped cinecam-300-stage23.safetensors 81200
     finetune cpu300-long2 runs/cinecam-300-stage23.safetensors "${C300[@]}" "${START16[@]}" \
       --steps "${STEPS300P:-6000}" --lr 1e-4 --seed 24 \
-      --oversample "movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES},${LONGPHRASES},movement=pan&scale_start=extreme_long:4" \
+      "${OVER19[@]}" \
       "${T[@]}" ;;
   end300)
     # stage 26 of cinecam-300 (shipped) from the shipped stage 24: its push-ins "to a close-up"
@@ -306,7 +309,7 @@ case "${STAGE:-}" in
     keep_shipped cinecam-300-stage24.safetensors 87200
     finetune cpu300-end runs/cinecam-300-stage24.safetensors "${C300[@]}" "${START16[@]}" \
       --end-weight "${ENDW:-24}" --steps "${STEPS300E:-5000}" --lr 1e-4 --seed 26 \
-      --oversample "movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES},${LONGPHRASES},movement=pan&scale_start=extreme_long:4" \
+      "${OVER19[@]}" \
       "${T[@]}" ;;
   average300)
     # stage 23 of cinecam-300: no training. Stage 21 read pans best (95%, stage 19 90%) and
