@@ -196,6 +196,7 @@ def score(
 
 
 def main(argv: list[str] | None = None) -> int:
+    from cinecam.errors import InputError
     from cinecam.eval.classifier import load_classifier
     from cinecam.pipeline import CameraPipeline
     from cinecam.text.cache import EmbeddingCache
@@ -218,6 +219,14 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument("--out", default="benchmarks/results/prompt_cuts.json")
     args = ap.parse_args(argv)
+    # (seed, prompt, labels): a prompt keeps its seed, its index in PROMPTS, under --match too
+    chosen = [
+        (j, prompt, labels)
+        for j, (prompt, labels) in enumerate(PROMPTS)
+        if not args.match or any(text in prompt for text in args.match)
+    ]
+    if not chosen:
+        raise InputError(f"--match {' / '.join(args.match)}: no prompt of the benchmark holds it")
     torch.set_num_threads(args.threads)
     clf = load_classifier()
     result = header("prompt cuts", argv if argv is not None else sys.argv[1:])
@@ -226,9 +235,7 @@ def main(argv: list[str] | None = None) -> int:
         pipe = CameraPipeline.from_pretrained(name, cache=EmbeddingCache())
         sampling = parse_setting(args.setting, pipe)
         rows = []
-        for j, (prompt, labels) in enumerate(PROMPTS):
-            if args.match and not any(text in prompt for text in args.match):
-                continue
+        for j, prompt, labels in chosen:
             clauses = pipe.prompt_clauses(prompt)
             variants = [("", clauses)]
             for rule in RULES:
@@ -244,13 +251,11 @@ def main(argv: list[str] | None = None) -> int:
         dirs = [r["direction"] for r in plain if "direction" in r]
         result["models"][name] = {
             "rows": rows,
-            "direction_mean": float(np.mean(dirs)),
+            "direction_mean": float(np.mean(dirs)) if dirs else None,  # --match: maybe none
             "movement_mean": float(np.mean([r["movement"] for r in plain])),
         }
-        print(
-            f"{name}: direction {result['models'][name]['direction_mean']:.1f}% (mean of "
-            f"{len(dirs)} prompts), movement {result['models'][name]['movement_mean']:.1f}%"
-        )
+        turns = f"direction {np.mean(dirs):.1f}% (mean of {len(dirs)} prompts), " if dirs else ""
+        print(f"{name}: {turns}movement {result['models'][name]['movement_mean']:.1f}%")
     write_result(args.out, result)
     print(f"wrote {args.out}")
     return 0

@@ -415,6 +415,14 @@ def test_bench_prompt_cuts_smoke(tmp_path, tiny_run):
     assert only["movements"] == rows[only["prompt"]]["movements"]
     from cinecam.errors import InputError
 
+    # prompts that name no turn have no direction mean; a text no prompt holds is refused
+    assert bench_prompt_cuts.main([*argv, "--match", "slowly.", "--out", str(out)]) == 0
+    assert _read(out)["models"][str(tiny_run)]["direction_mean"] is None
+    out.unlink()
+    with pytest.raises(InputError, match="--match"):
+        bench_prompt_cuts.main([*argv, "--match", "no such prompt", "--out", str(out)])
+    assert not out.exists()
+
     with pytest.raises(InputError, match="--setting"):
         bench_prompt_cuts.main([*argv, "--setting", "2", "--out", str(out)])
 
