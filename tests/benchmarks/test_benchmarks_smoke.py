@@ -23,6 +23,7 @@ from benchmarks import (  # noqa: E402
     bench_end_pose,
     bench_exposure_bias,
     bench_guidance_interval,
+    bench_guidance_rescale,
     bench_memory_coldstart,
     bench_model_average,
     bench_orbit_views,
@@ -301,6 +302,47 @@ def test_bench_end_pose_scores_each_prompt_and_velocity(tmp_path, tiny_run, tiny
         assert row["velocity"] in ("slow", "normal") and row["count"] >= 1
         assert tuple(row["sentences"]) in bench_end_pose.CLAUSE_SETS
         assert np.isfinite(row["end_log_ratio_w1"]) and np.isfinite(row["end_log_ratio_default"])
+
+
+def test_bench_guidance_rescale_runs_each_variant(tmp_path, tiny_run, tiny_dataset):
+    out = tmp_path / "guidance_rescale.json"
+    argv = ["--model", str(tiny_run), "--data", str(tiny_dataset), "--n", "12", "--k", "2"]
+    argv += ["--variants", "plain", "channel:1", "--steps", "2", "--out", str(out)]
+    assert bench_guidance_rescale.main(argv) == 0
+    variants = _read(out)["variants"]
+    assert list(variants) == ["plain", "channel:1"]
+    for v in variants.values():
+        assert len(v["hand_prompts"]) == len(bench_end_pose.PROMPTS) * len(
+            bench_end_pose.VELOCITY_SENTENCES
+        )
+        assert 0.0 <= v["hand_mean"] <= 100.0
+        assert 0.0 <= v["short_prompts"]["with_velocity"]["all"] <= 100.0
+    import cinecam.diffusion.guidance as guidance
+
+    assert guidance.classifier_free_guidance.__module__ == "cinecam.diffusion.guidance"  # restored
+    with pytest.raises(Exception, match="expected plain, rescale:PHI"):
+        bench_guidance_rescale.parse_variant("rescale:x")
+
+
+def test_guidance_reshapings_keep_what_each_promises():
+    from cinecam.diffusion.guidance import classifier_free_guidance
+
+    gen = torch.Generator().manual_seed(0)
+    cond, uncond = torch.randn(3, 20, 6, generator=gen), torch.randn(3, 20, 6, generator=gen)
+    plain = classifier_free_guidance(cond, uncond, 2.0)
+    shape = bench_guidance_rescale.reshaped_guidance
+    for kind in ("rescale", "channel"):  # value 0 is the plain guidance
+        assert torch.allclose(shape(kind, 0.0)(cond, uncond, 2.0), plain)
+    full = shape("rescale", 1.0)(cond, uncond, 2.0)  # the conditional spread over the sequence
+    assert torch.allclose(full.std(dim=(1, 2)), cond.std(dim=(1, 2)), atol=1e-5)
+    per = shape("channel", 1.0)(cond, uncond, 2.0)  # per channel, about the guided mean
+    assert torch.allclose(per.std(dim=1), cond.std(dim=1), atol=1e-5)
+    assert torch.allclose(per.mean(dim=1), plain.mean(dim=1), atol=1e-5)
+    assert torch.allclose(shape("apg", 1.0)(cond, uncond, 2.0), plain, atol=1e-5)
+    kept = shape("apg", 0.0)(cond, uncond, 2.0) - cond  # the term along cond removed
+    assert torch.allclose((kept.flatten(1) * cond.flatten(1)).sum(1), torch.zeros(3), atol=1e-4)
+    w = torch.linspace(1.0, 2.0, 20, dtype=torch.float64)  # a scale per frame broadcasts
+    assert shape("apg", 0.5)(cond, uncond, w).shape == cond.shape
 
 
 def test_end_scores_reads_the_band_and_the_overshoot_each_way():
