@@ -37,7 +37,7 @@
 # weight average of stages 19 and 21), and a twenty-fourth (STAGE=long300b, shipped: stage 19's
 # recipe for 6,000 steps) from the stage-23 one, and a twenty-sixth (STAGE=end300: the same with
 # cinecam-60's end weight) from the stage-24 one, and a twenty-seventh (STAGE=end300b: stage 26's
-# recipe for 4,000 more steps) from the stage-26 one.
+# recipe for 4,000 more steps; tried, not shipped) from the stage-26 one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -313,10 +313,11 @@ case "${STAGE:-}" in
       "${OVER19[@]}" \
       "${T[@]}" ;;
   end300b)
-    # stage 27 of cinecam-300 from the shipped stage 26: stages 24 and 26 each bought one to two
-    # points of framing with an hour of CPU, and its bare and slow push-ins "to a close-up" still
-    # end past it. Stage 26's recipe (end weight and all) for STEPS300F (4,000) more steps at
-    # peak lr 1e-4, seed 27, into runs/cpu300-end2
+    # stage 27 of cinecam-300 (tried, not shipped) from the shipped stage 26: stages 24 and 26
+    # each bought one to two points of framing with an hour of CPU, and its bare and slow
+    # push-ins "to a close-up" still end past it. Stage 26's recipe (end weight and all) for
+    # STEPS300F (4,000) more steps at peak lr 1e-4, seed 27, into runs/cpu300-end2; its ends
+    # went back (docs/MODEL.md, "More of the end weight")
     keep_shipped cinecam-300-stage26.safetensors 92200
     finetune cpu300-end2 runs/cinecam-300-stage26.safetensors "${C300[@]}" "${START16[@]}" \
       --end-weight "${ENDW:-24}" --steps "${STEPS300F:-4000}" --lr 1e-4 --seed 27 \
