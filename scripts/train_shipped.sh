@@ -101,6 +101,15 @@ LONGPHRASES="sentence=a long shot:1.5,sentence=a full shot:1.5,sentence=a full-b
 # stage 19's oversampling (pans, orbits, close-up and long starts, stages 14 and 18's phrases,
 # the pans that open on an extreme long shot), which every later cinecam-300 stage keeps
 OVER19=(--oversample "movement=pan:2,movement=orbit:1.5,scale_start=close_up:2,scale_start=long:2,${PHRASES},${LONGPHRASES},movement=pan&scale_start=extreme_long:4")
+# end_stage300 OUT FILE STEPS_IN_ALL STEPS SEED: stage 24's recipe (stage 19's oversampling, the
+# high-noise share, start weight 16) with the end weight ENDW (24) for STEPS steps at peak lr
+# 1e-4, seed SEED, from runs/FILE (the shipped stage of STEPS_IN_ALL steps, kept by
+# keep_shipped) into runs/OUT: stages 26 (STAGE=end300) and 27 (STAGE=end300b)
+end_stage300() {
+  keep_shipped "$2" "$3"
+  finetune "$1" "runs/$2" "${C300[@]}" "${START16[@]}" --end-weight "${ENDW:-24}" --steps "$4" \
+    --lr 1e-4 --seed "$5" "${OVER19[@]}" "${T[@]}"
+}
 case "${STAGE:-}" in
   hold300)
     # stage 2 of cinecam-300: grow the hold channel and fine-tune stage 1's EMA weights with
@@ -307,22 +316,14 @@ case "${STAGE:-}" in
     # end past the close-up (prompt_cuts.json), the weakness that cinecam-60 stage 6's end
     # weight narrowed (STAGE=end60). Stage 24's recipe with --end-weight 24 for STEPS300E (5,000)
     # steps at peak lr 1e-4, seed 26, into runs/cpu300-end
-    keep_shipped cinecam-300-stage24.safetensors 87200
-    finetune cpu300-end runs/cinecam-300-stage24.safetensors "${C300[@]}" "${START16[@]}" \
-      --end-weight "${ENDW:-24}" --steps "${STEPS300E:-5000}" --lr 1e-4 --seed 26 \
-      "${OVER19[@]}" \
-      "${T[@]}" ;;
+    end_stage300 cpu300-end cinecam-300-stage24.safetensors 87200 "${STEPS300E:-5000}" 26 ;;
   end300b)
     # stage 27 of cinecam-300 (tried, not shipped) from the shipped stage 26: stages 24 and 26
     # each bought one to two points of framing with an hour of CPU, and its bare and slow
     # push-ins "to a close-up" still end past it. Stage 26's recipe (end weight and all) for
     # STEPS300F (4,000) more steps at peak lr 1e-4, seed 27, into runs/cpu300-end2; its ends
     # went back (docs/MODEL.md, "More of the end weight")
-    keep_shipped cinecam-300-stage26.safetensors 92200
-    finetune cpu300-end2 runs/cinecam-300-stage26.safetensors "${C300[@]}" "${START16[@]}" \
-      --end-weight "${ENDW:-24}" --steps "${STEPS300F:-4000}" --lr 1e-4 --seed 27 \
-      "${OVER19[@]}" \
-      "${T[@]}" ;;
+    end_stage300 cpu300-end2 cinecam-300-stage26.safetensors 92200 "${STEPS300F:-4000}" 27 ;;
   average300)
     # stage 23 of cinecam-300: no training. Stage 21 read pans best (95%, stage 19 90%) and
     # stage 19 framed the start best (scale start 89.7%, stage 21 89.2%); both are fine-tuned
