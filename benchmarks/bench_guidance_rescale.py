@@ -44,11 +44,6 @@ from benchmarks.common import header, run_cli, write_result  # noqa: E402
 DEFAULT_VARIANTS = ("plain", "rescale:0.7", "channel:0.7", "channel:1", "apg:0")
 
 
-def _scale(w, like: torch.Tensor):
-    """A guidance scale, a number or one per frame (T,), shaped to broadcast over (B, T, D)."""
-    return w.to(like)[None, :, None] if isinstance(w, torch.Tensor) else w
-
-
 def reshaped_guidance(kind: str, value: float):
     """The guidance function of variant ``kind`` (``rescale``, ``channel``, ``apg``) at
     ``value``, with :func:`cinecam.diffusion.guidance.classifier_free_guidance`'s signature."""
@@ -70,7 +65,8 @@ def reshaped_guidance(kind: str, value: float):
         unit = cond.flatten(1) / cond.flatten(1).norm(dim=1, keepdim=True).clamp_min(1e-8)
         along = (diff * unit).sum(dim=1, keepdim=True) * unit
         term = (diff - along + value * along).view_as(cond)
-        return cond + (_scale(w, cond) - 1.0) * term
+        # cond + (w - 1) term: the plain combination with ``cond - term`` as the unconditional
+        return plain(cond, cond - term, w)
 
     return {"rescale": rescale, "channel": channel, "apg": apg}[kind]
 

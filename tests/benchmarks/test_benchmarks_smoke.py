@@ -320,7 +320,9 @@ def test_bench_guidance_rescale_runs_each_variant(tmp_path, tiny_run, tiny_datas
     import cinecam.diffusion.guidance as guidance
 
     assert guidance.classifier_free_guidance.__module__ == "cinecam.diffusion.guidance"  # restored
-    with pytest.raises(Exception, match="expected plain, rescale:PHI"):
+    from cinecam.errors import InputError
+
+    with pytest.raises(InputError, match="expected plain, rescale:PHI"):
         bench_guidance_rescale.parse_variant("rescale:x")
 
 
