@@ -292,6 +292,7 @@ def short_prompts(pipe, ds, n: int, steps: int | None = None, seed: int = 0) -> 
 
 
 def main(argv: list[str] | None = None) -> int:
+    from cinecam.diffusion.guidance import check_guidance_anchor
     from cinecam.pipeline import CameraPipeline
     from cinecam.text.cache import EmbeddingCache
 
@@ -302,6 +303,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--k", type=int, default=32, help="samples per hand prompt")
     ap.add_argument("--steps", type=int, default=None, help="sampling steps (the default: 20)")
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument(
+        "--guidance-anchor",
+        default=None,
+        help="what the guidance extrapolates from, none or end (the default: each model's)",
+    )
     ap.add_argument("--out", default="benchmarks/results/end_pose.json")
     args = ap.parse_args(argv)
     if args.k < 1 or args.n < 0:
@@ -324,6 +330,10 @@ def main(argv: list[str] | None = None) -> int:
             )
     for name in args.models:
         pipe = CameraPipeline.from_pretrained(name, cache=EmbeddingCache())
+        if args.guidance_anchor is not None:  # every sampling call below takes the default
+            pipe.info["default_guidance_anchor"] = check_guidance_anchor(
+                args.guidance_anchor, "--guidance-anchor"
+            )
         rows = hand_prompts(pipe, args.k, args.steps)
         for r in rows:
             print(
@@ -332,6 +342,7 @@ def main(argv: list[str] | None = None) -> int:
                 f"stop-end r {r['stop_end_correlation']:+.2f}"
             )
         entry = {
+            "guidance_anchor": pipe.default_guidance_anchor,
             "hand_prompts": rows,
             "clauses": {"prompts": clause_prompts(pipe, args.k, args.steps)},
         }

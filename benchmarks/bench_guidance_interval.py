@@ -17,7 +17,8 @@ Two prompt sets from the first ``--n`` held-out descriptions of ``--data``:
 
 Each ``--settings`` entry (``W``, ``W@LO,HI``, and either with ``+FRAC,W0``: the scale's ramp
 from ``W0`` at the first frame to ``W`` over the first ``FRAC`` of the frames, the sampler's
-``guidance_start``; without it, no ramp) samples both sets at ``--steps`` DPM-Solver++
+``guidance_start``; without it, no ramp; and any of them with ``~ANCHOR``: what the guidance
+extrapolates from, the sampler's ``guidance_anchor``; without it, ``none``) samples both sets at ``--steps`` DPM-Solver++
 steps with the same seeds (so the settings are paired); scored by the evaluator's geometric
 attribute accuracy (:func:`cinecam.eval.attributes.attribute_accuracy`) and the share whose
 movement the shipped classifier names right. Writes benchmarks/results/guidance_interval.json
@@ -89,17 +90,19 @@ def short_prompt(sentences, meta: dict, mode: str, rng: np.random.Generator, k_r
 
 def parse_setting(
     text: str, flag: str = "--settings"
-) -> tuple[float, tuple[float, float], tuple[float, float]]:
-    """ "W", "W@LO,HI", "W+FRAC,W0" or "W@LO,HI+FRAC,W0" -> (w, interval, start); a bad part
-    is an InputError naming ``flag``."""
+) -> tuple[float, tuple[float, float], tuple[float, float], str]:
+    """ "W", "W@LO,HI", "W+FRAC,W0" or "W@LO,HI+FRAC,W0", each optionally ending "~ANCHOR"
+    -> (w, interval, start, anchor); a bad part is an InputError naming ``flag``."""
     from cinecam.diffusion.guidance import (
         FULL_INTERVAL,
         NO_START,
+        check_guidance_anchor,
         parse_guidance_interval,
         parse_guidance_start,
     )
     from cinecam.errors import InputError
 
+    text, _, anchor = text.partition("~")
     head, _, start = text.partition("+")
     w, _, interval = head.partition("@")
     try:
@@ -112,6 +115,7 @@ def parse_setting(
         guidance,
         parse_guidance_interval(interval, flag) if interval else FULL_INTERVAL,
         parse_guidance_start(start, flag) if start else NO_START,
+        check_guidance_anchor(anchor or "none", flag),
     )
 
 
@@ -121,9 +125,17 @@ def score(pipe, clf, prompts, labels, setting, steps: int, batch: int) -> dict:
     from cinecam.eval.attributes import attribute_accuracy
     from cinecam.eval.classifier import predict
 
-    w, interval, start = setting
+    w, interval, start, anchor = setting
     local = sample_descriptions(
-        pipe, prompts, batch, steps, w, cut=True, guidance_interval=interval, guidance_start=start
+        pipe,
+        prompts,
+        batch,
+        steps,
+        w,
+        cut=True,
+        guidance_interval=interval,
+        guidance_start=start,
+        guidance_anchor=anchor,
     ).astype(np.float64)
     acc = attribute_accuracy(local, labels)
     row = {p: 100.0 * a["accuracy"] for p, a in acc.items() if a["count"]}
@@ -183,6 +195,7 @@ def main(argv: list[str] | None = None) -> int:
             "guidance": setting[0],
             "interval": list(setting[1]),
             "start": list(setting[2]),
+            "anchor": setting[3],
         }
         for name, (prompts, labels) in sets.items():
             t0 = time.perf_counter()

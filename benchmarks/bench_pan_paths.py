@@ -110,7 +110,8 @@ def _shares_by(
 
 
 def parse_setting(text: str, pipe) -> dict:
-    """``default`` (the model's) or ``W@LO,HI[+FRAC,W0]`` (no ramp without the ``+`` part;
+    """``default`` (the model's) or ``W@LO,HI[+FRAC,W0][~ANCHOR]`` (no ramp without the ``+``
+    part, anchor ``none`` without the ``~`` part;
     :func:`benchmarks.bench_guidance_interval.parse_setting`) -> sampling keywords."""
     from benchmarks.bench_guidance_interval import parse_setting as parse_guidance_setting
     from cinecam.errors import InputError
@@ -120,11 +121,17 @@ def parse_setting(text: str, pipe) -> dict:
             "guidance": pipe.default_guidance,
             "guidance_interval": tuple(pipe.default_guidance_interval),
             "guidance_start": tuple(pipe.default_guidance_start),
+            "guidance_anchor": pipe.default_guidance_anchor,
         }
     if "@" not in text:
-        raise InputError(f"--setting wants default or W@LO,HI[+FRAC,W0], got {text!r}")
-    guidance, interval, start = parse_guidance_setting(text, "--setting")
-    return {"guidance": guidance, "guidance_interval": interval, "guidance_start": start}
+        raise InputError(f"--setting wants default or W@LO,HI[+FRAC,W0][~ANCHOR], got {text!r}")
+    guidance, interval, start, anchor = parse_guidance_setting(text, "--setting")
+    return {
+        "guidance": guidance,
+        "guidance_interval": interval,
+        "guidance_start": start,
+        "guidance_anchor": anchor,
+    }
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -25,6 +25,7 @@ from cinecam.data.representation import N_FEATURES, Normaliser
 from cinecam.diffusion.guidance import (
     FULL_INTERVAL,
     NO_START,
+    check_guidance_anchor,
     check_guidance_interval,
     check_guidance_start,
     make_guided_denoiser,
@@ -219,6 +220,13 @@ class CameraPipeline:
         return check_guidance_start(value, f"model {Path(self.source).name}: guidance start")
 
     @property
+    def default_guidance_anchor(self) -> str:
+        """What the guidance extrapolates from (:data:`cinecam.diffusion.guidance.
+        GUIDANCE_ANCHORS`), recorded with the model, else ``none`` (the null condition)."""
+        value = self.info.get("default_guidance_anchor", "none")
+        return check_guidance_anchor(value, f"model {Path(self.source).name}: guidance anchor")
+
+    @property
     def accepts_images(self) -> bool:
         """Whether the model's text space is CLIP's, shared with CLIP image embeddings."""
         return self.embedder is not None and self.embedder.encoder.id.startswith("clip")
@@ -326,13 +334,33 @@ class CameraPipeline:
         start_keyframes=None,
         end_keyframes=None,
         text_tokens: tuple[torch.Tensor, torch.Tensor] | None = None,
+        anchors: bool = True,
     ) -> Conditioning:
-        """Conditioning for B prompts; keyframes are (B, 5) local arrays or None."""
+        """Conditioning for B prompts; keyframes are (B, 5) local arrays or None.
+
+        ``text_tokens`` (text, mask), when given, are the prompts' clauses already embedded
+        (``prompts`` may then be None each).
+        ``anchors``: record each clause's role for anchored guidance
+        (:meth:`Conditioning.anchored`); False when the tokens are not the prompts' clauses
+        (a reference image's embedding). Prompts given as None have no roles."""
+        anchors = anchors and all(p is not None for p in prompts)
+        clauses = (
+            [self.prompt_clauses(p) for p in prompts] if anchors or text_tokens is None else []
+        )
         if text_tokens is None:
-            text, mask = self.embedder.tokens([self.prompt_clauses(p) for p in prompts])
+            text, mask = self.embedder.tokens(clauses)
         else:
             text, mask = text_tokens
         b = text.shape[0]
+        roles = None
+        if anchors:
+            from cinecam.text.clauses import CLAUSE_ROLES, clause_role
+
+            roles = torch.zeros(mask.shape, dtype=torch.long)
+            for i, row in enumerate(clauses):
+                codes = [CLAUSE_ROLES.index(clause_role(c)) for c in row][: mask.shape[1]]
+                if len(codes) == int(mask[i].sum()):  # else the tokens are not these clauses
+                    roles[i, : len(codes)] = torch.tensor(codes, dtype=torch.long)
         kfs = torch.zeros(b, 2, self.config.denoiser.channels)
         kf_mask = torch.zeros(b, 2, dtype=torch.bool)
         for j, kf in enumerate((start_keyframes, end_keyframes)):
@@ -341,7 +369,7 @@ class CameraPipeline:
                 z = torch.as_tensor(self.normaliser.encode(arr), dtype=torch.float32)
                 kfs[:, j, :N_FEATURES] = z  # a hold channel's keyframe value stays 0
                 kf_mask[:, j] = True
-        return Conditioning(text, mask, kfs, kf_mask, torch.zeros(b, dtype=torch.bool))
+        return Conditioning(text, mask, kfs, kf_mask, torch.zeros(b, dtype=torch.bool), roles)
 
     # -- sampling --------------------------------------------------------------------------
     @torch.no_grad()
@@ -358,6 +386,7 @@ class CameraPipeline:
         seam_filter: float | None = None,
         guidance_interval: tuple[float, float] | None = None,
         guidance_start: tuple[float, float] | None = None,
+        guidance_anchor: str | None = None,
     ) -> GenerationResult:
         """Sample one sequence per row of ``cond``: local frames (B, T, 5).
 
@@ -382,6 +411,10 @@ class CameraPipeline:
         rises from ``w0`` at frame 0 to ``guidance`` (:func:`cinecam.diffusion.guidance.
         frame_guidance_scale`). ``None`` takes the model's (:attr:`default_guidance_start`);
         (0, 1) is off.
+        ``guidance_anchor``: ``none`` extrapolates from the null condition; ``movement`` /
+        ``end`` from each row's movement / end-framing clauses alone (:meth:`Conditioning.
+        anchored`; rows without one: the null condition). ``None`` takes the model's
+        (:attr:`default_guidance_anchor`).
         """
         if keyframe_mode not in KEYFRAME_MODES:
             raise InputError(
@@ -400,6 +433,9 @@ class CameraPipeline:
         if guidance_start is None:
             guidance_start = self.default_guidance_start
         guidance_start = check_guidance_start(guidance_start)
+        if guidance_anchor is None:
+            guidance_anchor = self.default_guidance_anchor
+        guidance_anchor = check_guidance_anchor(guidance_anchor)
         cfg = self.config.denoiser
         seam_filter = self.seam_filter_frames(seam_filter)
         b = cond.batch_size
@@ -416,7 +452,7 @@ class CameraPipeline:
         denoise = make_guided_denoiser(
             lambda x, t, c: self.model(x, t, c),
             cond,
-            cond.null(),
+            cond.null() if guidance_anchor == "none" else cond.anchored(guidance_anchor),
             float(guidance),
             concat_fn=lambda a, c: Conditioning.cat([a, c]),
             interval=guidance_interval,
@@ -493,6 +529,7 @@ class CameraPipeline:
         seam_filter: float | None = None,
         guidance_interval: tuple[float, float] | None = None,
         guidance_start: tuple[float, float] | None = None,
+        guidance_anchor: str | None = None,
     ) -> list:
         """Generate ``num_samples`` trajectories for one prompt (see the module docstring).
 
@@ -505,8 +542,9 @@ class CameraPipeline:
         model's frames, over which keyframes are imposed during sampling (:meth:`sample_local`;
         None = T // 5, 0 = off); ``seam_filter`` the time scale, in the model's frames, of the
         correction of the patch seams (None = patch / 5, 0 = off); ``guidance_interval`` the
-        noise levels at which ``guidance`` applies and ``guidance_start`` its ramp over the first
-        frames (None = the model's, :meth:`sample_local`).
+        noise levels at which ``guidance`` applies, ``guidance_start`` its ramp over the first
+        frames and ``guidance_anchor`` what it extrapolates from (None = the model's,
+        :meth:`sample_local`).
         """
         from cinecam.data.trajectory import Trajectory
 
@@ -543,11 +581,14 @@ class CameraPipeline:
             None if skf is None else np.repeat(skf[None], n, 0),
             None if ekf is None else np.repeat(ekf[None], n, 0),
             text_tokens=tokens,
+            anchors=text_embeddings is None,
         )
         if guidance_interval is None:
             guidance_interval = self.default_guidance_interval
         if guidance_start is None:
             guidance_start = self.default_guidance_start
+        if guidance_anchor is None:
+            guidance_anchor = self.default_guidance_anchor
         res = self.sample_local(
             cond,
             steps,
@@ -559,6 +600,7 @@ class CameraPipeline:
             seam_filter=seam_filter,
             guidance_interval=guidance_interval,
             guidance_start=guidance_start,
+            guidance_anchor=guidance_anchor,
         )
         out = []
         t_model = self.frames
@@ -589,6 +631,7 @@ class CameraPipeline:
                     guidance=guidance,
                     guidance_interval=list(guidance_interval),
                     guidance_start=list(guidance_start),
+                    guidance_anchor=guidance_anchor,
                     keyframe_mode=keyframe_mode,
                     keyframe_projection=(
                         default_window(t_model)
@@ -770,6 +813,7 @@ def as_generate_fn(
     seam_filter: float | None = None,
     guidance_interval: tuple[float, float] | None = None,
     guidance_start: tuple[float, float] | None = None,
+    guidance_anchor: str | None = None,
 ):
     """Wrap a pipeline in the evaluator's ``GenerateFn`` signature (cinecam.eval.protocols).
 
@@ -800,6 +844,7 @@ def as_generate_fn(
                 seam_filter,
                 guidance_interval,
                 guidance_start,
+                guidance_anchor,
             )
             out.append(res.local)
         return np.concatenate(out, axis=0).astype(np.float32)

@@ -704,10 +704,14 @@ def test_guidance_settings_parse_with_and_without_a_start_ramp():
     from cinecam.errors import InputError
 
     parse = bench_guidance_interval.parse_setting
-    assert parse("2") == (2.0, (0.0, 1.0), (0.0, 1.0))
-    assert parse("2@0,0.95") == (2.0, (0.0, 0.95), (0.0, 1.0))
-    assert parse("2@0,0.95+0.05,1") == (2.0, (0.0, 0.95), (0.05, 1.0))
-    assert parse("1.5+0.1,0.5") == (1.5, (0.0, 1.0), (0.1, 0.5))
+    assert parse("2") == (2.0, (0.0, 1.0), (0.0, 1.0), "none")
+    assert parse("2@0,0.95") == (2.0, (0.0, 0.95), (0.0, 1.0), "none")
+    assert parse("2@0,0.95+0.05,1") == (2.0, (0.0, 0.95), (0.05, 1.0), "none")
+    assert parse("1.5+0.1,0.5") == (1.5, (0.0, 1.0), (0.1, 0.5), "none")
+    assert parse("2@0,0.95+0.05,1~movement") == (2.0, (0.0, 0.95), (0.05, 1.0), "movement")
+    assert parse("2~end") == (2.0, (0.0, 1.0), (0.0, 1.0), "end")
+    with pytest.raises(InputError, match="--settings"):
+        parse("2@0,0.95+0.05,1~start")  # an anchor that is not one
     with pytest.raises(InputError, match="--settings"):
         parse("2@0,0.95+1.5,1")
     with pytest.raises(InputError, match="--settings"):
@@ -849,15 +853,17 @@ def test_pan_paths_drift_is_zero_for_a_pan_and_not_for_an_orbit():
 def test_bench_pan_paths_scores_real_and_sampled_pans_and_orbits(tmp_path, tiny_run, tiny_dataset):
     out = tmp_path / "pans.json"
     argv = ["--model", str(tiny_run), "--data", str(tiny_dataset), "--n", "120", "--steps", "2"]
-    argv += ["--setting", "default", "1.5@0.1,0.9+0.1,1", "--threads", "1", "--out", str(out)]
+    argv += ["--setting", "default", "1.5@0.1,0.9+0.1,1~end", "--threads", "1", "--out", str(out)]
     assert bench_pan_paths.main(argv) == 0
     r = _read(out)
-    assert set(r["settings"]) == {"default", "1.5@0.1,0.9+0.1,1"}
-    assert r["settings"]["1.5@0.1,0.9+0.1,1"]["sampling"] == {
+    assert set(r["settings"]) == {"default", "1.5@0.1,0.9+0.1,1~end"}
+    assert r["settings"]["1.5@0.1,0.9+0.1,1~end"]["sampling"] == {
         "guidance": 1.5,
         "guidance_interval": [0.1, 0.9],
         "guidance_start": [0.1, 1.0],
+        "guidance_anchor": "end",
     }
+    assert r["settings"]["default"]["sampling"]["guidance_anchor"] == "none"
     for row in [r["real"], *r["settings"].values()]:
         for mv in ("pan", "orbit"):
             v = row[mv]

@@ -35,7 +35,7 @@ def test_shapes_and_batch_independence():
     cond = make_cond(3)
     out = m(x, t, cond)
     assert out.shape == (3, 20, 6)
-    one = m(x[1:2], t[1:2], Conditioning(*(getattr(cond, f)[1:2] for f in Conditioning._fields())))
+    one = m(x[1:2], t[1:2], cond._map(lambda v: v[1:2]))
     assert torch.allclose(out[1:2], one, atol=1e-5)
 
 

@@ -103,6 +103,18 @@ def parse_guidance_interval(text: str, what: str = "--guidance-interval") -> tup
 #: No ramp at the start: every frame gets the guidance scale.
 NO_START = (0.0, 1.0)
 
+#: What the guidance extrapolates from: ``none``, the null condition (plain classifier-free
+#: guidance); ``movement`` / ``end``, the prompt's movement / end-framing clauses alone, so that
+#: those are followed at w = 1 and the other clauses at w (docs/MODEL.md, "Anchored guidance").
+GUIDANCE_ANCHORS = ("none", "movement", "end")
+
+
+def check_guidance_anchor(anchor, what: str = "guidance anchor") -> str:
+    """``anchor`` if it is one of :data:`GUIDANCE_ANCHORS`; else InputError."""
+    if anchor not in GUIDANCE_ANCHORS:
+        raise InputError(f"{what} {anchor!r} is unknown; use {' or '.join(GUIDANCE_ANCHORS)}")
+    return anchor
+
 
 def check_guidance_start(start, what: str = "guidance start") -> tuple[float, float]:
     """``start`` as a (fraction, w0) pair with 0 <= fraction < 1 and w0 a finite number >= 0;
