@@ -57,16 +57,16 @@ def short_prompt(sentences, meta: dict, mode: str, rng: np.random.Generator, k_r
     """A user-length prompt from one description: (clauses, labels).
 
     The clauses are the description's movement clause and ``k`` (uniform in ``k_range``) of its
-    other condition clauses (as :func:`cinecam.text.clauses.condition_clauses` cuts them for
-    ``mode``), in description order. A change sentence cut in two gives two clauses, a start
+    other condition clauses, in description order, each sentence cut on its own for ``mode``
+    (:func:`cinecam.text.clauses.cut_sentence`: the clauses stay the captions' own sentences). A change sentence cut in two gives two clauses, a start
     (``scale_start`` / ``view_start``) and an end; kept whole, it names both. The labels hold
     the movement, ``at`` and the properties of the kept clauses only.
     """
-    from cinecam.text.clauses import condition_clauses
+    from cinecam.text.clauses import cut_sentence
 
     units, movement = [], []
     for sentence, prop in zip(sentences, meta["sentence_properties"]):
-        parts = condition_clauses([sentence], mode)
+        parts = cut_sentence(sentence, mode)
         if prop == "movement":
             movement = parts
         elif prop in ("scale", "view"):

@@ -24,7 +24,10 @@ how a prompt is cut, the prompt is also run cut without that rule ("without ..."
 - the start rule: for a pan, a boom or an orbit, a bare framing, angle or view that the move
   changes ("long shot.", "low angle.", "front view.") becomes the captions' start phrasing ("It
   starts on a long shot.", "It starts from the front."); without it the clause reads as a
-  property held all through.
+  property held all through;
+- the direction rule: a pan or an orbit whose way is named only inside the movement clause
+  ("The camera orbits clockwise around him.") gets the captions' direction sentence ("It turns
+  clockwise."); without it the way is left inside the movement clause.
 
 ``--setting W@LO,HI[+FRAC,W0]`` samples at that guidance instead of each model's (``1@0,1``:
 the conditional prediction alone, which tells the network's own framing from the guidance's
@@ -142,6 +145,7 @@ RULES = {
     "the bare speed rule": ("_BARE_VELOCITY_REST",),
     "the velocity rule": ("_VELOCITY_WORD",),
     "the start rule": ("_BARE_SCALE", "_BARE_ANGLE", "_BARE_VIEW"),
+    "the direction rule": ("_TURNING_MOVE",),
 }
 
 

@@ -477,10 +477,14 @@ def test_prompt_cuts_without_a_rule_is_the_cut_before_it():
     front = CameraPipeline.from_pretrained()  # the shipped model cuts its prompts in "transitions"
     assert front.config.text_clauses == "transitions"
     pan = "The camera pans from left to right."
-    assert front.prompt_clauses(pan) == ["The camera pans to the right."]
+    cut = ["The camera pans to the right.", "It pans to the right."]
+    assert front.prompt_clauses(pan) == cut
     views = bench_prompt_cuts.clauses_without(front, pan, "the pan rule")
     assert views == ["The camera pans.", "From left.", "to right."]
-    assert front.prompt_clauses(pan) == ["The camera pans to the right."]  # restored
+    assert front.prompt_clauses(pan) == cut  # restored
+    way = bench_prompt_cuts.clauses_without(front, pan, "the direction rule")
+    assert way == ["The camera pans to the right."]
+    assert front.prompt_clauses(pan) == cut
     push = "slow push in from a long shot to a close-up"
     assert bench_prompt_cuts.clauses_without(front, push, "the movement rule") == [
         "push in from a long shot.",
@@ -792,17 +796,19 @@ def test_one_step_bias_is_the_log_ratio_of_the_estimate_to_the_sequence(tiny_run
 
 def test_short_prompt_keeps_the_movement_and_labels_only_what_it_names(tiny_dataset):
     from cinecam.data.dataset import load_dataset
-    from cinecam.text.clauses import condition_clauses
+    from cinecam.text.clauses import cut_sentence
 
     ds = load_dataset(tiny_dataset)
     rng = np.random.default_rng(0)
     for sentences, meta in zip(ds.sentences, ds.meta):
         clauses, labels = bench_guidance_interval.short_prompt(sentences, meta, "transitions", rng)
         move = sentences[meta["sentence_properties"].index("movement")]
-        assert clauses[: len(condition_clauses([move], "transitions"))] == condition_clauses(
-            [move], "transitions"
+        # the captions' own sentences, each cut on its own: a directed movement sentence does not
+        # bring the direction rule's sentence (the figures stay those of the runs before it)
+        assert clauses[: len(cut_sentence(move, "transitions"))] == cut_sentence(
+            move, "transitions"
         )
-        every = [c for s in sentences for c in condition_clauses([s], "transitions")]
+        every = [c for s in sentences for c in cut_sentence(s, "transitions")]
         assert set(clauses) <= set(every) and 2 <= len(clauses) <= 1 + 4 * 2
         assert labels["movement"] == meta["movement"]
         for key, value in labels.items():

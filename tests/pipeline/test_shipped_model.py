@@ -134,10 +134,11 @@ def test_quick_start_prompt_ends_on_a_close_up(pipe):
     ],
 )
 def test_a_pan_from_side_to_side_turns_that_way(pipe, prompt, clause, way):
-    """ "from left to right" is a pan's direction, not a start and an end view."""
+    """ "from left to right" is a pan's direction, not a start and an end view (and the
+    direction rule adds the captions' sentence for it)."""
     from cinecam.eval.attributes import turn_direction
 
-    assert pipe.prompt_clauses(prompt) == [clause]
+    assert pipe.prompt_clauses(prompt) == [clause, f"It pans to the {way}."]
     trajs = pipe(prompt, num_samples=8, steps=8, generator=torch.Generator().manual_seed(0))
     got = turn_direction(np.stack([t.local for t in trajs]), ["pan"] * 8)
     assert list(got).count(way) >= 6, got

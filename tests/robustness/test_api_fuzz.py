@@ -130,6 +130,7 @@ _WORDS = st.sampled_from(
 def test_clause_rules_on_film_words(words):
     """Every rule of the front end on run-on film words: no error, no empty clause, and at most
     one velocity sentence, the last part of a velocity cut."""
+    from cinecam.data.synthetic.captions import read_sentence
     from cinecam.text.clauses import split_transition, split_velocity
 
     prompt = " ".join(words)
@@ -140,10 +141,12 @@ def test_clause_rules_on_film_words(words):
         moved = split_velocity(clause)
         if len(moved) > 1:
             assert len(moved) == 2 and moved[1].startswith(("A ", "An ", "The camera moves "))
-    if clauses:  # the whole-prompt rules (the start rule) keep one clause per clause
+    if clauses:  # the whole-prompt rules keep one clause per clause; the direction rule may add
         parts = [p for c in clauses for p in split_transition(c)]
         framed = condition_clauses(clauses, "transitions")
-        assert len(framed) == len(parts) and all(c.strip() for c in framed)
+        assert len(framed) in (len(parts), len(parts) + 1) and all(c.strip() for c in framed)
+        if len(framed) > len(parts):  # the captions' direction sentence, last
+            assert read_sentence("direction", framed[-1]), framed
 
 
 @pytest.fixture(scope="module")

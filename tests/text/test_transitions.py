@@ -146,7 +146,8 @@ def test_a_pan_from_one_side_to_the_other_names_its_direction(clause, rewritten)
 )
 def test_a_speed_inside_the_movement_becomes_the_captions_velocity_sentence(clause, parts, speed):
     assert split_transition(clause) == parts
-    assert condition_clauses(parts, "transitions") == parts  # idempotent
+    # idempotent (a pan's way named in it: the direction rule appends its sentence)
+    assert condition_clauses(parts, "transitions")[: len(parts)] == parts
     # the new clause is a sentence the captions use for that speed
     sentence = parts[-1] if parts[-1].endswith(".") else parts[-1] + "."
     assert read_sentence("velocity", sentence) == {speed}
@@ -217,7 +218,8 @@ def test_clauses_without_one_speed_and_a_movement_stay_whole(clause):
 def test_a_pan_or_boom_names_its_framing_at_the_start(clauses, rewritten):
     # the captions' phrasing for the moves whose framing changes (LABEL_FRAMES: "first")
     assert start_framing(clauses) == [clauses[0], rewritten]
-    assert condition_clauses(clauses, "transitions") == [clauses[0], rewritten]
+    # (a pan's way named in it: the direction rule appends its sentence)
+    assert condition_clauses(clauses, "transitions")[:2] == [clauses[0], rewritten]
     assert condition_clauses(clauses, "sentences") == clauses  # whole-sentence models: as typed
     prop = "scale" if "starts on" in rewritten else "view" if "from" in rewritten else "angle"
     assert len(read_sentence(prop, rewritten.rstrip(".") + ".")) == 1  # one of the captions
@@ -443,7 +445,7 @@ def test_clause_roles_over_the_captions(tiny_dataset):
             "slow push in from a long shot to a close-up, low angle",
             ["movement", "other", "end", "other", "other"],
         ),
-        ("The camera pans to the left, low angle.", ["movement", "other"]),
+        ("The camera pans to the left, low angle.", ["movement", "other", "other"]),
         ("It pans to the left.", ["other"]),  # a pan's direction sentence in the captions
         ("Starting from the front, it ends up behind him.", ["other", "end"]),
         ("The camera dollies in slowly.", ["movement", "other"]),
@@ -454,3 +456,81 @@ def test_clause_roles_of_prompts_a_user_types(prompt, roles):
 
     clauses = condition_clauses(split_clauses(prompt), "transitions")
     assert [clause_role(c) for c in clauses] == roles, clauses
+
+
+@pytest.mark.parametrize(
+    "clauses, sentence",
+    [
+        (["The camera orbits clockwise around the character."], "It turns clockwise."),
+        (["The camera orbits the subject counter-clockwise."], "It turns counter-clockwise."),
+        (["Orbit anticlockwise.", "Low angle."], "It turns counter-clockwise."),
+        (["The camera circles to the left around him."], "It turns clockwise."),  # its own left
+        (["The camera circles him to the right."], "It turns counter-clockwise."),
+        (["The camera pans to the left."], "It pans to the left."),
+        (["The camera panned right.", "A fast move."], "It pans to the right."),
+        (["The cam swivels leftwards."], "It pans to the left."),
+    ],
+)
+def test_a_way_named_in_the_movement_gets_the_captions_direction_sentence(clauses, sentence):
+    from cinecam.data.synthetic.captions import read_sentence
+    from cinecam.text.clauses import name_direction
+
+    assert name_direction(clauses) == [*clauses, sentence]
+    label = {"It turns clockwise.": "clockwise", "It turns counter-clockwise.": "counter_clockwise"}
+    label |= {"It pans to the left.": "left", "It pans to the right.": "right"}
+    assert read_sentence("direction", sentence) == {label[sentence]}  # the captions' own
+
+
+@pytest.mark.parametrize(
+    "clauses",
+    [
+        ["The camera orbits around him."],  # no way named
+        ["The camera orbits clockwise.", "It turns clockwise."],  # already said
+        ["The camera pans left.", "The pan goes left."],
+        ["The camera pushes in.", "The character is on the left of the frame."],  # no turn
+        ["The camera pans.", "The character is on the left of the frame."],  # not the pan's way
+        ["The camera orbits clockwise, then counter-clockwise."],  # both ways
+        ["The camera pans left.", "The camera orbits clockwise."],  # two turning moves
+    ],
+)
+def test_no_direction_sentence_where_the_way_is_said_or_unclear(clauses):
+    from cinecam.text.clauses import name_direction
+
+    assert name_direction(clauses) == clauses
+
+
+def test_the_direction_rule_runs_in_the_front_end_only_for_the_cut_mode():
+    from cinecam.text.clauses import cut_sentence
+
+    prompt = split_clauses("The camera orbits clockwise around him, front view.")
+    assert condition_clauses(prompt, "transitions") == [
+        "The camera orbits clockwise around him",
+        "It starts from the front",
+        "It turns clockwise.",
+    ]
+    assert condition_clauses(prompt, "sentences") == prompt
+    # one sentence on its own keeps the captions' sentence: no prompt-level rule
+    assert cut_sentence("The camera orbits him clockwise.", "transitions") == [
+        "The camera orbits him clockwise."
+    ]
+    assert cut_sentence("It goes from a long shot to a CU.", "transitions") == [
+        "It goes from a long shot.",
+        "to a CU.",
+    ]
+    assert cut_sentence("It goes from a long shot to a CU.", "sentences") == [
+        "It goes from a long shot to a CU."
+    ]
+
+
+def test_no_caption_sequence_is_changed_by_the_direction_rule(tiny_dataset):
+    """Every caption of a pan or an orbit with a way has its direction sentence already."""
+    from cinecam.data.dataset import load_dataset
+    from cinecam.text.clauses import name_direction
+
+    ds = load_dataset(tiny_dataset)
+    directed = 0
+    for sents, meta in zip(ds.sentences, ds.meta):
+        parts = [p for c in sents for p in split_transition(c)]
+        assert name_direction(parts) == parts, sents
+        directed += meta.get("direction") is not None
+    assert directed > 20

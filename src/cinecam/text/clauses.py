@@ -23,6 +23,7 @@ import re
 
 from cinecam.data.synthetic.templates import (
     ANGLE_START_PHRASES,
+    DIRECTION_PHRASES,
     SCALE_NOUNS,
     VELOCITY_WORDS,
     VIEW_WORDS,
@@ -426,8 +427,83 @@ def start_framing(clauses: list[str]) -> list[str]:
     return [_start_phrase(c, props) for c in clauses]
 
 
+# A user's "The camera orbits clockwise around the character." or "The camera pans left.": the
+# way the move turns, said inside the movement clause only. Every caption of a pan or an orbit
+# states it in a sentence of its own ("It turns clockwise.", "It pans to the left."; half of them
+# in the movement sentence too), and a mean-pooled embedding of "orbits clockwise" is mostly
+# "orbits": `cinecam-300` turned that orbit the named way in 77% of 128 samples, 90% with the
+# sentence added (`bench_prompt_cuts.py`, "without the direction rule").
+_TURN_OF = {
+    "orbit": re.compile(rf"\b{_movement_words('orbit')}\b", flags=re.IGNORECASE),
+    "pan": re.compile(rf"\b{_movement_words('pan')}\b", flags=re.IGNORECASE),
+}
+#: a pan or an orbit anywhere in a prompt: where :func:`name_direction` looks further
+_TURNING_MOVE = re.compile(rf"\b{_movement_words('orbit', 'pan')}\b", flags=re.IGNORECASE)
+#: (movement, direction label, its words in a movement clause); an orbit "to the left" is the
+#: camera travelling to its own left, clockwise seen from above (data/synthetic/templates.py)
+_TURN_WORDS = (
+    ("orbit", "counter_clockwise", r"counter[\s-]?clockwise|anti[\s-]?clockwise"),
+    ("orbit", "clockwise", r"(?<![\w-])clockwise"),
+    ("orbit", "counter_clockwise", r"to\s+(?:the|its)\s+right|rightwards?"),
+    ("orbit", "clockwise", r"to\s+(?:the|its)\s+left|leftwards?"),
+    ("pan", "left", r"(?:to\s+(?:the|its)\s+)?left(?:wards?)?"),
+    ("pan", "right", r"(?:to\s+(?:the|its)\s+)?right(?:wards?)?"),
+)
+_TURN_WORD = [
+    (m, label, re.compile(rf"\b(?:{words})\b", flags=re.IGNORECASE))
+    for m, label, words in _TURN_WORDS
+]
+
+
+def _turn_named(clause: str) -> tuple[str, str] | None:
+    """(movement, direction) a pan or orbit clause names, or None (no such move, no direction
+    word, or words of both ways)."""
+    moves = [m for m, words in _TURN_OF.items() if words.search(clause)]
+    if len(moves) != 1:
+        return None
+    found = {label for m, label, words in _TURN_WORD if m == moves[0] and words.search(clause)}
+    return (moves[0], found.pop()) if len(found) == 1 else None
+
+
+def name_direction(clauses: list[str]) -> list[str]:
+    """A pan or an orbit whose way is named only inside its movement clause gets the captions'
+    direction sentence added.
+
+    A prompt whose clauses hold one pan or orbit clause naming its way ("The camera orbits
+    clockwise around him.", "The camera pans left.") and no clause the captions' direction
+    templates read ("It turns clockwise.") gets that sentence appended: "It turns clockwise.",
+    "It turns counter-clockwise.", "It pans to the left.", "It pans to the right." (the first
+    of each direction's caption phrases). Every caption of a directed move already has its
+    direction sentence, so no caption sequence changes (``bench_clause_rules.py``).
+
+    Example:
+        >>> name_direction(["The camera orbits clockwise around him."])
+        ['The camera orbits clockwise around him.', 'It turns clockwise.']
+        >>> name_direction(["The camera pans to the left.", "It pans to the left."])
+        ['The camera pans to the left.', 'It pans to the left.']
+    """
+    from cinecam.data.synthetic.captions import read_sentence
+
+    if not _TURNING_MOVE.search(" ".join(clauses)):
+        return list(clauses)
+    if any(read_sentence("direction", c.strip()) for c in clauses):
+        return list(clauses)
+    named = {t for t in map(_turn_named, clauses) if t is not None}
+    if len(named) != 1:
+        return list(clauses)
+    ((_, direction),) = named
+    return [*clauses, DIRECTION_PHRASES[direction][0]]
+
+
+def cut_sentence(sentence: str, mode: str) -> list[str]:
+    """One sentence's clauses for a model of clause ``mode``, without the rules that read a
+    whole prompt (:func:`start_framing`, :func:`name_direction`): a caption sentence stays the
+    captions' own (benchmarks that build prompts from a description's sentences use it)."""
+    return [sentence] if check_clause_mode(mode) == "sentences" else split_transition(sentence)
+
+
 def condition_clauses(clauses: list[str], mode: str) -> list[str]:
     """The clauses a model of clause ``mode`` (:data:`CLAUSE_MODES`) embeds, one token each."""
     if check_clause_mode(mode) == "sentences":
         return list(clauses)
-    return start_framing([part for c in clauses for part in split_transition(c)])
+    return name_direction(start_framing([part for c in clauses for part in cut_sentence(c, mode)]))
