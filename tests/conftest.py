@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 
 import pytest
@@ -39,3 +40,21 @@ def tiny_run(tmp_path_factory, tiny_dataset, embedding_cache):
     out = tmp_path_factory.mktemp("runs") / "tiny"
     Trainer(cfg, data, out).run()
     return out
+
+
+@pytest.fixture
+def model_card():
+    """``with model_card(pipe, key=value, ...):`` runs the block with those entries in the
+    pipeline's model card (``pipe.info``), as if the model had been shipped with them."""
+
+    @contextlib.contextmanager
+    def entries(pipe, **values):
+        saved = dict(pipe.info)
+        pipe.info.update(values)
+        try:
+            yield
+        finally:
+            pipe.info.clear()
+            pipe.info.update(saved)
+
+    return entries

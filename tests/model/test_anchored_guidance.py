@@ -95,20 +95,15 @@ def test_a_prompt_without_the_role_is_guided_plainly(pipe):
     np.testing.assert_allclose(anchored.local, plain.local, atol=1e-6)
 
 
-def test_the_default_anchor_comes_from_the_model_card_and_is_checked(pipe):
+def test_the_default_anchor_comes_from_the_model_card_and_is_checked(pipe, model_card):
     prompt, kw = "The camera pushes in. It ends on a close-up.", dict(steps=3, guidance=2.0)
     g = lambda: torch.Generator().manual_seed(5)  # noqa: E731
     explicit = pipe(prompt, generator=g(), guidance_anchor="end", **kw)[0]
-    saved = dict(pipe.info)
-    try:
-        pipe.info["default_guidance_anchor"] = "end"
+    with model_card(pipe, default_guidance_anchor="end"):
         card = pipe(prompt, generator=g(), **kw)[0]
-        np.testing.assert_array_equal(card.local, explicit.local)
-        pipe.info["default_guidance_anchor"] = "start"
+    np.testing.assert_array_equal(card.local, explicit.local)
+    with model_card(pipe, default_guidance_anchor="start"):
         with pytest.raises(InputError, match="guidance anchor 'start'"):
             pipe(prompt, **kw)
-    finally:
-        pipe.info.clear()
-        pipe.info.update(saved)
     with pytest.raises(InputError, match="guidance anchor 'both' is unknown"):
         pipe(prompt, guidance_anchor="both", **kw)

@@ -49,7 +49,7 @@ def test_samplers_and_guidance(pipe, sampler):
     assert np.isfinite(out[0].local).all()
 
 
-def test_guidance_interval_default_comes_from_the_model_card(pipe):
+def test_guidance_interval_default_comes_from_the_model_card(pipe, model_card):
     prompt = "The camera pushes in. Low angle."
     kw = dict(steps=4, guidance=2.5)
     g = lambda: torch.Generator().manual_seed(5)  # noqa: E731
@@ -62,22 +62,17 @@ def test_guidance_interval_default_comes_from_the_model_card(pipe):
     narrow = pipe(prompt, generator=g(), guidance_interval=(0.1, 0.9), **kw)[0]
     assert narrow.extra["guidance_interval"] == [0.1, 0.9]
     assert not np.allclose(narrow.local, plain.local)  # the first step is no longer guided
-    saved = dict(pipe.info)
-    try:
-        pipe.info["default_guidance_interval"] = [0.1, 0.9]
+    with model_card(pipe, default_guidance_interval=[0.1, 0.9]):
         card = pipe(prompt, generator=g(), **kw)[0]
-        np.testing.assert_array_equal(card.local, narrow.local)
-        pipe.info["default_guidance_interval"] = [0.9, 0.1]
+    np.testing.assert_array_equal(card.local, narrow.local)
+    with model_card(pipe, default_guidance_interval=[0.9, 0.1]):
         with pytest.raises(InputError, match="guidance interval"):
             pipe(prompt, **kw)
-    finally:
-        pipe.info.clear()
-        pipe.info.update(saved)
     with pytest.raises(InputError, match="guidance interval"):
         pipe(prompt, guidance_interval=(0.5, 2.0), **kw)
 
 
-def test_guidance_start_default_comes_from_the_model_card(pipe):
+def test_guidance_start_default_comes_from_the_model_card(pipe, model_card):
     prompt = "The camera pushes in. Low angle."
     kw = dict(steps=4, guidance=2.5)
     g = lambda: torch.Generator().manual_seed(5)  # noqa: E731
@@ -90,17 +85,12 @@ def test_guidance_start_default_comes_from_the_model_card(pipe):
     ramped = pipe(prompt, generator=g(), guidance_start=(0.25, 1.0), **kw)[0]
     assert ramped.extra["guidance_start"] == [0.25, 1.0]
     assert not np.allclose(ramped.local[0], plain.local[0])  # the first frames guided less
-    saved = dict(pipe.info)
-    try:
-        pipe.info["default_guidance_start"] = [0.25, 1.0]
+    with model_card(pipe, default_guidance_start=[0.25, 1.0]):
         card = pipe(prompt, generator=g(), **kw)[0]
-        np.testing.assert_array_equal(card.local, ramped.local)
-        pipe.info["default_guidance_start"] = [1.5, 1.0]
+    np.testing.assert_array_equal(card.local, ramped.local)
+    with model_card(pipe, default_guidance_start=[1.5, 1.0]):
         with pytest.raises(InputError, match="guidance start"):
             pipe(prompt, **kw)
-    finally:
-        pipe.info.clear()
-        pipe.info.update(saved)
     with pytest.raises(InputError, match="guidance start"):
         pipe(prompt, guidance_start=(0.1, -1.0), **kw)
 

@@ -464,6 +464,7 @@ def test_clause_roles_of_prompts_a_user_types(prompt, roles):
         (["The camera orbits clockwise around the character."], "It turns clockwise."),
         (["The camera orbits the subject counter-clockwise."], "It turns counter-clockwise."),
         (["Orbit anticlockwise.", "Low angle."], "It turns counter-clockwise."),
+        (["The camera orbits him counter clockwise."], "It turns counter-clockwise."),
         (["The camera circles to the left around him."], "It turns clockwise."),  # its own left
         (["The camera circles him to the right."], "It turns counter-clockwise."),
         (["The camera pans to the left."], "It pans to the left."),

@@ -431,8 +431,8 @@ def start_framing(clauses: list[str]) -> list[str]:
 # way the move turns, said inside the movement clause only. Every caption of a pan or an orbit
 # states it in a sentence of its own ("It turns clockwise.", "It pans to the left."; half of them
 # in the movement sentence too), and a mean-pooled embedding of "orbits clockwise" is mostly
-# "orbits": `cinecam-300` turned that orbit the named way in 77% of 128 samples, 90% with the
-# sentence added (`bench_prompt_cuts.py`, "without the direction rule").
+# "orbits": `cinecam-300` turned that orbit the named way in 79% of 128 samples, 92% with the
+# sentence added (`prompt_cuts-direction-128.json`, "without the direction rule").
 _TURN_OF = {
     "orbit": re.compile(rf"\b{_movement_words('orbit')}\b", flags=re.IGNORECASE),
     "pan": re.compile(rf"\b{_movement_words('pan')}\b", flags=re.IGNORECASE),
@@ -443,7 +443,7 @@ _TURNING_MOVE = re.compile(rf"\b{_movement_words('orbit', 'pan')}\b", flags=re.I
 #: camera travelling to its own left, clockwise seen from above (data/synthetic/templates.py)
 _TURN_WORDS = (
     ("orbit", "counter_clockwise", r"counter[\s-]?clockwise|anti[\s-]?clockwise"),
-    ("orbit", "clockwise", r"(?<![\w-])clockwise"),
+    ("orbit", "clockwise", r"clockwise"),
     ("orbit", "counter_clockwise", r"to\s+(?:the|its)\s+right|rightwards?"),
     ("orbit", "clockwise", r"to\s+(?:the|its)\s+left|leftwards?"),
     ("pan", "left", r"(?:to\s+(?:the|its)\s+)?left(?:wards?)?"),
@@ -461,7 +461,11 @@ def _turn_named(clause: str) -> tuple[str, str] | None:
     moves = [m for m, words in _TURN_OF.items() if words.search(clause)]
     if len(moves) != 1:
         return None
-    found = {label for m, label, words in _TURN_WORD if m == moves[0] and words.search(clause)}
+    found, rest = set(), clause
+    for m, label, words in _TURN_WORD:  # in order, each match taken out of the rest:
+        if m == moves[0] and words.search(rest):  # "counter-clockwise" is not also "clockwise"
+            found.add(label)
+            rest = words.sub(" ", rest)
     return (moves[0], found.pop()) if len(found) == 1 else None
 
 
