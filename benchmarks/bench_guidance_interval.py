@@ -102,6 +102,7 @@ def parse_setting(
     )
     from cinecam.errors import InputError
 
+    whole = text
     text, _, anchor = text.partition("~")
     head, _, start = text.partition("+")
     w, _, interval = head.partition("@")
@@ -115,7 +116,7 @@ def parse_setting(
         guidance,
         parse_guidance_interval(interval, flag) if interval else FULL_INTERVAL,
         parse_guidance_start(start, flag) if start else NO_START,
-        check_guidance_anchor(anchor or "none", flag),
+        check_guidance_anchor(anchor or "none", f"{flag} {whole!r}: anchor"),
     )
 
 
