@@ -306,7 +306,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--guidance-anchor",
         default=None,
-        help="what the guidance extrapolates from, none or end (the default: each model's)",
+        help="what the guidance extrapolates from: none, movement or end (the default: each model's)",
     )
     ap.add_argument("--out", default="benchmarks/results/end_pose.json")
     args = ap.parse_args(argv)

@@ -102,9 +102,8 @@ def parse_setting(
     )
     from cinecam.errors import InputError
 
-    whole = text
-    text, _, anchor = text.partition("~")
-    head, _, start = text.partition("+")
+    body, _, anchor = text.partition("~")
+    head, _, start = body.partition("+")
     w, _, interval = head.partition("@")
     try:
         guidance = float(w)
@@ -116,7 +115,7 @@ def parse_setting(
         guidance,
         parse_guidance_interval(interval, flag) if interval else FULL_INTERVAL,
         parse_guidance_start(start, flag) if start else NO_START,
-        check_guidance_anchor(anchor or "none", f"{flag} {whole!r}: anchor"),
+        check_guidance_anchor(anchor or "none", f"{flag} {text!r}: anchor"),
     )
 
 

@@ -338,18 +338,17 @@ class CameraPipeline:
     ) -> Conditioning:
         """Conditioning for B prompts; keyframes are (B, 5) local arrays or None.
 
-        ``text_tokens`` (text, mask), when given, are the prompts' clauses already embedded
-        (``prompts`` may then be None each).
+        ``text_tokens`` (text, mask), when given, embed the prompts' condition clauses, each
+        prompt given as that list of clauses, already cut (or None).
         ``anchors``: record each clause's role for anchored guidance
         (:meth:`Conditioning.anchored`); False when the tokens are not the prompts' clauses
         (a reference image's embedding). Prompts given as None have no roles."""
         anchors = anchors and all(p is not None for p in prompts)
-        clauses = (
-            [self.prompt_clauses(p) for p in prompts] if anchors or text_tokens is None else []
-        )
         if text_tokens is None:
+            clauses = [self.prompt_clauses(p) for p in prompts]
             text, mask = self.embedder.tokens(clauses)
-        else:
+        else:  # the clauses the tokens embed: read as given, not cut again
+            clauses = [[p] if isinstance(p, str) else list(p) for p in prompts] if anchors else []
             text, mask = text_tokens
         b = text.shape[0]
         roles = None

@@ -433,32 +433,27 @@ def start_framing(clauses: list[str]) -> list[str]:
 # in the movement sentence too), and a mean-pooled embedding of "orbits clockwise" is mostly
 # "orbits": `cinecam-300` turned that orbit the named way in 79% of 128 samples, 92% with the
 # sentence added (`prompt_cuts-direction-128.json`, "without the direction rule").
-_TURN_OF = {
-    "orbit": re.compile(rf"\b{_movement_words('orbit')}\b", flags=re.IGNORECASE),
-    "pan": re.compile(rf"\b{_movement_words('pan')}\b", flags=re.IGNORECASE),
-}
 #: a pan or an orbit anywhere in a prompt: where :func:`name_direction` looks further
 _TURNING_MOVE = re.compile(rf"\b{_movement_words('orbit', 'pan')}\b", flags=re.IGNORECASE)
 #: (movement, direction label, its words in a movement clause); an orbit "to the left" is the
 #: camera travelling to its own left, clockwise seen from above (data/synthetic/templates.py)
-_TURN_WORDS = (
-    ("orbit", "counter_clockwise", r"counter[\s-]?clockwise|anti[\s-]?clockwise"),
-    ("orbit", "clockwise", r"clockwise"),
-    ("orbit", "counter_clockwise", r"to\s+(?:the|its)\s+right|rightwards?"),
-    ("orbit", "clockwise", r"to\s+(?:the|its)\s+left|leftwards?"),
-    ("pan", "left", r"(?:to\s+(?:the|its)\s+)?left(?:wards?)?"),
-    ("pan", "right", r"(?:to\s+(?:the|its)\s+)?right(?:wards?)?"),
-)
-_TURN_WORD = [
+_TURN_WORD = tuple(
     (m, label, re.compile(rf"\b(?:{words})\b", flags=re.IGNORECASE))
-    for m, label, words in _TURN_WORDS
-]
+    for m, label, words in (
+        ("orbit", "counter_clockwise", r"counter[\s-]?clockwise|anti[\s-]?clockwise"),
+        ("orbit", "clockwise", r"clockwise"),
+        ("orbit", "counter_clockwise", r"to\s+(?:the|its)\s+right|rightwards?"),
+        ("orbit", "clockwise", r"to\s+(?:the|its)\s+left|leftwards?"),
+        ("pan", "left", r"(?:to\s+(?:the|its)\s+)?left(?:wards?)?"),
+        ("pan", "right", r"(?:to\s+(?:the|its)\s+)?right(?:wards?)?"),
+    )
+)
 
 
 def _turn_named(clause: str) -> tuple[str, str] | None:
     """(movement, direction) a pan or orbit clause names, or None (no such move, no direction
     word, or words of both ways)."""
-    moves = [m for m, words in _TURN_OF.items() if words.search(clause)]
+    moves = [m for m in ("orbit", "pan") if _MOVEMENT_OF[m].search(clause)]
     if len(moves) != 1:
         return None
     found, rest = set(), clause
