@@ -402,7 +402,9 @@ class CameraPipeline:
         ``seam_filter`` (frames) is the time scale of the minimum-jerk correction of the
         sampled features that removes the steps between the denoiser's patches
         (:mod:`cinecam.model.seams`; ends held, so keyframes are untouched). ``None`` takes
-        ``patch / 5``; 0 turns it off.
+        ``patch / 5``; 0 turns it off. With the hold channel the pose is held from the frame
+        the network marks (:func:`hold_padding`), unless an end keyframe cannot be faded into
+        from there (:func:`held_from`): then the move, and the seam filter, run to the last frame.
         ``guidance_interval`` (lo, hi): the noise levels t / T at which ``guidance`` applies;
         elsewhere the conditional prediction alone (:mod:`cinecam.diffusion.guidance`). ``None``
         takes the model's (:attr:`default_guidance_interval`); (0, 1) is plain guidance.
@@ -488,21 +490,29 @@ class CameraPipeline:
             device=dev,
         )
         x0 = x0.double().cpu()
-        held = hold_start(x0[..., -1].numpy()) if cfg.hold_channel else None
+        kf_mask = cond.keyframe_mask.cpu().numpy()  # (B, 2)
+        kf_local = self.normaliser.decode(cond.keyframes.double().cpu()[..., :N_FEATURES]).numpy()
+        if known_mask is not None:
+            kf_mask = known_mask[:, [0, -1]].numpy()
+            kf_local = self.normaliser.decode(known_x0[:, [0, -1], :N_FEATURES].double()).numpy()
+        pinned = known_mask is not None or snap_keyframes  # else: the network's raw output
+        held = None
+        if cfg.hold_channel:  # the network's own end of motion, where the keyframes allow one
+            held = hold_start(x0[..., -1].numpy())
+            if pinned:  # the arrival test wants the projection to have met the end keyframe
+                raw = None
+                if known_mask is None and keyframe_projection > 0:
+                    raw = self.normaliser.decode(x0[..., :N_FEATURES]).numpy()
+                held = held_from(held, kf_mask, cfg.frames, local=raw, kf_local=kf_local)
         x0 = filter_seams(x0, seam_filter, N_FEATURES, held)
         local = self.normaliser.decode(x0[..., :N_FEATURES]).numpy()  # (B, T, 5)
         local[..., 3:5] = np.clip(local[..., 3:5], -1.0, 1.0)
-        kf_mask = cond.keyframe_mask.cpu().numpy()  # (B, 2)
-        kf_local = self.normaliser.decode(cond.keyframes.double().cpu()[..., :N_FEATURES]).numpy()
         if known_mask is not None:  # inpainted frames are exact in local units too
-            kf_mask = known_mask[:, [0, -1]].numpy()
-            kf_local = self.normaliser.decode(known_x0[:, [0, -1], :N_FEATURES].double()).numpy()
             for j, n in enumerate((0, -1)):
                 local[kf_mask[:, j], n] = kf_local[kf_mask[:, j], j]
         elif snap_keyframes and kf_mask.any():
             local = snap_to_keyframes(local, kf_local, kf_mask)
-        if cfg.hold_channel:  # the network's own end of motion: hold the pose exactly from there
-            pinned = known_mask is not None or snap_keyframes  # else: the network's raw output
+        if cfg.hold_channel:  # hold the pose exactly from there
             local = hold_padding(local, held, kf_local, kf_mask if pinned else None)
         return GenerationResult(local, motion_length(local))
 
@@ -684,6 +694,48 @@ def hold_start(flags: np.ndarray) -> np.ndarray:
 END_ONLY = np.array([[False, True]])  # a keyframe mask: the end keyframe of one row
 
 
+#: How far (a fraction of the end keyframe's camera distance) the pose where the network's hold
+#: starts may lie from an end keyframe for the hold to be kept (:func:`held_from`)
+ARRIVAL_TOLERANCE = 0.25
+
+
+def held_from(
+    start, kf_mask, frames: int, fade: int | None = None, local=None, kf_local=None
+) -> np.ndarray:
+    """(B,) the frame each row can be held from: its hold ``start``, or ``frames - 1`` (not
+    held) where an end keyframe (``kf_mask[:, 1]``) cannot be faded into from there:
+
+    - it leaves fewer than ``fade`` (default ``frames // 20``, at least 2) frames before
+      ``start`` to fade the move onto it without touching the start keyframe (a static prompt
+      given two different keyframes is a move through the whole shot, not a hold);
+    - given the frames ``local`` (B, T, 5) and keyframes ``kf_local`` (B, 2, 5): the camera at
+      ``start`` is farther from the end keyframe's than :data:`ARRIVAL_TOLERANCE` times that
+      keyframe's distance (the network stopped short of it, and a fade of a few frames would be
+      a lurch; not held, the move runs on to the keyframe that the sampler's projection
+      already met over the shot's last fifth).
+
+    ``kf_mask`` None: ``start`` as it is.
+
+    Example:
+        >>> held_from([0, 200], [[True, True], [True, True]], 300).tolist()
+        [299, 200]
+    """
+    out = np.array(start, dtype=np.int64, copy=True)
+    if kf_mask is None:
+        return out
+    fade = max(2, frames // 20) if fade is None else fade
+    mask = np.asarray(kf_mask, dtype=bool)
+    drop = mask[:, 1] & (out - fade < mask[:, 0].astype(np.int64))
+    if local is not None:
+        rows = np.arange(len(out))
+        at = np.asarray(local, dtype=np.float64)[rows, np.clip(out, 0, frames - 1), :3]
+        target = np.asarray(kf_local, dtype=np.float64)[:, 1, :3]
+        gap = np.linalg.norm(at - target, axis=-1)
+        drop |= mask[:, 1] & (gap > ARRIVAL_TOLERANCE * np.linalg.norm(target, axis=-1))
+    out[drop & (out < frames - 1)] = frames - 1
+    return out
+
+
 def hold_padding(local, start, kf_local=None, kf_mask=None, fade: int | None = None):
     """Hold each (T, 5) row of ``local`` exactly still from frame ``start`` on.
 
@@ -691,20 +743,18 @@ def hold_padding(local, start, kf_local=None, kf_mask=None, fade: int | None = N
     ``kf_mask[:, 1]``), the held pose is the keyframe (the data's padding equals its last
     frame): the move up to ``start`` is snapped to it (:func:`snap_to_keyframes`, window
     ``fade``, default as there), so nothing jumps; a row whose move ends too early to fade
-    without touching its start keyframe is left as it is.
+    without touching its start keyframe is left as it is (:func:`held_from`).
     """
     out = np.array(local, dtype=np.float64, copy=True)
     b, t, _ = out.shape
     fade = max(2, t // 20) if fade is None else fade
-    start = np.asarray(start, dtype=np.int64)
+    start = held_from(start, kf_mask, t, fade)
     for i in range(b):
         s = int(start[i])
         if s >= t - 1:
             continue
         if kf_mask is None or not kf_mask[i, 1]:
             out[i, s:] = out[i, s]
-            continue
-        if s - fade < (1 if kf_mask[i, 0] else 0):
             continue
         move = snap_to_keyframes(out[i : i + 1, : s + 1], kf_local[i : i + 1], END_ONLY, fade)
         out[i, : s + 1] = move[0]

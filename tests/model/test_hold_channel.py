@@ -10,7 +10,7 @@ from cinecam.data.representation import hold_flags
 from cinecam.errors import InputError
 from cinecam.model.conditioning import Conditioning
 from cinecam.model.denoiser import CameraDenoiser, DenoiserConfig, add_hold_channel
-from cinecam.pipeline import hold_padding, hold_start
+from cinecam.pipeline import held_from, hold_padding, hold_start
 
 CFG = DenoiserConfig(frames=24, patch=4, width=32, layers=2, heads=2, keyframes_in_null=True)
 
@@ -106,6 +106,31 @@ def test_hold_padding_is_still_and_meets_the_end_keyframe():
     assert np.abs(np.diff(longer[1, :, 2])).max() <= corr / 8 + 0.03
     np.testing.assert_array_equal(out[1, :18], local[1, :18])
     np.testing.assert_array_equal(out[2], local[2])  # too early to fade past the start keyframe
+
+
+def test_held_from_drops_a_hold_the_end_keyframe_leaves_no_room_for():
+    both, end_only, none = [True, True], [False, True], [True, False]
+    mask = np.array([both, both, both, end_only, end_only, none, both])
+    start = np.array([0, 15, 16, 14, 15, 3, 299])
+    # fade 300 // 20 = 15 frames before the hold, after frame 0 when the start is pinned too
+    assert held_from(start, mask, 300).tolist() == [299, 299, 16, 299, 15, 3, 299]
+    assert held_from(start, mask, 300, fade=2).tolist() == [299, 15, 16, 14, 15, 3, 299]
+    assert held_from(start, None, 300).tolist() == start.tolist()
+    assert held_from([5], [both], 300).dtype == np.int64
+
+
+def test_held_from_drops_a_hold_that_stops_short_of_the_end_keyframe():
+    t = 100
+    local = np.zeros((3, t, 5))
+    local[..., 2] = 1.0  # the camera 1 h in front, held from frame 50 in every row
+    kf = np.zeros((3, 2, 5))
+    kf[:, 1, 2] = [1.2, 1.4, 2.0]  # 0.2 / 1.2 is inside the 0.25 tolerance, 0.4 / 1.4 outside
+    mask = np.ones((3, 2), bool)
+    start = np.full(3, 50)
+    assert held_from(start, mask, t, local=local, kf_local=kf).tolist() == [50, 99, 99]
+    assert held_from(start, mask, t).tolist() == [50, 50, 50]  # without the frames: room only
+    mask[:, 1] = False  # no end keyframe: the hold is the network's
+    assert held_from(start, mask, t, local=local, kf_local=kf).tolist() == [50, 50, 50]
 
 
 @pytest.fixture(scope="module")

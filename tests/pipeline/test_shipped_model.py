@@ -224,6 +224,30 @@ def test_cinecam_300_orbits_the_way_the_words_say():
     assert min(right) >= 9 and sum(right) >= 22, got
 
 
+def test_cinecam_300_static_prompt_between_two_keyframes_moves_without_a_jump():
+    """A static prompt given two different keyframes (the far-to-style protocol's conflict): the
+    network marks the hold from frame 0, and the seam filter, told the move ended there, left
+    the jump at its first patch seam (frame 10) in the output: a peak acceleration 22 to 28
+    times the mean speed in 4 of these 8 samples. The hold is dropped when the end keyframe
+    leaves no room to fade onto it (``held_from``), so the whole move is filtered (4 to 7)."""
+    pipe = CameraPipeline.from_pretrained("cinecam-300")
+    start, end = [0.124, -0.061, -0.12, 0.683, 0.387], [1.725, -0.85, -1.667, 0.683, 0.387]
+    trajs = pipe(
+        "The camera stays still. Close-up.",
+        num_samples=8,
+        steps=8,
+        start_keyframe=start,
+        end_keyframe=end,
+        generator=torch.Generator().manual_seed(0),
+    )
+    for t in trajs:
+        p = t.local[:, :3]
+        speed = np.linalg.norm(np.diff(p, axis=0), axis=1).mean()
+        accel = np.linalg.norm(np.diff(p, n=2, axis=0), axis=1).max()
+        assert accel < 12 * speed, accel / speed
+        np.testing.assert_allclose(t.local[[0, -1]], [start, end], atol=1e-6)
+
+
 def test_cinecam_300_push_in_starts_on_the_named_framing():
     """Stage 7 of cinecam-300 started push-ins too far away: a prompt names the start framing in
     one frame and the end framing in the whole held padding. Stages 8 and 9 weigh the first
