@@ -229,7 +229,8 @@ def test_cinecam_300_static_prompt_between_two_keyframes_moves_without_a_jump():
     network marks the hold from frame 0, and the seam filter, told the move ended there, left
     the jump at its first patch seam (frame 10) in the output: a peak acceleration 22 to 28
     times the mean speed in 4 of these 8 samples. The hold is dropped when the end keyframe
-    leaves no room to fade onto it (``held_from``), so the whole move is filtered (4 to 7)."""
+    leaves no room to fade onto it, or when the hold starts far short of it (``held_from``), so
+    the whole move is filtered (0.3 to 5.6)."""
     pipe = CameraPipeline.from_pretrained("cinecam-300")
     start, end = [0.124, -0.061, -0.12, 0.683, 0.387], [1.725, -0.85, -1.667, 0.683, 0.387]
     trajs = pipe(
