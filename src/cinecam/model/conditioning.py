@@ -93,7 +93,7 @@ class Conditioning:
         padded = [c.padded_to(s) for c in items]
         fields = Conditioning._fields()
         if any(c.roles is None for c in padded):
-            fields = fields[:-1]
+            fields = tuple(f for f in fields if f != "roles")
         return Conditioning(*(torch.cat([getattr(c, f) for c in padded], dim=0) for f in fields))
 
     def padded_to(self, s: int) -> Conditioning:
