@@ -218,3 +218,29 @@ def test_concurrent_valid_and_malformed_requests(studio):
     finally:
         tab.close()
     wait_for(lambda: late.client.client_id not in studio.sessions, what="the disconnect")
+
+
+def test_generate_is_enabled_again_before_the_status_says_the_request_is_over(studio):
+    """A page that sees "Generated" (or an error) can click again at once: no window in which
+    the status says done while the button is still greyed out (the race CI once hit above)."""
+    tab, session = open_tab(studio)
+    seen = []
+    message = session.message
+
+    def recording(text, error=False):
+        if text.startswith("Generated") or error:
+            seen.append((text.split()[0], session.generate.disabled))
+        message(text, error=error)
+
+    session.message = recording
+    try:
+        for request in (dict(prompt="The camera pushes in.", samples=1, steps=2), dict(steps=0)):
+            fill_in(tab, session, request)
+            wait_for(lambda r=request: typed(session, r), timeout=30, what="typing")
+            n = len(seen)
+            tab.set(session.generate, True)
+            wait_for(lambda n=n: len(seen) > n, what="the request to finish")
+        # steps=0 is refused before the button is ever disabled; the valid one re-enables first
+        assert seen == [("Generated", False), ("steps", False)], seen
+    finally:
+        tab.close()

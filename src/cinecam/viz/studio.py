@@ -464,6 +464,7 @@ class StudioSession:
     def _run(self, request: dict) -> None:
         import torch
 
+        text, error = "", False
         try:
             pipe = self.studio.pipeline()
             seed = request.pop("seed")
@@ -482,17 +483,21 @@ class StudioSession:
             if self._closed.is_set():
                 return
             self._set_trajectories(trajs)
-            self.message(
+            text = (
                 f"Generated {len(trajs)} sample(s) of {trajs[0].n_frames} frames "
                 f"(generation {self.generation})."
             )
         except InputError as exc:
-            self.message(str(exc), error=True)
+            text, error = str(exc), True
         except Exception as exc:  # keep serving; show the failure in the page
-            self.message(f"internal error: {type(exc).__name__}: {exc}", error=True)
+            text, error = f"internal error: {type(exc).__name__}: {exc}", True
         finally:
             if not self._closed.is_set():
+                # the button comes back before the status line says the request is over, so a
+                # page (or a test) that sees "Generated" or an error can click again at once
                 self.generate.disabled = False
+                if text:
+                    self.message(text, error=error)
 
     def _set_trajectories(self, trajs: list[Trajectory]) -> None:
         with self._frame_lock:
