@@ -736,18 +736,25 @@ def held_from(
     return out
 
 
-def hold_padding(local, start, kf_local=None, kf_mask=None, fade: int | None = None):
+def hold_padding(
+    local, start, kf_local=None, kf_mask=None, fade: int | None = None, window: int | None = None
+):
     """Hold each (T, 5) row of ``local`` exactly still from frame ``start`` on.
 
     Without an end keyframe the held pose is the one reached at ``start``. With one (row mask
     ``kf_mask[:, 1]``), the held pose is the keyframe (the data's padding equals its last
-    frame): the move up to ``start`` is snapped to it (:func:`snap_to_keyframes`, window
-    ``fade``, default as there), so nothing jumps; a row whose move ends too early to fade
-    without touching its start keyframe is left as it is (:func:`held_from`).
+    frame): the move up to ``start`` is moved onto it, the offset fading out over the
+    ``window`` frames before ``start`` (default ``T // 5``, the sampler's keyframe projection
+    window, and never past frame 0) with the projection's cosine step, so nothing jumps or
+    lurches. A row whose move ends fewer than ``fade`` frames (default ``T // 20``, at least 2)
+    after its start keyframe is left as it is (:func:`held_from`).
     """
     out = np.array(local, dtype=np.float64, copy=True)
     b, t, _ = out.shape
     fade = max(2, t // 20) if fade is None else fade
+    window = default_window(t) if window is None else window
+    if window < 1:
+        raise InputError(f"the hold's fade window must be >= 1 frame, got {window}")
     start = held_from(start, kf_mask, t, fade)
     for i in range(b):
         s = int(start[i])
@@ -756,8 +763,10 @@ def hold_padding(local, start, kf_local=None, kf_mask=None, fade: int | None = N
         if kf_mask is None or not kf_mask[i, 1]:
             out[i, s:] = out[i, s]
             continue
-        move = snap_to_keyframes(out[i : i + 1, : s + 1], kf_local[i : i + 1], END_ONLY, fade)
+        # a cosine step over min(window, s) frames: at frame 0 the offset has faded to zero
+        move = project_ends(out[i : i + 1, : s + 1], kf_local[i : i + 1], END_ONLY, min(window, s))
         out[i, : s + 1] = move[0]
+        out[i, : s + 1, 3:5] = np.clip(out[i, : s + 1, 3:5], -1.0, 1.0)
         out[i, s:] = kf_local[i, 1]
     return out
 

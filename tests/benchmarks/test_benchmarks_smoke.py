@@ -24,6 +24,7 @@ from benchmarks import (  # noqa: E402
     bench_exposure_bias,
     bench_guidance_interval,
     bench_guidance_rescale,
+    bench_keyframe_jerk,
     bench_memory_coldstart,
     bench_model_average,
     bench_orbit_views,
@@ -255,6 +256,35 @@ def test_bench_seams_puts_the_jerk_at_the_seams_and_filters_it(tmp_path, tiny_ru
     assert on["jerk"] < off["jerk"]
     assert len(off["mean_by_phase"]) == r["patch"] and 0 < off["share_at_seams"] <= 1
     assert 0 <= r["change"]["median"] <= r["change"]["p99"] <= r["change"]["max"]
+
+
+def test_keyframe_jerk_regions_tile_the_shot_and_place_a_jump():
+    for frames in (60, 300):
+        r = bench_keyframe_jerk.regions(frames)
+        bounds = sorted(r.values())
+        assert bounds[0][0] == 0 and bounds[-1][1] == frames
+        assert all(a[1] == b[0] for a, b in zip(bounds, bounds[1:]))
+    # a camera that steps sideways between frames 30 and 31 of 60 jerks in the middle only
+    local = np.zeros((4, 60, 5))
+    local[..., 2] = 2.0
+    local[:, 31:, 0] = 0.1
+    local[0, 31:, 0] = 1.0  # one sample's step is ten times the others'
+    s = bench_keyframe_jerk.summary(local, 30.0)
+    assert s["by_region"]["middle"] > 0
+    assert all(v == 0 for k, v in s["by_region"].items() if k != "middle")
+    assert s["worst_share"] == pytest.approx(10 / 13)  # the worst 5% of 4 samples: one
+    assert s["median_sample"] < s["jerk"]
+
+
+def test_bench_keyframe_jerk_smoke(tmp_path, tiny_run, tiny_dataset):
+    out = tmp_path / "kj.json"
+    argv = ["--models", str(tiny_run), "--data", str(tiny_dataset), "--n", "12"]
+    assert bench_keyframe_jerk.main([*argv, "--threads", "1", "--out", str(out)]) == 0
+    r = _read(out)["models"][str(tiny_run)]
+    assert set(r["settings"]) == {"real", "none", "near", "far", "far_bent_real"}
+    for row in r["settings"].values():
+        assert row["jerk"] > 0 and 0 < row["worst_share"] <= 1
+        assert set(row["by_region"]) == set(bench_keyframe_jerk.regions(60))
 
 
 def test_bench_orbit_views_scores_the_real_shots_right(tmp_path, tiny_run, tiny_dataset):

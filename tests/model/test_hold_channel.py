@@ -100,11 +100,20 @@ def test_hold_padding_is_still_and_meets_the_end_keyframe():
     np.testing.assert_array_equal(out[0, 20:], np.repeat(local[0, 20:21], 20, 0))
     np.testing.assert_array_equal(out[0, :21], local[0, :21])
     np.testing.assert_allclose(out[1, 20:], np.repeat(kf[1, 1:2], 20, 0))  # held at the keyframe
-    corr = abs(kf[1, 1, 2] - local[1, 20, 2])  # 0.29, faded over t // 20 = 2 frames
-    assert np.abs(np.diff(out[1, :, 2])).max() <= corr / 2 + 0.03  # faded in: no jump
-    longer = hold_padding(local, start, kf, mask, fade=8)
-    assert np.abs(np.diff(longer[1, :, 2])).max() <= corr / 8 + 0.03
-    np.testing.assert_array_equal(out[1, :18], local[1, :18])
+    corr = abs(kf[1, 1, 2] - local[1, 20, 2])  # 0.29, faded over t // 5 = 8 frames
+    creep = 1.0 / (t - 1)  # the move's own step per frame
+    # a cosine step of height c over w frames moves at most c * pi / (2 w) a frame: no jump
+    assert np.abs(np.diff(out[1, :, 2])).max() <= corr * np.pi / 16 + creep
+    longer = hold_padding(local, start, kf, mask, window=16)
+    assert np.abs(np.diff(longer[1, :, 2])).max() <= corr * np.pi / 32 + creep
+    np.testing.assert_array_equal(out[1, :12], local[1, :12])  # before the window: untouched
+    np.testing.assert_array_equal(longer[1, :4], local[1, :4])
+    # the window never reaches back past frame 0: a hold at frame 5 fades over 5 frames
+    early = hold_padding(local, np.array([0, 5, 0]), kf, mask)
+    np.testing.assert_array_equal(early[1, 0], local[1, 0])
+    np.testing.assert_allclose(early[1, 5:], np.repeat(kf[1, 1:2], t - 5, 0))
+    with pytest.raises(InputError, match="fade window"):
+        hold_padding(local, start, kf, mask, window=0)
     np.testing.assert_array_equal(out[2], local[2])  # too early to fade past the start keyframe
 
 
