@@ -404,7 +404,9 @@ class CameraPipeline:
         (:mod:`cinecam.model.seams`; ends held, so keyframes are untouched). ``None`` takes
         ``patch / 5``; 0 turns it off. With the hold channel the pose is held from the frame
         the network marks (:func:`hold_padding`), unless an end keyframe cannot be faded into
-        from there (:func:`held_from`): then the move, and the seam filter, run to the last frame.
+        from there (:func:`held_from`): then the move, and the seam filter, run to the last frame,
+        except for a shot held from (nearly) its first frame, which is held at its mid-shot pose
+        and eased out of and into its keyframes (:func:`still_onto_keyframes`).
         ``guidance_interval`` (lo, hi): the noise levels t / T at which ``guidance`` applies;
         elsewhere the conditional prediction alone (:mod:`cinecam.diffusion.guidance`). ``None``
         takes the model's (:attr:`default_guidance_interval`); (0, 1) is plain guidance.
@@ -496,10 +498,14 @@ class CameraPipeline:
             kf_mask = known_mask[:, [0, -1]].numpy()
             kf_local = self.normaliser.decode(known_x0[:, [0, -1], :N_FEATURES].double()).numpy()
         pinned = known_mask is not None or snap_keyframes  # else: the network's raw output
-        held = None
+        held = still = None
         if cfg.hold_channel:  # the network's own end of motion, where the keyframes allow one
             held = hold_start(x0[..., -1].numpy())
-            if pinned:  # the arrival test wants the projection to have met the end keyframe
+            if pinned:
+                # a still shot: held before an end keyframe leaves room to fade into it
+                last = cfg.frames - 1
+                still = (held < last) & (held_from(held, kf_mask, cfg.frames) >= last)
+                # the arrival test wants the projection to have met the end keyframe
                 raw = None
                 if known_mask is None and keyframe_projection > 0:
                     raw = self.normaliser.decode(x0[..., :N_FEATURES]).numpy()
@@ -514,6 +520,8 @@ class CameraPipeline:
             local = snap_to_keyframes(local, kf_local, kf_mask)
         if cfg.hold_channel:  # hold the pose exactly from there
             local = hold_padding(local, held, kf_local, kf_mask if pinned else None)
+            if still is not None and still.any():
+                local[still] = still_onto_keyframes(local[still], kf_local[still], kf_mask[still])
         return GenerationResult(local, motion_length(local))
 
     def __call__(
@@ -768,6 +776,29 @@ def hold_padding(
         out[i, : s + 1] = move[0]
         out[i, : s + 1, 3:5] = np.clip(out[i, : s + 1, 3:5], -1.0, 1.0)
         out[i, s:] = kf_local[i, 1]
+    return out
+
+
+def still_onto_keyframes(local, kf_local, kf_mask, window: int | None = None) -> np.ndarray:
+    """(B, T, 5) still shots moved onto their keyframes: each row is held at its mid-shot pose
+    and the offset to each given keyframe fades out over ``window`` frames (default ``T // 5``)
+    with the sampler's projection step (cosine), so the camera eases out of the first keyframe,
+    holds, and eases into the last.
+
+    This is what the pipeline gives a shot the network holds from (nearly) its first frame when
+    an end keyframe leaves no room for a hold (:func:`held_from`): a static prompt between two
+    different keyframes. The network's frames there are its padding, held on one pose, and it
+    leaves a contradicting start keyframe within a few frames (``bench_keyframe_jerk.py``); the
+    pose it holds is the one at mid-shot, outside both projection windows.
+    """
+    out = np.array(local, dtype=np.float64, copy=True)
+    b, t, _ = out.shape
+    window = default_window(t) if window is None else window
+    if not 1 <= window <= t // 2:
+        raise InputError(f"the still shot's fade window must be in [1, {t // 2}], got {window}")
+    still = np.repeat(out[:, t // 2 : t // 2 + 1], t, axis=1)
+    out = project_ends(still, kf_local, kf_mask, window)
+    out[..., 3:5] = np.clip(out[..., 3:5], -1.0, 1.0)
     return out
 
 

@@ -10,7 +10,7 @@ from cinecam.data.representation import hold_flags
 from cinecam.errors import InputError
 from cinecam.model.conditioning import Conditioning
 from cinecam.model.denoiser import CameraDenoiser, DenoiserConfig, add_hold_channel
-from cinecam.pipeline import held_from, hold_padding, hold_start
+from cinecam.pipeline import held_from, hold_padding, hold_start, still_onto_keyframes
 
 CFG = DenoiserConfig(frames=24, patch=4, width=32, layers=2, heads=2, keyframes_in_null=True)
 
@@ -210,3 +210,25 @@ def test_raw_keyframes_hold_the_reached_pose(hold_pipe):
         cond, steps=4, generator=g, snap_keyframes=False, keyframe_projection=0
     ).local
     assert not np.allclose(raw[:, -1], end[None], atol=1e-6)
+
+
+def test_still_onto_keyframes_eases_out_holds_and_eases_in():
+    t = 100
+    local = np.zeros((2, t, 5))
+    local[..., 2] = np.linspace(1.0, 3.0, t)  # padding that drifts; the mid-shot pose is held
+    kf = np.zeros((2, 2, 5))
+    kf[:, 0, 2], kf[:, 1, 2] = 0.5, 4.0
+    kf[:, :, 3] = 0.2
+    mask = np.array([[True, True], [False, True]])
+    out = still_onto_keyframes(local, kf, mask)
+    np.testing.assert_allclose(out[0, [0, -1]], kf[0])
+    mid = local[:, t // 2]
+    np.testing.assert_array_equal(out[:, 20:80], np.repeat(mid[:, None], 60, 1))  # T/5 window
+    np.testing.assert_array_equal(out[1, :80], np.repeat(mid[1:2], 80, 0))  # no start keyframe
+    z = out[0, :, 2]
+    assert np.all(np.diff(z[:21]) >= 0) and np.all(np.diff(z[79:]) >= 0)  # eases, no overshoot
+    # a cosine step starts and ends at rest: the first and last moves are the smallest
+    steps = np.diff(z[:21])
+    assert steps[0] < steps[10] and steps[-1] < steps[10]
+    with pytest.raises(InputError, match="fade window"):
+        still_onto_keyframes(local, kf, mask, window=51)

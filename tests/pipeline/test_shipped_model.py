@@ -249,6 +249,33 @@ def test_cinecam_300_static_prompt_between_two_keyframes_moves_without_a_jump():
         np.testing.assert_allclose(t.local[[0, -1]], [start, end], atol=1e-6)
 
 
+def test_cinecam_300_still_shot_between_two_keyframes_eases_out_holds_and_eases_in():
+    """The same conflict: where the network holds from (nearly) frame 0, its frames are padding
+    and it left the start keyframe within a few frames. Such a shot is now held at its mid-shot
+    pose over the middle three fifths and eased out of and into the keyframes with the
+    projection's cosine step (``still_onto_keyframes``): 4 of these 8 samples, each with a
+    peak acceleration a quarter of its mean speed or less (0.21 to 0.24)."""
+    pipe = CameraPipeline.from_pretrained("cinecam-300")
+    start, end = [0.124, -0.061, -0.12, 0.683, 0.387], [1.725, -0.85, -1.667, 0.683, 0.387]
+    trajs = pipe(
+        "The camera stays still. Close-up.",
+        num_samples=8,
+        steps=8,
+        start_keyframe=start,
+        end_keyframe=end,
+        generator=torch.Generator().manual_seed(0),
+    )
+    t = trajs[0].n_frames
+    still = [tr for tr in trajs if np.ptp(tr.local[t // 5 : t - t // 5], axis=0).max() == 0]
+    assert len(still) >= 3
+    for tr in still:
+        p = tr.local[:, :3]
+        speed = np.linalg.norm(np.diff(p, axis=0), axis=1).mean()
+        accel = np.linalg.norm(np.diff(p, n=2, axis=0), axis=1).max()
+        assert accel < 0.5 * speed, accel / speed
+        np.testing.assert_allclose(tr.local[[0, -1]], [start, end], atol=1e-6)
+
+
 def test_cinecam_300_push_in_starts_on_the_named_framing():
     """Stage 7 of cinecam-300 started push-ins too far away: a prompt names the start framing in
     one frame and the end framing in the whole held padding. Stages 8 and 9 weigh the first
