@@ -224,56 +224,59 @@ def test_cinecam_300_orbits_the_way_the_words_say():
     assert min(right) >= 9 and sum(right) >= 22, got
 
 
-def test_cinecam_300_static_prompt_between_two_keyframes_moves_without_a_jump():
-    """A static prompt given two different keyframes (the far-to-style protocol's conflict): the
-    network marks the hold from frame 0, and the seam filter, told the move ended there, left
-    the jump at its first patch seam (frame 10) in the output: a peak acceleration 22 to 28
-    times the mean speed in 4 of these 8 samples. The hold is dropped when the end keyframe
+STILL_START = [0.124, -0.061, -0.12, 0.683, 0.387]
+STILL_END = [1.725, -0.85, -1.667, 0.683, 0.387]
+
+
+@pytest.fixture(scope="module")
+def still_prompt_between_keyframes():
+    """8 samples of cinecam-300 for a static prompt given two different keyframes (the
+    far-to-style protocol's conflict)."""
+    pipe = CameraPipeline.from_pretrained("cinecam-300")
+    return pipe(
+        "The camera stays still. Close-up.",
+        num_samples=8,
+        steps=8,
+        start_keyframe=STILL_START,
+        end_keyframe=STILL_END,
+        generator=torch.Generator().manual_seed(0),
+    )
+
+
+def _peak_accel_over_speed(local: np.ndarray) -> float:
+    p = local[:, :3]
+    speed = np.linalg.norm(np.diff(p, axis=0), axis=1).mean()
+    return float(np.linalg.norm(np.diff(p, n=2, axis=0), axis=1).max() / speed)
+
+
+def test_cinecam_300_static_prompt_between_two_keyframes_moves_without_a_jump(
+    still_prompt_between_keyframes,
+):
+    """The network marks the hold from frame 0, and the seam filter, told the move ended there,
+    left the jump at its first patch seam (frame 10) in the output: a peak acceleration 22 to
+    28 times the mean speed in 4 of these 8 samples. The hold is dropped when the end keyframe
     leaves no room to fade onto it, or when the hold starts far short of it (``held_from``), so
     the whole move is filtered (0.3 to 5.6)."""
-    pipe = CameraPipeline.from_pretrained("cinecam-300")
-    start, end = [0.124, -0.061, -0.12, 0.683, 0.387], [1.725, -0.85, -1.667, 0.683, 0.387]
-    trajs = pipe(
-        "The camera stays still. Close-up.",
-        num_samples=8,
-        steps=8,
-        start_keyframe=start,
-        end_keyframe=end,
-        generator=torch.Generator().manual_seed(0),
-    )
-    for t in trajs:
-        p = t.local[:, :3]
-        speed = np.linalg.norm(np.diff(p, axis=0), axis=1).mean()
-        accel = np.linalg.norm(np.diff(p, n=2, axis=0), axis=1).max()
-        assert accel < 12 * speed, accel / speed
-        np.testing.assert_allclose(t.local[[0, -1]], [start, end], atol=1e-6)
+    for t in still_prompt_between_keyframes:
+        assert _peak_accel_over_speed(t.local) < 12
+        np.testing.assert_allclose(t.local[[0, -1]], [STILL_START, STILL_END], atol=1e-6)
 
 
-def test_cinecam_300_still_shot_between_two_keyframes_eases_out_holds_and_eases_in():
-    """The same conflict: where the network holds from (nearly) frame 0, its frames are padding
-    and it left the start keyframe within a few frames. Such a shot is now held at its mid-shot
-    pose over the middle three fifths and eased out of and into the keyframes with the
-    projection's cosine step (``still_onto_keyframes``): 4 of these 8 samples, each with a
-    peak acceleration a quarter of its mean speed or less (0.21 to 0.24)."""
-    pipe = CameraPipeline.from_pretrained("cinecam-300")
-    start, end = [0.124, -0.061, -0.12, 0.683, 0.387], [1.725, -0.85, -1.667, 0.683, 0.387]
-    trajs = pipe(
-        "The camera stays still. Close-up.",
-        num_samples=8,
-        steps=8,
-        start_keyframe=start,
-        end_keyframe=end,
-        generator=torch.Generator().manual_seed(0),
-    )
+def test_cinecam_300_still_shot_between_two_keyframes_eases_out_holds_and_eases_in(
+    still_prompt_between_keyframes,
+):
+    """Where the network holds from (nearly) frame 0, its frames are padding and it left the
+    start keyframe within a few frames. Such a shot is now held at its mid-shot pose over the
+    middle three fifths and eased out of and into the keyframes with the projection's cosine
+    step (``still_onto_keyframes``): 4 of these 8 samples, each with a peak acceleration a
+    quarter of its mean speed or less (0.21 to 0.24)."""
+    trajs = still_prompt_between_keyframes
     t = trajs[0].n_frames
     still = [tr for tr in trajs if np.ptp(tr.local[t // 5 : t - t // 5], axis=0).max() == 0]
     assert len(still) >= 3
     for tr in still:
-        p = tr.local[:, :3]
-        speed = np.linalg.norm(np.diff(p, axis=0), axis=1).mean()
-        accel = np.linalg.norm(np.diff(p, n=2, axis=0), axis=1).max()
-        assert accel < 0.5 * speed, accel / speed
-        np.testing.assert_allclose(tr.local[[0, -1]], [start, end], atol=1e-6)
+        assert _peak_accel_over_speed(tr.local) < 0.5
+        np.testing.assert_allclose(tr.local[[0, -1]], [STILL_START, STILL_END], atol=1e-6)
 
 
 def test_cinecam_300_push_in_starts_on_the_named_framing():
