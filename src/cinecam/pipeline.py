@@ -791,12 +791,12 @@ def still_onto_keyframes(local, kf_local, kf_mask, window: int | None = None) ->
     leaves a contradicting start keyframe within a few frames (``bench_keyframe_jerk.py``); the
     pose it holds is the one at mid-shot, outside both projection windows.
     """
-    out = np.array(local, dtype=np.float64, copy=True)
-    b, t, _ = out.shape
+    local = np.asarray(local, dtype=np.float64)
+    t = local.shape[1]
     window = default_window(t) if window is None else window
     if not 1 <= window <= t // 2:
         raise InputError(f"the still shot's fade window must be in [1, {t // 2}], got {window}")
-    still = np.repeat(out[:, t // 2 : t // 2 + 1], t, axis=1)
+    still = np.repeat(local[:, t // 2 : t // 2 + 1], t, axis=1)
     out = project_ends(still, kf_local, kf_mask, window)
     out[..., 3:5] = np.clip(out[..., 3:5], -1.0, 1.0)
     return out
