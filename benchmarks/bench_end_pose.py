@@ -109,10 +109,10 @@ CLAUSE_SETS = (
 
 def stop_end_correlation(local: np.ndarray) -> float:
     """Pearson correlation, over the sequences of (N, T, 5) local frames, between the frames of
-    motion (:func:`cinecam.eval.attributes.motion_length`) and the log end distance: near 0 when
+    motion (:func:`cinecam.data.motion.motion_length`) and the log end distance: near 0 when
     a move aims at its end whenever it stops (the data), negative for a push-in whose end
     depends on how long it went on. NaN when either is constant."""
-    from cinecam.eval.attributes import motion_length
+    from cinecam.data.motion import motion_length
 
     x = np.asarray(local, dtype=np.float64)
     length = motion_length(x).astype(np.float64)
@@ -230,7 +230,7 @@ def clause_ends(
 def real_ends(ds) -> dict:
     """Per velocity label, over the dataset's push-ins from a long shot to a close-up: how many,
     their median end distance (character heights) and median held frames after the move."""
-    from cinecam.eval.attributes import motion_length
+    from cinecam.data.motion import motion_length
 
     lengths = motion_length(ds.local.astype(np.float64))
     d_end = np.linalg.norm(ds.local[:, -1, :3].astype(np.float64), axis=-1)

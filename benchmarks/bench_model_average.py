@@ -5,7 +5,7 @@
 
 Two fine-tuned stages of one chain can each be better at something: on ``cinecam-300`` stage 21
 reads pans as pans (95% against stage 19's 90%) and stage 19 frames the start better. Their
-weight average (:func:`cinecam.train.checkpoint.average_checkpoints`, a "model soup") needs no
+weight average (:func:`cinecam.model.checkpoint.average_checkpoints`, a "model soup") needs no
 training. For each ``--weights`` value a (the second member's share; the first gets 1 - a; 0
 and 1 are the members themselves) the average samples the first ``--n`` full descriptions of
 ``--data`` once each (``--steps`` DPM-Solver++ steps at the second member's sampling defaults,
@@ -50,7 +50,7 @@ def main(argv: list[str] | None = None) -> int:
     from cinecam.eval.classifier import load_classifier
     from cinecam.pipeline import CameraPipeline, resolve_model_path
     from cinecam.text.cache import EmbeddingCache
-    from cinecam.train.checkpoint import average_checkpoints, read_metadata, save_checkpoint
+    from cinecam.model.checkpoint import average_checkpoints, read_metadata, save_checkpoint
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--members", nargs=2, required=True, metavar="MODEL")

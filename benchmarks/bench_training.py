@@ -104,7 +104,7 @@ def run_summary(run: Path, tolerance: float = 0.05) -> dict:
 
 def checkpoint_info(path: Path) -> dict:
     """The step, config name and recorded info of a checkpoint (and a model card beside it)."""
-    from cinecam.train.checkpoint import read_metadata
+    from cinecam.model.checkpoint import read_metadata
 
     meta = read_metadata(path)
     info = {
@@ -138,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
 
     import torch
 
-    from cinecam.train.configs import get_config
+    from cinecam.model.config import get_config
 
     cfg = get_config(args.config)
     threads = args.threads or torch.get_num_threads()

@@ -2,7 +2,7 @@
 
     python benchmarks/bench_velocity.py --models cinecam-60 --data data/eval60 --n 600
 
-The evaluator's velocity accuracy (:func:`cinecam.eval.attributes.motion_length`, tolerance 1%
+The evaluator's velocity accuracy (:func:`cinecam.data.motion.motion_length`, tolerance 1%
 of the camera distance) fails a shot in two different ways, which this benchmark separates:
 
 - **timing**: the frame by which the camera is within 5% of its rest pose (relative to its
@@ -36,7 +36,7 @@ VELOCITY_WORDS = ("fast", "normal", "slow")
 
 def deviation(local: np.ndarray) -> np.ndarray:
     """(N, F) deviation from the rest pose, the evaluator's measure (``rest_deviation``)."""
-    from cinecam.eval.attributes import rest_deviation
+    from cinecam.data.motion import rest_deviation
 
     return rest_deviation(local)
 
@@ -61,7 +61,7 @@ def settle_stats(local: np.ndarray, length: np.ndarray) -> np.ndarray:
 
 def summarise(local: np.ndarray, length: np.ndarray, words: list[str], frames: int) -> dict:
     from cinecam.data.synthetic import properties as P
-    from cinecam.eval.attributes import motion_length
+    from cinecam.data.motion import motion_length
 
     got = P.classify_velocity(motion_length(local), frames=frames)
     ratio = arrival_frame(deviation(local)) / np.maximum(length, 1)

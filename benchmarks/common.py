@@ -193,7 +193,7 @@ def load_pipeline(spec: str, frames: int | None = None, device: str = "cpu", cac
         from cinecam.data.representation import Normaliser
         from cinecam.data.synthetic.generator import generate_sequences
         from cinecam.model.denoiser import CameraDenoiser
-        from cinecam.train.configs import get_config
+        from cinecam.model.config import get_config
 
         name = spec.split(":", 1)[1] if ":" in spec else UNTRAINED_CONFIGS.get(frames or 300)
         if name is None:

@@ -30,7 +30,7 @@ from pathlib import Path
 from cinecam.atomic import atomic_write_text
 from cinecam.errors import InputError
 from cinecam.train.batching import conditions_text
-from cinecam.train.checkpoint import (
+from cinecam.model.checkpoint import (
     average_checkpoints,
     export_for_inference,
     read_metadata,

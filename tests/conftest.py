@@ -32,7 +32,7 @@ def embedding_cache(tmp_path_factory):
 @pytest.fixture(scope="session")
 def tiny_run(tmp_path_factory, tiny_dataset, embedding_cache):
     """A tiny model trained for 60 steps; returns its run folder."""
-    from cinecam.train.configs import get_config
+    from cinecam.model.config import get_config
     from cinecam.train.loop import Trainer, prepare_data
 
     cfg = get_config("tiny")

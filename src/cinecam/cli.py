@@ -22,7 +22,6 @@ COMMAND_MODULES = [
     "cinecam.commands.eval",
     "cinecam.commands.blend",
     "cinecam.commands.sequence",
-    "cinecam.commands.export",
     "cinecam.commands.plot",
     "cinecam.commands.preview",
     "cinecam.commands.view",
@@ -47,13 +46,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"cinecam {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMAND_MODULES:
-        try:
-            module = importlib.import_module(name)
-        except ModuleNotFoundError as exc:  # a command whose module is not written yet
-            if exc.name == name:
-                continue
-            raise
-        module.register(sub)
+        importlib.import_module(name).register(sub)
     parser.commands = sub.choices  # name -> its parser, for errors named after the command
     return parser
 

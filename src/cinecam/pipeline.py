@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from cinecam.data.motion import motion_length
 from cinecam.data.representation import N_FEATURES, Normaliser
 from cinecam.diffusion.guidance import (
     FULL_INTERVAL,
@@ -40,13 +41,12 @@ from cinecam.diffusion.projection import (
 from cinecam.diffusion.samplers import make_sampler
 from cinecam.diffusion.schedules import NoiseSchedule
 from cinecam.errors import InputError
-from cinecam.eval.attributes import motion_length
+from cinecam.model.checkpoint import load_checkpoint, load_weights_into
 from cinecam.model.conditioning import Conditioning
+from cinecam.model.config import RunConfig
 from cinecam.model.denoiser import CameraDenoiser
 from cinecam.model.prompt import PromptEmbedder
 from cinecam.model.seams import check_seam_filter, default_seam_filter, filter_seams
-from cinecam.train.checkpoint import load_checkpoint, load_weights_into
-from cinecam.train.configs import RunConfig
 
 ASSETS = Path(__file__).parent / "assets" / "models"
 #: Shipped models by name; the first is the default.

@@ -990,7 +990,7 @@ def test_bench_model_average_scores_each_weight_and_refuses_other_networks(
     import dataclasses
 
     from cinecam.errors import InputError
-    from cinecam.train.configs import get_config
+    from cinecam.model.config import get_config
     from cinecam.train.loop import Trainer, prepare_data
 
     cfg = get_config("tiny").replace_train(steps=2, lr=5e-3, seed=3)

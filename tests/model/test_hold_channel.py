@@ -145,8 +145,8 @@ def test_held_from_drops_a_hold_that_stops_short_of_the_end_keyframe():
 @pytest.fixture(scope="module")
 def hold_pipe(tmp_path_factory, tiny_run, tiny_dataset, embedding_cache):
     """The tiny model grown by the hold channel and fine-tuned a few steps."""
+    from cinecam.model.config import get_config
     from cinecam.pipeline import CameraPipeline
-    from cinecam.train.configs import get_config
     from cinecam.train.loop import Trainer, prepare_data
 
     cfg = get_config("tiny")
@@ -161,7 +161,7 @@ def hold_pipe(tmp_path_factory, tiny_run, tiny_dataset, embedding_cache):
 
 
 def test_generated_padding_is_exactly_still(hold_pipe):
-    from cinecam.eval.attributes import motion_length
+    from cinecam.data.motion import motion_length
 
     cond = hold_pipe.conditioning(["The camera pushes in fast."] * 8)
     g = torch.Generator().manual_seed(0)

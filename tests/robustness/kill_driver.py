@@ -42,8 +42,8 @@ def temps(run: Path) -> list[str]:
 
 def checkpoint_step(run: Path) -> int | None:
     """Step of the run's checkpoint (fully loaded, as a resume would), or None if absent."""
+    from cinecam.model.checkpoint import load_checkpoint, load_weights_into
     from cinecam.model.denoiser import CameraDenoiser
-    from cinecam.train.checkpoint import load_checkpoint, load_weights_into
 
     path = run / "checkpoint.safetensors"
     if not path.exists():
@@ -95,7 +95,7 @@ def main() -> int:
     torch.set_num_threads(1)
 
     from cinecam.cli import build_parser
-    from cinecam.train.configs import get_config
+    from cinecam.model.config import get_config
     from cinecam.train.loop import prepare_data
 
     build_parser()  # import every command module once, before forking

@@ -28,8 +28,8 @@ from cinecam.errors import InputError
 from cinecam.export import read_trajectories
 from cinecam.export.paper_text import read_paper_text
 from cinecam.geometry.tracks import load_track
+from cinecam.model.checkpoint import load_checkpoint, read_metadata
 from cinecam.sequence import load_shot_list, parse_shot_list
-from cinecam.train.checkpoint import load_checkpoint, read_metadata
 
 FUZZ = settings(
     max_examples=120,

@@ -15,8 +15,8 @@ import torch
 
 from cinecam.cli import main as cli_main
 from cinecam.errors import InputError
-from cinecam.train.checkpoint import load_checkpoint
-from cinecam.train.configs import get_config
+from cinecam.model.checkpoint import load_checkpoint
+from cinecam.model.config import get_config
 from cinecam.train.loop import CHECKPOINT_NAME, Trainer, prepare_data
 
 DRIVER = Path(__file__).with_name("kill_driver.py")
@@ -109,7 +109,7 @@ def test_full_disk_stops_with_clear_message(
         == 0
     )
     if not mounted:  # no privilege to mount: make the second checkpoint write fail with ENOSPC
-        import cinecam.train.checkpoint as ckmod
+        import cinecam.model.checkpoint as ckmod
 
         real = ckmod.save_file
         calls = {"n": 0}

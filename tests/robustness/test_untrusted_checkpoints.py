@@ -19,8 +19,8 @@ import torch
 
 from cinecam.cli import main as cli_main
 from cinecam.errors import InputError
+from cinecam.model.checkpoint import load_checkpoint, read_metadata
 from cinecam.pipeline import CameraPipeline
-from cinecam.train.checkpoint import load_checkpoint, read_metadata
 
 
 class _Exploit:

@@ -11,7 +11,7 @@ from PIL import Image
 
 from cinecam.cli import main as cli_main
 from cinecam.data.trajectory import load_trajectories
-from cinecam.train.checkpoint import load_checkpoint
+from cinecam.model.checkpoint import load_checkpoint
 
 
 def _cli(argv, capsys):

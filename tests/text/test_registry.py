@@ -12,9 +12,9 @@ from cinecam.text import (
     EmbeddingCache,
     TextEncoder,
     available_encoders,
-    base,
     get_encoder,
     register_encoder,
+    registry,
 )
 
 
@@ -37,8 +37,8 @@ class HashedWords:
 
 @pytest.fixture
 def clean_registry(monkeypatch):
-    monkeypatch.setattr(base, "_FACTORIES", dict(base._FACTORIES))
-    monkeypatch.setattr(base, "_LOADED", dict(base._LOADED))
+    monkeypatch.setattr(registry, "_FACTORIES", dict(registry._FACTORIES))
+    monkeypatch.setattr(registry, "_LOADED", dict(registry._LOADED))
 
 
 def test_user_backend(clean_registry, tmp_path):

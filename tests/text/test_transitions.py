@@ -317,7 +317,7 @@ def test_condition_clauses_modes():
 
 
 def test_run_config_records_the_mode():
-    from cinecam.train.configs import RunConfig, get_config
+    from cinecam.model.config import RunConfig, get_config
 
     cfg = dataclasses.replace(get_config("tiny"), text_clauses="transitions")
     assert RunConfig.from_dict(json.loads(json.dumps(cfg.to_dict()))).text_clauses == "transitions"
@@ -333,8 +333,8 @@ def test_training_and_generation_use_the_cut(
 ):
     """A transitions model trains on the parts and cuts a user's prompt the same way."""
     from cinecam.cli import main as cli_main
+    from cinecam.model.config import get_config
     from cinecam.pipeline import CameraPipeline
-    from cinecam.train.configs import get_config
     from cinecam.train.loop import prepare_data
 
     cfg = dataclasses.replace(get_config("tiny"), text_clauses="transitions")

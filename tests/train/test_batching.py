@@ -100,8 +100,8 @@ def test_a_joined_rule_matches_only_the_sequences_that_meet_every_condition():
     import json
 
     from cinecam.errors import InputError
+    from cinecam.model.config import RunConfig, get_config
     from cinecam.train.batching import parse_oversample, sequence_weights
-    from cinecam.train.configs import RunConfig, get_config
 
     meta = [
         {"movement": "pan", "scale_start": "extreme_long", "sentences": ["A long shot."]},
@@ -147,8 +147,8 @@ def test_malformed_oversample_rules_are_refused(text):
 def test_oversample_rules_parse_and_survive_the_checkpoint_config():
     import json
 
+    from cinecam.model.config import RunConfig, get_config
     from cinecam.train.batching import parse_oversample
-    from cinecam.train.configs import RunConfig, get_config
 
     rules = parse_oversample("movement=orbit:3, angle=low:1.5")
     assert rules == (("movement", "orbit", 3.0), ("angle", "low", 1.5))

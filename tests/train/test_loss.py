@@ -7,7 +7,7 @@ import pytest
 import torch
 
 from cinecam.diffusion.schedules import NoiseSchedule, ScheduleConfig
-from cinecam.train.configs import RunConfig, get_config
+from cinecam.model.config import RunConfig, get_config
 from cinecam.train.loop import diffusion_loss
 
 F_, C_ = 60, 6

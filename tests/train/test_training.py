@@ -10,7 +10,7 @@ import pytest
 import torch
 
 from cinecam.errors import InputError
-from cinecam.train.configs import get_config
+from cinecam.model.config import get_config
 from cinecam.train.loop import Trainer, prepare_data
 
 
@@ -70,7 +70,7 @@ def test_sigkill_then_resume(tmp_path, tiny_dataset):
         time.sleep(0.2)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
-    from cinecam.train.checkpoint import load_checkpoint
+    from cinecam.model.checkpoint import load_checkpoint
 
     step_killed = load_checkpoint(ckpt).step
     assert 0 < step_killed < 400
@@ -89,7 +89,7 @@ def losses_or_empty(run):
 
 
 def test_sample_dump_and_checkpoint_contents(tiny_run):
-    from cinecam.train.checkpoint import load_checkpoint
+    from cinecam.model.checkpoint import load_checkpoint
 
     ck = load_checkpoint(tiny_run / "checkpoint.safetensors")
     assert ck.step == 60 and ck.ema is not None and ck.optimizer is not None
@@ -125,7 +125,7 @@ def test_torchrun_two_processes(tmp_path, tiny_dataset):
     res = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
     # on failure show the workers' own first lines too: the tail is only torchrun's summary
     assert res.returncode == 0, res.stderr[:3000] + "\n...\n" + res.stderr[-1500:]
-    from cinecam.train.checkpoint import load_checkpoint
+    from cinecam.model.checkpoint import load_checkpoint
 
     ck = load_checkpoint(run / "checkpoint.safetensors")
     assert ck.step == 6 and ck.info["world_size"] == 2
@@ -138,7 +138,7 @@ def test_init_from_fine_tunes_from_another_runs_weights(
     """``init_from`` starts a new run (step 0, new optimiser) from a checkpoint's EMA weights."""
     import dataclasses
 
-    from cinecam.train.checkpoint import load_checkpoint
+    from cinecam.model.checkpoint import load_checkpoint
 
     cfg = get_config("tiny").replace_train(steps=3, log_every=1)
     data = prepare_data(tiny_dataset, cfg, cache=embedding_cache)
@@ -278,8 +278,8 @@ def test_ship_model_average_ships_the_mean_of_two_stages_with_their_shared_chain
 
     from safetensors.torch import load_file
 
+    from cinecam.model.checkpoint import average_checkpoints, load_checkpoint
     from cinecam.pipeline import CameraPipeline
-    from cinecam.train.checkpoint import average_checkpoints, load_checkpoint
 
     spec = importlib.util.spec_from_file_location(
         "ship_model", Path(__file__).resolve().parents[2] / "scripts" / "ship_model.py"
@@ -340,7 +340,7 @@ def test_ship_model_average_ships_the_mean_of_two_stages_with_their_shared_chain
         average_checkpoints([a, wide / "checkpoint.safetensors"])
     # text statistics of the same data embedded on another CPU (float32 rounding) are one
     # model's; statistics of other data are refused
-    from cinecam.train.checkpoint import save_checkpoint
+    from cinecam.model.checkpoint import save_checkpoint
 
     for shift, accepted in ((4e-8, True), (1e-3, False)):
         other = load_checkpoint(b)
@@ -370,8 +370,8 @@ def test_end_weight_trains_with_the_hold_channel_and_is_refused_without_it(
     """``--end-weight`` reaches the run's config and trains a hold-channel model; without the
     hold channel (which it reads each shot's held end from) it is one line, exit 2, no run."""
     from cinecam.cli import main as cli_main
-    from cinecam.train.checkpoint import read_metadata
-    from cinecam.train.configs import RunConfig
+    from cinecam.model.checkpoint import read_metadata
+    from cinecam.model.config import RunConfig
 
     monkeypatch.setenv("CINECAM_CACHE", str(embedding_cache.root))
     argv = ["train", "--config", "tiny", "--data", str(tiny_dataset), "--steps", "3", "--quiet"]
@@ -396,8 +396,8 @@ def test_train_command_records_the_high_noise_share_start_weight_perturbation_an
     (so a resume draws the same timesteps and weighs the same frames) and the run trains;
     without them the config keeps uniform timesteps and frames."""
     from cinecam.cli import main as cli_main
-    from cinecam.train.checkpoint import read_metadata
-    from cinecam.train.configs import RunConfig
+    from cinecam.model.checkpoint import read_metadata
+    from cinecam.model.config import RunConfig
 
     monkeypatch.setenv("CINECAM_CACHE", str(embedding_cache.root))
     run = tmp_path / "run"

@@ -13,13 +13,13 @@ import argparse
 import math
 
 from cinecam.atomic import check_output_path
-from cinecam.errors import InputError
-from cinecam.geometry.tracks import (
+from cinecam.commands.character import (
     add_character_args,
     check_character_args,
     parse_position,
     track_from_args,
 )
+from cinecam.errors import InputError
 
 __all__ = ["parse_aspect", "parse_position", "register", "run"]
 

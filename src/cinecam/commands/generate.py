@@ -60,7 +60,7 @@ def add_model_args(p: argparse.ArgumentParser) -> None:
         "--text-encoder-path", default=None, help="local folder of the CLIP weights for clip models"
     )
     p.add_argument("--overwrite", action="store_true", help="replace existing output files")
-    from cinecam.geometry.tracks import add_character_args
+    from cinecam.commands.character import add_character_args
 
     add_character_args(p)
 
@@ -312,7 +312,7 @@ def run(args: argparse.Namespace) -> int:
         kfs = read_keyframes_file(args.keyframes)
         start = kfs.get("start", start)
         end = kfs.get("end", end)
-    from cinecam.geometry.tracks import check_character_args, track_from_args
+    from cinecam.commands.character import check_character_args, track_from_args
 
     check_character_args(args)
     plan = output_paths(args.output, args.num_samples, args.overwrite)

@@ -28,9 +28,9 @@ def run(args: argparse.Namespace) -> int:
     import torch
 
     from cinecam.atomic import check_output_path
+    from cinecam.commands.character import check_character_args, track_from_args
     from cinecam.commands.generate import cli_cache, validate_common
     from cinecam.export import exporter_for, write_trajectory
-    from cinecam.geometry.tracks import check_character_args, track_from_args
     from cinecam.pipeline import CameraPipeline
     from cinecam.sequence import generate_sequence, load_shot_list
 

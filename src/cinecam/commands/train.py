@@ -135,8 +135,8 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from cinecam.errors import InputError
+    from cinecam.model.config import get_config, train_value_problem
     from cinecam.train.batching import parse_conditions, parse_oversample
-    from cinecam.train.configs import get_config, train_value_problem
     from cinecam.train.loop import CHECKPOINT_NAME, Trainer, close_distributed, prepare_data
 
     cfg = get_config(args.config)
@@ -184,8 +184,8 @@ def run(args: argparse.Namespace) -> int:
     if (out / CHECKPOINT_NAME).exists() and not args.resume:
         raise InputError(f"{out}: run folder has a checkpoint; pass --resume to continue it")
     if args.resume and (out / CHECKPOINT_NAME).exists():
-        from cinecam.train.checkpoint import read_metadata
-        from cinecam.train.configs import RunConfig
+        from cinecam.model.checkpoint import read_metadata
+        from cinecam.model.config import RunConfig
 
         saved = RunConfig.from_dict(read_metadata(out / CHECKPOINT_NAME)["config"])
         cfg = saved.replace_train(**changes) if changes else saved

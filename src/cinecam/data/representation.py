@@ -60,9 +60,9 @@ def hold_flags(local: np.ndarray) -> np.ndarray:
 
     A sequence with L frames of motion arrives at frame L - 1 (the data's convention); from
     there on it is held. A static sequence (no motion) is held everywhere. L comes from
-    :func:`cinecam.eval.attributes.motion_length`, exact on the synthetic data.
+    :func:`cinecam.data.motion.motion_length`, exact on the synthetic data.
     """
-    from cinecam.eval.attributes import motion_length
+    from cinecam.data.motion import motion_length
 
     x = np.asarray(local, dtype=np.float64)
     length = motion_length(x)  # (N,)

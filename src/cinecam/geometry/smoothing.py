@@ -187,7 +187,8 @@ def smooth_poses(
 
 
 def smooth_trajectory(traj, config: SmoothingConfig = SmoothingConfig()):
-    """Smooth a :class:`cinecam.data.trajectory.Trajectory` in world space.
+    """Smooth a trajectory (any dataclass with ``local``, ``fps``, ``world()`` and ``character()``,
+    such as :class:`cinecam.data.trajectory.Trajectory`) in world space.
 
     Returns:
         (trajectory, result): a copy whose local frames are the smoothed cameras expressed in
@@ -195,7 +196,7 @@ def smooth_trajectory(traj, config: SmoothingConfig = SmoothingConfig()):
         :class:`SmoothingResult`. The copy's (px, py) are where the head really lands, within
         ``config.framing_tolerance`` of the requested ones; keyframes are unchanged.
     """
-    from cinecam.data.trajectory import with_params
+    from dataclasses import replace
 
     traj.validate()
     track: CharacterTrack = traj.character()
@@ -206,7 +207,7 @@ def smooth_trajectory(traj, config: SmoothingConfig = SmoothingConfig()):
     local[:, 3:5] = np.clip(local[:, 3:5], -1.0, 1.0)  # a frame at the image edge stays inside
     fixed = _fixed_frames(traj.n_frames, config.keyframes)
     local[fixed] = traj.local[fixed]  # exact, not merely within float round-off
-    return with_params(traj, local=local), result
+    return replace(traj, local=local), result
 
 
 __all__ = [

@@ -1,4 +1,4 @@
-"""The camera denoiser: embeddings, conditioning and the transformer over frame patches."""
+"""The camera denoiser: its config, conditioning, the transformer over frame patches and checkpoints."""
 
 from cinecam.model.conditioning import Conditioning
 from cinecam.model.denoiser import CameraDenoiser, DenoiserConfig

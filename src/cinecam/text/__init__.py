@@ -7,14 +7,7 @@
 Importing this package loads no model; encoders load on the first :func:`get_encoder` call.
 """
 
-from cinecam.text.base import (
-    EncoderFactory,
-    TextEncoder,
-    available_encoders,
-    check_texts,
-    get_encoder,
-    register_encoder,
-)
+from cinecam.text.base import EncoderFactory, TextEncoder, check_texts
 from cinecam.text.cache import EmbeddingCache, default_cache_root
 from cinecam.text.clauses import split_clauses
 from cinecam.text.clip import (
@@ -26,6 +19,7 @@ from cinecam.text.clip import (
 )
 from cinecam.text.interpolate import blend_path, chain_weights, lerp, slerp
 from cinecam.text.minilm import MiniLMEncoder
+from cinecam.text.registry import available_encoders, get_encoder, register_encoder
 
 __all__ = [
     "DEFAULT_CLIP",

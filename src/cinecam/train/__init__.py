@@ -1,1 +1,1 @@
-"""Training: named configs, batching with prompt augmentation, loop, EMA, checkpoints."""
+"""Training: batching with prompt augmentation, the loop, EMA and recipes."""

@@ -29,11 +29,11 @@ from cinecam.data.representation import N_FEATURES, Normaliser, model_features
 from cinecam.diffusion.prediction import model_predictions, training_target
 from cinecam.diffusion.schedules import NoiseSchedule
 from cinecam.errors import InputError
+from cinecam.model.checkpoint import Checkpoint, load_checkpoint, load_weights_into, save_checkpoint
+from cinecam.model.config import RunConfig
 from cinecam.model.denoiser import CameraDenoiser, add_hold_channel
 from cinecam.model.prompt import standardisation
 from cinecam.train.batching import TrainingBatcher, condition_mask, sequence_weights
-from cinecam.train.checkpoint import Checkpoint, load_checkpoint, load_weights_into, save_checkpoint
-from cinecam.train.configs import RunConfig
 from cinecam.train.ema import EMA
 
 CHECKPOINT_NAME = "checkpoint.safetensors"

@@ -8,14 +8,14 @@ from safetensors.torch import save_file
 from cinecam.data.representation import Normaliser
 from cinecam.errors import InputError
 from cinecam.model import CameraDenoiser
-from cinecam.train.checkpoint import (
+from cinecam.model.checkpoint import (
     Checkpoint,
     export_for_inference,
     load_checkpoint,
     load_weights_into,
     save_checkpoint,
 )
-from cinecam.train.configs import get_config
+from cinecam.model.config import get_config
 
 
 def make_ckpt():

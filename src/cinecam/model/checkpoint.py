@@ -27,7 +27,7 @@ from safetensors.torch import load_file, safe_open, save_file
 from cinecam.atomic import atomic_path
 from cinecam.data.representation import Normaliser
 from cinecam.errors import InputError
-from cinecam.train.configs import RunConfig
+from cinecam.model.config import RunConfig
 
 FORMAT = "cinecam.checkpoint"
 VERSION = 1

@@ -5,7 +5,7 @@ import math
 import pytest
 
 from cinecam.errors import InputError
-from cinecam.train.configs import CONFIG_NAMES, TRAIN_RULES, get_config, train_value_problem
+from cinecam.model.config import CONFIG_NAMES, TRAIN_RULES, get_config, train_value_problem
 
 
 @pytest.mark.parametrize(
