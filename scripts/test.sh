@@ -18,12 +18,18 @@ if command -v npm >/dev/null; then
 fi
 export HF_HUB_OFFLINE=1
 ruff check src tests benchmarks scripts
-set +e
-python -m pytest -q -m "not slow" "$@"
-rc=$?
-set -e
-if [ "$rc" -eq 5 ]; then
-  echo "pytest collected no tests: failing" >&2
-  exit 1
-fi
-exit "$rc"
+# two tiers: the fast one first (seconds to minutes), then the slow one (processes, browsers,
+# torchrun, benchmarks); TIER=fast runs only the first. Extra arguments go to both.
+run_tier() {
+  set +e
+  python -m pytest -q -m "$1" "${@:2}"
+  local rc=$?
+  set -e
+  if [ "$rc" -eq 5 ]; then
+    echo "pytest collected no tests for -m '$1': failing" >&2
+    exit 1
+  fi
+  [ "$rc" -eq 0 ] || exit "$rc"
+}
+run_tier "not slow" "$@"
+[ "${TIER:-all}" = fast ] || run_tier slow "$@"
