@@ -19,7 +19,6 @@ COMMAND_MODULES = [
     "cinecam.commands.train",
     "cinecam.commands.generate",
     "cinecam.commands.evaluate",
-    "cinecam.commands.eval",
     "cinecam.commands.blend",
     "cinecam.commands.sequence",
     "cinecam.commands.plot",

@@ -1,50 +1,60 @@
-"""``cinecam evaluate``: score trajectories with the paper's metrics and write a report.
+"""``cinecam evaluate``: score a model or a trajectory set, or train the evaluator's classifier.
 
-External sets (no model needed)::
+A trained model, with protocols (the paper's, the motion checks and the filmmaker prompts)::
+
+    cinecam evaluate [PROTOCOL ...|all] --model NAME|RUN [--data DIR] --out report.md
+
+An external trajectory set (no model needed)::
 
     cinecam evaluate --trajectories DIR|FILE [--labels LABELS.jsonl] --out report.md|.json
 
-A trained model, with the paper's protocols::
+The movement classifier behind FID and R Prec (paper appendix B)::
 
-    cinecam evaluate --checkpoint RUN --protocol script_to_camera,near_style_keyframes \
-        [--data DIR] [--quick] [--replications 3] --out report.md
+    cinecam evaluate --train-classifier [--data DIR] --out classifier.safetensors
 
-For ``--checkpoint`` the generator is :func:`pipeline_generate_fn`, which wraps
-``cinecam.pipeline.CameraPipeline`` in :class:`cinecam.eval.protocols.GenerateFn`.
-The real reference set is ``--data DIR`` (a dataset folder, ideally held-out data) or, without
-it, a freshly generated synthetic set of ``--reference-size`` sequences.
+Sample sizes, sampling overrides (steps, guidance, keyframe mode, ...), the synthetic
+reference's size and the classifier's training settings come from ``--settings FILE``
+(:mod:`cinecam.eval.settings`). The real reference set is ``--data DIR`` (ideally held-out
+data) or a freshly generated synthetic set.
 """
 
 from __future__ import annotations
 
 import argparse
+import shlex
+import time
 
-from cinecam.commands.generate import add_guidance_schedule_args
 from cinecam.errors import InputError
 
 
 def register(subparsers) -> None:
+    from cinecam.eval.protocols import PROTOCOLS
+
     p = subparsers.add_parser(
         "evaluate",
-        help="score trajectories or a model with the paper's metrics",
-        description="FID, R Prec, Div, MM, KF dist, attribute accuracy and jerk, with 95% "
-        "intervals, in the paper's table layout.",
+        help="score a model or trajectories with the paper's metrics; train the classifier",
+        description="FID, R Prec, Div, MM, KF dist, attribute accuracy, jerk, seams, velocity "
+        "and filmmaker-prompt checks, with 95% intervals, in the paper's table layout.",
+        epilog="protocols: " + ", ".join(PROTOCOLS) + ", all. Research settings (sample sizes, "
+        "sampling overrides, classifier training): --settings FILE, see cinecam.eval.settings.",
+    )
+    p.add_argument(
+        "protocols",
+        nargs="*",
+        metavar="PROTOCOL",
+        help="protocols to run on --model (default: script_to_camera; 'all': every one)",
     )
     src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument("--model", metavar="NAME|RUN", help="a trained model to run protocols on")
     src.add_argument("--trajectories", metavar="DIR|FILE", help="a trajectory set to score")
-    src.add_argument("--checkpoint", metavar="RUN", help="a trained model to run protocols on")
+    src.add_argument(
+        "--train-classifier",
+        action="store_true",
+        help="train the movement classifier on --data (or a synthetic set) and save it to --out",
+    )
     p.add_argument("--labels", metavar="FILE", help="JSON lines: what each trajectory requested")
     p.add_argument(
-        "--protocol",
-        default="script_to_camera",
-        help="comma-separated protocols for --checkpoint, or 'all' (script_to_camera)",
-    )
-    p.add_argument("--data", metavar="DIR", help="real reference dataset folder")
-    p.add_argument(
-        "--reference-size",
-        type=int,
-        default=2000,
-        help="synthetic reference sequences when --data is not given; 0 = no FID (2000)",
+        "--data", metavar="DIR", help="real dataset folder: the reference, or the training data"
     )
     p.add_argument("--classifier", metavar="PATH", help="classifier checkpoint (the shipped one)")
     p.add_argument(
@@ -52,77 +62,35 @@ def register(subparsers) -> None:
         required=True,
         metavar="PATH",
         action="append",
-        help="report file, .md or .json (repeatable: --out r.md --out r.json writes both)",
+        help="report, .md or .json (repeatable); a .safetensors file for --train-classifier",
     )
+    p.add_argument("--settings", metavar="FILE", help="evaluation settings, YAML or JSON")
     p.add_argument("--quick", action="store_true", help="small sample sizes")
-    p.add_argument(
-        "--size",
-        action="append",
-        default=[],
-        metavar="NAME=N",
-        help="override one sample size of the protocols, e.g. n_fid=2000 (repeatable; "
-        "names: the fields of cinecam.eval.protocols.ProtocolSizes)",
-    )
-    p.add_argument("--replications", type=int, default=3, help="replications for intervals (3)")
-    p.add_argument("--seed", type=int, default=0, help="seed of all sampling (0)")
-    p.add_argument("--device", default="cpu", help="device for --checkpoint generation (cpu)")
-    p.add_argument(
-        "--steps", type=int, default=None, help="sampler steps for --checkpoint (default 20)"
-    )
-    p.add_argument(
-        "--raw-keyframes",
-        action="store_true",
-        help="score the network's own keyframe residual (no exact keyframe snapping)",
-    )
-    p.add_argument(
-        "--seam-filter",
-        type=float,
-        default=None,
-        metavar="FRAMES",
-        help="time scale of the pipeline's correction of the patch seams, model frames; "
-        "0 = off (default: the pipeline's, patch / 5)",
-    )
-    p.add_argument(
-        "--keyframe-projection",
-        type=int,
-        default=None,
-        metavar="FRAMES",
-        help="move the network's clean estimate onto the keyframes at every sampling step, "
-        "fading over FRAMES frames; 0 = off (default: the pipeline's, T // 5; off with "
-        "--raw-keyframes)",
-    )
-    p.add_argument(
-        "--sampler", default="dpmpp", help="sampler for --checkpoint (dpmpp, ddim, ddpm)"
-    )
-    p.add_argument(
-        "--guidance",
-        type=float,
-        default=None,
-        help="guidance scale for --checkpoint (default: the model's)",
-    )
-    add_guidance_schedule_args(p)
-    p.add_argument(
-        "--keyframe-mode",
-        choices=("condition", "inpaint"),
-        default="condition",
-        help="keyframes as a condition, or the inpainting baseline (condition)",
-    )
-    p.add_argument("--threads", type=int, default=None, help="CPU threads for torch")
+    p.add_argument("--replications", type=int, default=3, metavar="N", help="replications for intervals (3)")
+    p.add_argument("--seed", type=int, default=0, metavar="N", help="seed of all sampling and training (0)")
+    p.add_argument("--device", default="cpu", metavar="DEVICE", help="device for --model generation (cpu)")
+    p.add_argument("--threads", type=int, default=None, metavar="N", help="CPU threads for torch")
     p.set_defaults(func=run)
 
 
-def _protocol_names(text: str) -> list[str]:
+def _protocol_names(names: list[str]) -> list[str]:
     from cinecam.eval.protocols import PROTOCOLS
 
-    names = list(PROTOCOLS) if text.strip() == "all" else [s.strip() for s in text.split(",")]
-    for name in names:
+    if not names:
+        return ["script_to_camera"]
+    if "all" in names:
+        return list(PROTOCOLS)
+    out = []
+    for name in (n.strip() for text in names for n in text.split(",")):
         if name not in PROTOCOLS:
             raise InputError(f"unknown protocol {name!r} (one of: {', '.join(PROTOCOLS)}, all)")
-    return names
+        if name not in out:
+            out.append(name)
+    return out
 
 
-def _reference(args, frames: int, rng_seed: int):
-    """The real reference set: --data, or a fresh synthetic set (None if size 0)."""
+def _reference(args, settings, frames: int, rng_seed: int):
+    """The real reference set: --data, or a fresh synthetic set (None if its size is 0)."""
     if args.data is not None:
         from cinecam.data.dataset import load_dataset
 
@@ -132,189 +100,91 @@ def _reference(args, frames: int, rng_seed: int):
                 f"--data {args.data}: {real.local.shape[1]} frames, the set has {frames}"
             )
         return real
-    if args.reference_size <= 0:
+    if settings.reference_size <= 0:
         return None
-    if args.reference_size < 4:
-        raise InputError(f"--reference-size must be 0 or >= 4, got {args.reference_size}")
     from cinecam.data.synthetic.generator import generate_sequences
 
-    return generate_sequences(args.reference_size, seed=rng_seed, frames=frames)
+    return generate_sequences(settings.reference_size, seed=rng_seed, frames=frames)
 
 
-def _projection(args) -> int | None:
-    """The keyframe projection window: as given; off for --raw-keyframes (the network alone);
-    else None (the pipeline's default)."""
-    if args.keyframe_projection is not None:
-        return args.keyframe_projection
-    return 0 if args.raw_keyframes else None
-
-
-def _sizes(args):
-    """ProtocolSizes from --quick and --size NAME=N overrides (None: the runner's default)."""
-    import dataclasses
-
-    from cinecam.eval.protocols import QUICK_SIZES, ProtocolSizes
-
-    if not args.size:
-        return None
-    base = QUICK_SIZES if args.quick else ProtocolSizes()
-    fields = {f.name: f.type for f in dataclasses.fields(ProtocolSizes)}
-    changes = {}
-    for item in args.size:
-        name, _, value = item.partition("=")
-        if name not in fields or name == "guidances":
-            raise InputError(f"--size {item}: unknown size {name!r}; known: {', '.join(fields)}")
-        try:
-            changes[name] = int(value)
-        except ValueError:
-            raise InputError(f"--size {item}: expected NAME=INTEGER") from None
-        if changes[name] <= 0:
-            raise InputError(f"--size {item}: must be positive")
-    return dataclasses.replace(base, **changes)
-
-
-def pipeline_generate_fn(
-    checkpoint: str,
-    device: str = "cpu",
-    steps: int | None = None,
-    keyframe_mode: str = "condition",
-    batch: int = 256,
-    sampler: str = "dpmpp",
-    guidance: float | None = None,
-    snap_keyframes: bool = True,
-    keyframe_projection: int | None = None,
-    seam_filter: float | None = None,
-    guidance_interval: tuple[float, float] | None = None,
-    guidance_start: tuple[float, float] | None = None,
-):
-    """A :class:`cinecam.eval.protocols.GenerateFn` sampling a trained cinecam model.
-
-    ``guidance=None`` uses the model's recorded default; each call seeds its own
-    ``torch.Generator``; prompts are sampled ``batch`` at a time. ``keyframe_mode="inpaint"``
-    gives the paper's inpainting baseline.
-    """
-    from cinecam.pipeline import DEFAULT_STEPS, CameraPipeline, as_generate_fn
-    from cinecam.text.cache import EmbeddingCache
-
-    pipe = CameraPipeline.from_pretrained(checkpoint, device=device, cache=EmbeddingCache())
-    if guidance is not None:
-        pipe.info["default_guidance"] = float(guidance)
-    if guidance_interval is not None:
-        pipe.info["default_guidance_interval"] = list(guidance_interval)
-    if guidance_start is not None:
-        pipe.info["default_guidance_start"] = list(guidance_start)
-    steps = DEFAULT_STEPS if steps is None else steps
-    if not 1 <= steps <= pipe.schedule.num_train_steps:  # before the classifier and data load
-        raise InputError(f"--steps must be in [1, {pipe.schedule.num_train_steps}], got {steps}")
-    seam_filter = pipe.seam_filter_frames(seam_filter)
-    generate = as_generate_fn(
-        pipe,
-        steps=steps,
-        sampler=sampler,
-        keyframe_mode=keyframe_mode,
-        batch_size=batch,
-        snap_keyframes=snap_keyframes,
-        keyframe_projection=keyframe_projection,
-        seam_filter=seam_filter,
-    )
-    generate.frames = pipe.frames
-    generate.settings = {  # recorded in the report: what produced its figures
-        "sampler": sampler,
-        "steps": steps,
-        "guidance": pipe.default_guidance,
-        "guidance_interval": list(pipe.default_guidance_interval),
-        "guidance_start": list(pipe.default_guidance_start),
-        "seam_filter": seam_filter,
-        "keyframe_mode": keyframe_mode,
-        "snap_keyframes": snap_keyframes,
-    }
-    generate.name = f"cinecam ({keyframe_mode})"
-    return generate
-
-
-def run(args: argparse.Namespace) -> int:
-    import numpy as np
-
+def _report_paths(args):
     from cinecam.atomic import check_output_path
-    from cinecam.eval.classifier import load_classifier
-    from cinecam.eval.report import write_report
 
     outs = [check_output_path(o) for o in args.out]
     for out in outs:
         if out.suffix.lower() not in (".md", ".json"):
             raise InputError(f"--out {out}: report files end in .md or .json")
+    return outs
+
+
+def run(args: argparse.Namespace) -> int:
+    from cinecam.eval.settings import load_settings
+
+    if args.protocols and args.model is None:
+        raise InputError("protocols apply to --model only")
+    if args.labels is not None and args.trajectories is None:
+        raise InputError("--labels applies to --trajectories only")
     if args.replications < 1:
         raise InputError(f"--replications must be >= 1, got {args.replications}")
+    if args.threads is not None and args.threads < 1:
+        raise InputError(f"--threads must be >= 1, got {args.threads}")
+    names = _protocol_names(args.protocols) if args.model is not None else []
+    settings = load_settings(args.settings)
     if args.threads is not None:
         import torch
 
-        torch.set_num_threads(max(1, args.threads))
-    rng = np.random.default_rng(args.seed)
+        torch.set_num_threads(args.threads)
+    if args.train_classifier:
+        return _train_classifier(args, settings)
     if args.trajectories is not None:
-        from cinecam.eval.protocols import score_set
-        from cinecam.eval.sets import read_trajectory_set
+        return _score_trajectories(args, settings)
+    return _run_protocols(args, settings, names)
 
-        tset = read_trajectory_set(args.trajectories, args.labels)
-        classifier = load_classifier(args.classifier)
-        real = _reference(args, tset.local.shape[1], args.seed + 7919)
-        results = score_set(
-            tset.local,
-            tset.labels,
-            classifier,
-            rng,
-            real=real,
-            fps=tset.fps,
-            replications=args.replications,
-            name=str(args.trajectories),
-        )
-        for out in outs:
-            write_report(results, out)
-            print(f"wrote {out} ({len(tset.local)} trajectories, {tset.local.shape[1]} frames)")
-        return 0
 
-    names = _protocol_names(args.protocol)
-    sizes = _sizes(args)
-    if args.labels is not None:
-        raise InputError("--labels applies to --trajectories only")
-    from cinecam.diffusion.guidance import parse_guidance_interval, parse_guidance_start
-    from cinecam.eval.protocols import run_protocol
+def _score_trajectories(args, settings) -> int:
+    import numpy as np
 
-    generate_fn = pipeline_generate_fn(
-        args.checkpoint,
-        args.device,
-        args.steps,
-        args.keyframe_mode,
-        sampler=args.sampler,
-        guidance=args.guidance,
-        snap_keyframes=not args.raw_keyframes,
-        keyframe_projection=_projection(args),
-        seam_filter=args.seam_filter,
-        guidance_interval=(
-            None
-            if args.guidance_interval is None
-            else parse_guidance_interval(args.guidance_interval)
-        ),
-        guidance_start=(
-            None if args.guidance_start is None else parse_guidance_start(args.guidance_start)
-        ),
-    )
-    if args.raw_keyframes:
-        generate_fn.name += ", raw keyframes"
-    if args.keyframe_projection is not None:
-        generate_fn.name += (
-            f", projected over {args.keyframe_projection} frames"
-            if args.keyframe_projection
-            else ", no projection"
-        )
-    if args.seam_filter is not None:
-        generate_fn.name += (
-            f", seam filter {args.seam_filter:g}" if args.seam_filter else ", no seam filter"
-        )
-    frames = int(getattr(generate_fn, "frames", 60))
+    from cinecam.eval.classifier import load_classifier
+    from cinecam.eval.protocols import score_set
+    from cinecam.eval.report import write_report
+    from cinecam.eval.sets import read_trajectory_set
+
+    outs = _report_paths(args)
+    tset = read_trajectory_set(args.trajectories, args.labels)
     classifier = load_classifier(args.classifier)
-    real = _reference(args, frames, args.seed + 7919)
+    real = _reference(args, settings, tset.local.shape[1], args.seed + 7919)
+    results = score_set(
+        tset.local,
+        tset.labels,
+        classifier,
+        np.random.default_rng(args.seed),
+        real=real,
+        fps=tset.fps,
+        replications=args.replications,
+        name=str(args.trajectories),
+    )
+    for out in outs:
+        write_report(results, out)
+        print(f"wrote {out} ({len(tset.local)} trajectories, {tset.local.shape[1]} frames)")
+    return 0
+
+
+def _run_protocols(args, settings, names: list[str]) -> int:
+    import numpy as np
+
+    from cinecam.eval.classifier import load_classifier
+    from cinecam.eval.generator import pipeline_generate_fn
+    from cinecam.eval.protocols import run_protocol
+    from cinecam.eval.report import write_report
+
+    outs = _report_paths(args)
+    sizes = settings.protocol_sizes(args.quick)
+    generate_fn = pipeline_generate_fn(args.model, settings.sampling, args.device)
+    classifier = load_classifier(args.classifier)
+    real = _reference(args, settings, generate_fn.frames, args.seed + 7919)
     if real is None:
-        raise InputError("protocols need real data: pass --data DIR or --reference-size N")
+        raise InputError("protocols need real data: pass --data DIR or a reference_size > 0")
+    rng = np.random.default_rng(args.seed)
     results = []
     for name in names:
         results.append(
@@ -327,12 +197,85 @@ def run(args: argparse.Namespace) -> int:
                 quick=args.quick,
                 replications=args.replications,
                 sizes=sizes,
-                method=str(getattr(generate_fn, "name", args.checkpoint)),
+                method=generate_fn.name,
             )
         )
-        results[-1]["sampling"] = dict(getattr(generate_fn, "settings", {}))
+        results[-1]["sampling"] = dict(generate_fn.settings)
         print(f"{name}: done", flush=True)
     for out in outs:
         write_report(results, out)
         print(f"wrote {out} ({len(results)} protocols)")
+    return 0
+
+
+def _training_command(args) -> str:
+    """The command line that reproduces a classifier training run."""
+    parts = ["cinecam evaluate --train-classifier"]
+    if args.data:
+        parts.append(f"--data {shlex.quote(args.data)}")
+    if args.settings:
+        parts.append(f"--settings {shlex.quote(args.settings)}")
+    parts.append(f"--seed {args.seed}")
+    if args.threads is not None:
+        parts.append(f"--threads {args.threads}")
+    parts.append(f"--out {shlex.quote(str(args.out[0]))}")
+    return " ".join(parts)
+
+
+def _train_classifier(args, settings) -> int:
+    from cinecam.atomic import check_output_path
+    from cinecam.eval.classifier import ClassifierConfig, save_classifier, train_classifier
+
+    if len(args.out) != 1:
+        raise InputError("--train-classifier writes one checkpoint: give --out once")
+    out = check_output_path(args.out[0])
+    if out.suffix != ".safetensors":
+        raise InputError(f"--out {out}: classifier checkpoints end in .safetensors")
+    if args.classifier is not None:
+        raise InputError("--classifier names the classifier to evaluate with, not one to train")
+    c = settings.classifier
+    start = time.monotonic()
+    if args.data is not None:
+        from cinecam.data.dataset import load_dataset
+
+        data = load_dataset(args.data)
+    else:
+        from cinecam.data.synthetic.generator import generate_sequences
+
+        # the data seed is offset so that the classifier never trains on a default set's shots
+        data = generate_sequences(c.synthetic, seed=args.seed + 1_000_003, frames=c.frames)
+    info = {
+        "seed": args.seed,
+        "epochs": c.epochs,
+        "batch_size": c.batch_size,
+        "lr": c.lr,
+        "split": "seeded 9:1 (cinecam.eval.classifier.split_indices)",
+        "n_sequences": int(len(data.meta)),
+        "frames": int(data.local.shape[1]),
+        "data": args.data or f"synthetic {c.synthetic} sequences, {c.frames} frames",
+        "training_command": _training_command(args),
+    }
+
+    def progress(p: dict) -> None:
+        print(
+            f"epoch {p['epoch']}/{p['epochs']}: loss {p['train_loss']:.4f}, "
+            f"test accuracy {100 * p['test_accuracy']:.2f}% "
+            f"({p['n_test']} held out, {time.monotonic() - start:.0f} s)",
+            flush=True,
+        )
+
+    model, acc = train_classifier(
+        data,
+        ClassifierConfig(),
+        seed=args.seed,
+        epochs=c.epochs,
+        batch_size=c.batch_size,
+        lr=c.lr,
+        progress=progress,
+        checkpoint=out,
+        checkpoint_info=info,
+    )
+    info.update(test_accuracy=acc, train_seconds=round(time.monotonic() - start, 1))
+    save_classifier(model, out, info)
+    print(f"wrote {out} (test accuracy {100 * acc:.2f}%)")
     return 0

@@ -146,10 +146,10 @@ def _matches(x, labels, rows, spec, lengths, tol) -> np.ndarray:
     return ok
 
 
-def attribute_accuracy(
+def attribute_matches(
     local, labels: Sequence[dict | None], tol: float = 1e-6, motion_tol: float = 0.01
-) -> dict[str, dict]:
-    """Per property: the share of sequences whose geometry matches the requested word.
+) -> dict[str, np.ndarray]:
+    """Per property: whether each sequence that requested it matches the requested word.
 
     Args:
         local: (N, F, 5) trajectories in character heights.
@@ -159,8 +159,8 @@ def attribute_accuracy(
         motion_tol: ``tol`` of :func:`motion_length` for the velocity check.
 
     Returns:
-        ``{property: {"accuracy": float in [0, 1] (NaN if count == 0), "correct": int,
-        "count": int}}`` for every property of :data:`ATTRIBUTES`.
+        ``{property: (N,) object array}`` for every property of :data:`ATTRIBUTES`: True /
+        False where the sequence requested the property, None where it did not.
     """
     x = check_batch(local)
     labels = list(labels)
@@ -170,8 +170,28 @@ def attribute_accuracy(
     out = {}
     for prop, spec in ATTRIBUTES.items():
         rows = [i for i, lab in enumerate(labels) if lab and lab.get(spec.key) is not None]
-        correct = int(_matches(x, labels, rows, spec, lengths, tol).sum()) if rows else 0
-        count = len(rows)
+        got = np.full(x.shape[0], None, dtype=object)
+        if rows:
+            got[rows] = [bool(v) for v in _matches(x, labels, rows, spec, lengths, tol)]
+        out[prop] = got
+    return out
+
+
+def attribute_accuracy(
+    local, labels: Sequence[dict | None], tol: float = 1e-6, motion_tol: float = 0.01
+) -> dict[str, dict]:
+    """Per property: the share of sequences whose geometry matches the requested word.
+
+    Args: as :func:`attribute_matches`.
+
+    Returns:
+        ``{property: {"accuracy": float in [0, 1] (NaN if count == 0), "correct": int,
+        "count": int}}`` for every property of :data:`ATTRIBUTES`.
+    """
+    out = {}
+    for prop, got in attribute_matches(local, labels, tol, motion_tol).items():
+        asked = [v for v in got if v is not None]
+        correct, count = int(sum(asked)), len(asked)
         out[prop] = {
             "accuracy": correct / count if count else float("nan"),
             "correct": correct,

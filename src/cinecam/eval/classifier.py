@@ -35,7 +35,7 @@ from torch import nn
 from cinecam.atomic import atomic_path, atomic_write_text
 from cinecam.errors import InputError
 
-#: The shipped checkpoint (trained by ``cinecam eval train-classifier``).
+#: The shipped checkpoint (trained by ``cinecam evaluate --train-classifier``).
 DEFAULT_CLASSIFIER_PATH = (
     Path(__file__).resolve().parent.parent / "assets" / "classifier" / "classifier.safetensors"
 )

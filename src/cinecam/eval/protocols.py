@@ -26,6 +26,19 @@ Protocols (``PROTOCOLS``):
 - ``prompt_detail``: for a few shots, the diversity among samples as the shot's sentences are
   added to the prompt one at a time (vaguer prompts should give more varied cameras).
 
+Checks of the camera's motion and of the words (:mod:`cinecam.eval.checks`,
+:mod:`cinecam.eval.prompts`), on ``n_checks`` random real sequences' full descriptions:
+
+- ``keyframe_jerk``: where the jerk sits (overall, median sample, the worst 5%'s share, the
+  ends / projection window / middle of the shot) with no keyframes, near-style and far-to-style
+  keyframes, against the real shots and the real shots moved onto the far keyframes.
+- ``seams``: the jerk across the boundaries of the denoiser's patches against inside them
+  (the generator must say its ``patch`` length); real shots have a ratio of about 1.
+- ``velocity``: per velocity word, the evaluator's velocity accuracy, when the camera arrives
+  relative to the true motion length, and whether it holds still afterwards.
+- ``prompts``: each of :data:`cinecam.eval.prompts.FILMMAKER_PROMPTS`, ``n_prompt_samples``
+  samples: the share taken for the named movement and the share that meet every named word.
+
 Each protocol is run ``replications`` times with fresh prompts and seeds; every metric is
 reported as a mean with a 95% Student-t interval over the replications.
 """
@@ -41,6 +54,7 @@ import numpy as np
 from cinecam.errors import InputError
 from cinecam.eval import metrics
 from cinecam.eval.attributes import attribute_accuracy
+from cinecam.eval.checks import VELOCITY_WORDS, jerk_profile, seam_jerk, velocity_check
 from cinecam.eval.classifier import (
     MovementClassifier,
     features,
@@ -88,6 +102,8 @@ class ProtocolSizes:
     n_detail_samples: int = 100  # samples per prompt of the prompt-detail study
     guidances: tuple[float, ...] = (0.5, 1.0, 1.5)  # paper Table 5
     batch: int = 4000  # largest number of prompts handed to one generate call
+    n_checks: int = 1000  # sequences of the keyframe_jerk, seams and velocity checks
+    n_prompt_samples: int = 32  # samples per filmmaker prompt
 
 
 #: Small sizes for ``--quick`` runs and tests.
@@ -100,6 +116,8 @@ QUICK_SIZES = ProtocolSizes(
     n_pairs_same_kf=16,
     n_detail_shots=2,
     n_detail_samples=8,
+    n_checks=48,
+    n_prompt_samples=4,
 )
 
 
@@ -145,6 +163,26 @@ PROTOCOLS: dict[str, ProtocolSpec] = {
             "Prompt detail: diversity as sentences are added one at a time",
             ("diversity",),
         ),
+        ProtocolSpec(
+            "keyframe_jerk",
+            "Keyframe jerk: where in the shot, and in which samples, the jerk sits",
+            ("jerk", "jerk_median", "jerk_worst", "jerk_ends", "jerk_window", "jerk_middle"),
+        ),
+        ProtocolSpec(
+            "seams",
+            "Patch seams: jerk across the denoiser's patch boundaries against inside them",
+            ("jerk", "seam_jerk", "inside_jerk", "seam_ratio"),
+        ),
+        ProtocolSpec(
+            "velocity",
+            "Velocity words: duration as asked, arrival, and holding still afterwards",
+            ("velocity_pct", "arrival_ratio", "settle", "settled_pct"),
+        ),
+        ProtocolSpec(
+            "prompts",
+            "Filmmaker prompts: does each sample do what the words say",
+            ("movement_pct", "named_pct"),
+        ),
     )
 }
 
@@ -162,6 +200,8 @@ class _Context:
     classifier: MovementClassifier
     sizes: ProtocolSizes
     fps: float
+    length: np.ndarray  # (N,) real motion lengths, frames
+    patch: int | None  # the generator's patch length in frames (None: not a patch model)
 
     @property
     def n(self) -> int:
@@ -412,6 +452,71 @@ def _prompt_detail(ctx: _Context, rng: np.random.Generator) -> dict:
     return rows
 
 
+def _keyframe_jerk(ctx: _Context, rng: np.random.Generator) -> dict:
+    idx = _sample(ctx, rng, ctx.sizes.n_checks)
+    other = (idx + rng.integers(1, ctx.n, size=len(idx))) % ctx.n  # a different sequence
+    real, ends = ctx.local[idx], ctx.local[other]
+    prompts = [ctx.sentences[i] for i in idx]
+    sets = {
+        "no keyframes": _generate(ctx, prompts, None, None, rng),
+        "near-style": _generate(ctx, prompts, real[:, 0], real[:, -1], rng),
+        "far-to-style": _generate(ctx, prompts, ends[:, 0], ends[:, -1], rng),
+        "real": real,
+        "real, moved onto the far-to-style keyframes": onto_keyframes(
+            real, ends[:, 0], ends[:, -1]
+        ),
+    }
+    return {k: {"metrics": jerk_profile(x, ctx.fps), "attributes": {}} for k, x in sets.items()}
+
+
+def _seams(ctx: _Context, rng: np.random.Generator) -> dict:
+    if not ctx.patch:
+        raise InputError("the seams protocol needs a generator with a patch length (a cinecam model)")
+    idx = _sample(ctx, rng, ctx.sizes.n_checks)
+    gen = _generate(ctx, [ctx.sentences[i] for i in idx], None, None, rng)
+    return {
+        name: {"metrics": seam_jerk(x, ctx.fps, ctx.patch), "attributes": {}}
+        for name, x in (("generated", gen), ("real", ctx.local[idx]))
+    }
+
+
+def _velocity(ctx: _Context, rng: np.random.Generator) -> dict:
+    pool = np.array([i for i, m in enumerate(ctx.meta) if m.get("velocity") in VELOCITY_WORDS])
+    if len(pool) == 0:
+        raise InputError("the velocity protocol needs real sequences with a velocity label")
+    k = ctx.sizes.n_checks
+    idx = pool[rng.choice(len(pool), size=k, replace=k > len(pool))]
+    gen = _generate(ctx, [ctx.sentences[i] for i in idx], None, None, rng)
+    words = [ctx.meta[i]["velocity"] for i in idx]
+    rows = {}
+    for tag, x in (("", gen), ("real, ", ctx.local[idx])):
+        for word, r in velocity_check(x, words, ctx.length[idx]).items():
+            r.pop("count")
+            rows[f"{tag}{word}"] = {"metrics": r, "attributes": {}}
+    return rows
+
+
+def _prompts(ctx: _Context, rng: np.random.Generator) -> dict:
+    from cinecam.eval.prompts import FILMMAKER_PROMPTS, score_prompt
+    from cinecam.text.clauses import split_clauses
+
+    k = ctx.sizes.n_prompt_samples
+    clauses = [split_clauses(text) for text, _ in FILMMAKER_PROMPTS]
+    gen = _generate(ctx, [c for c in clauses for _ in range(k)], None, None, rng)
+    gen = gen.reshape(len(clauses), k, *gen.shape[1:])
+    rows = {}
+    for j, (text, labels) in enumerate(FILMMAKER_PROMPTS):
+        rows[text] = score_prompt(gen[j], labels, ctx.classifier)
+    rows["all prompts"] = {
+        "metrics": {
+            m: float(np.mean([r["metrics"][m] for r in rows.values()]))
+            for m in ("movement_pct", "named_pct")
+        },
+        "attributes": {},
+    }
+    return rows
+
+
 _RUNNERS = {
     "script_to_camera": _script_to_camera,
     "near_style_keyframes": lambda ctx, rng: {
@@ -422,10 +527,14 @@ _RUNNERS = {
     "same_keyframes_other_text": _same_kf_other_text,
     "guidance_sweep": _guidance_sweep,
     "prompt_detail": _prompt_detail,
+    "keyframe_jerk": _keyframe_jerk,
+    "seams": _seams,
+    "velocity": _velocity,
+    "prompts": _prompts,
 }
 
 
-def _real_arrays(real) -> tuple[np.ndarray, list[dict], list[list[str]], float]:
+def _real_arrays(real) -> tuple[np.ndarray, list[dict], list[list[str]], float, np.ndarray]:
     local = np.asarray(real.local, dtype=np.float64)
     if local.ndim != 3 or local.shape[-1] != 5 or local.shape[0] < 4:
         raise InputError(f"real data must be (N >= 4, F, 5) trajectories, got {local.shape}")
@@ -437,7 +546,12 @@ def _real_arrays(real) -> tuple[np.ndarray, list[dict], list[list[str]], float]:
     if len(meta) != local.shape[0] or len(sentences) != local.shape[0]:
         raise InputError("real data: local, meta and sentences differ in length")
     fps = float(getattr(real, "fps", 30.0))
-    return local, meta, sentences, fps
+    length = getattr(real, "length", None)
+    if length is None:
+        from cinecam.data.motion import motion_length
+
+        length = motion_length(local)
+    return local, meta, sentences, fps, np.asarray(length, dtype=np.int64)
 
 
 def _aggregate(reps: list[dict], level: float = 0.95) -> dict:
@@ -498,9 +612,11 @@ def run_protocol(
 
     Args:
         name: a key of :data:`PROTOCOLS`.
-        generate_fn: the generator under test (:class:`GenerateFn`).
+        generate_fn: the generator under test (:class:`GenerateFn`); the ``seams`` protocol
+            reads its ``patch`` attribute (frames per denoiser patch).
         real: the real (test) set: ``local`` (N, F, 5), ``meta`` (N dicts with movement_class
-            and the property labels), ``sentences`` (N lists of str), ``fps``.
+            and the property labels), ``sentences`` (N lists of str), ``fps``, optionally
+            ``length`` (N motion lengths, frames; else detected).
         classifier: the feature extractor / movement classifier.
         rng: source of prompt choices, seeds and metric pairs.
         quick: use :data:`QUICK_SIZES` instead of the paper's sizes.
@@ -518,7 +634,7 @@ def run_protocol(
     if replications < 1:
         raise InputError(f"replications must be >= 1, got {replications}")
     sizes = sizes or (QUICK_SIZES if quick else ProtocolSizes())
-    local, meta, sentences, fps = _real_arrays(real)
+    local, meta, sentences, fps, length = _real_arrays(real)
     ctx = _Context(
         generate_fn=generate_fn,
         local=local,
@@ -529,6 +645,8 @@ def run_protocol(
         classifier=classifier,
         sizes=sizes,
         fps=fps,
+        length=length,
+        patch=getattr(generate_fn, "patch", None),
     )
     reps = [_RUNNERS[name](ctx, rng) for _ in range(replications)]
     return {

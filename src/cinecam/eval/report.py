@@ -26,6 +26,21 @@ METRIC_HEADERS = {
     "multimodality": "MM ↑",
     "kf_dist": "KF dist ↓",
     "jerk": "Jerk (1/s³) →",
+    # the motion and prompt checks (cinecam.eval.checks, cinecam.eval.prompts)
+    "jerk_median": "Jerk, median sample",
+    "jerk_worst": "Worst 5%'s share of jerk %",
+    "jerk_ends": "Jerk, first / last F/20",
+    "jerk_window": "Jerk, rest of first / last F/5",
+    "jerk_middle": "Jerk, middle",
+    "seam_jerk": "Jerk at patch seams",
+    "inside_jerk": "Jerk inside patches",
+    "seam_ratio": "Seams / inside →1",
+    "velocity_pct": "Velocity % ↑",
+    "arrival_ratio": "Arrival / length",
+    "settle": "Deviation after the move ↓",
+    "settled_pct": "Still after the move % ↑",
+    "movement_pct": "Movement % ↑",
+    "named_pct": "Every named word % ↑",
 }
 
 #: The paper's numbers per protocol: {protocol: {method: {metric: value}}}.
@@ -83,7 +98,9 @@ PAPER_RESULTS: dict[str, dict[str, dict[str, float]]] = {
 def _fmt(value: float, metric: str) -> str:
     if value is None or (isinstance(value, float) and math.isnan(value)):
         return "–"
-    digits = 3 if metric in ("kf_dist", "fid") and abs(value) < 10 else 2
+    if metric == "settle":
+        return f"{value:.4f}"
+    digits = 3 if metric in ("kf_dist", "fid", "arrival_ratio") and abs(value) < 10 else 2
     return f"{value:.{digits}f}"
 
 
@@ -118,6 +135,10 @@ def _row_label(results: dict, row: str) -> str:
         return "Real data (this run)"
     if row == "real_on_keyframes":
         return "Real data of the prompt, moved onto the keyframes (this run)"
+    if row.startswith("real, "):
+        return f"Real data, {row[len('real, '):]} (this run)"
+    if results.get("protocol") == "prompts":
+        return row if row == "all prompts" else f'"{row}"'
     return f"{results.get('method', 'generated')} {row} (this run)"
 
 
@@ -151,14 +172,22 @@ def protocol_markdown(results: dict) -> str:
         for _, attrs in attr_rows:
             props += [p for p in attrs if p not in props]
         lines += ["", "Attribute accuracy % (geometric; count = sequences that requested it)", ""]
-        body = []
-        for prop in props:
-            cells = [prop]
-            for _, attrs in attr_rows:
-                a = attrs.get(prop)
-                cells.append(f"{_cell(a, 'acc')} (n={a['count']})" if a else "")
-            body.append(cells)
-        lines += _table(["Property"] + [_row_label(results, r) for r, _ in attr_rows], body)
+        if len(attr_rows) <= 4:  # a column per row
+            body = []
+            for prop in props:
+                cells = [prop]
+                for _, attrs in attr_rows:
+                    a = attrs.get(prop)
+                    cells.append(f"{_cell(a, 'acc')} (n={a['count']})" if a else "")
+                body.append(cells)
+            lines += _table(["Property"] + [_row_label(results, r) for r, _ in attr_rows], body)
+        else:  # a row per row
+            body = [
+                [_row_label(results, r)]
+                + [_cell(attrs[p], "acc") if p in attrs else "" for p in props]
+                for r, attrs in attr_rows
+            ]
+            lines += _table(["Row"] + props, body)
     return "\n".join(lines) + "\n"
 
 

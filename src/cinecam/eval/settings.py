@@ -1,0 +1,186 @@
+"""Evaluation settings files: sample sizes, sampling overrides, reference and classifier training.
+
+A settings file (``cinecam evaluate --settings FILE``, YAML or JSON) holds the research knobs
+of an evaluation; every section and key is optional::
+
+    sizes:             # fields of cinecam.eval.protocols.ProtocolSizes, on top of the paper's
+      n_fid: 2000      # sizes (or of the --quick sizes)
+      n_pairs_same_kf: 400
+    sampling:          # cinecam.eval.generator.SamplingSettings (default: the model card's)
+      steps: 20
+      guidance: 2.0
+      keyframe_mode: condition       # or inpaint
+      snap_keyframes: true           # false: the network's own keyframes
+      keyframe_projection: 12        # frames; 0 = off
+      seam_filter: 0                 # model frames; 0 = off
+      guidance_interval: [0.1, 0.9]
+      guidance_start: [0.05, 1.0]
+    reference_size: 2000   # synthetic real sequences when --data is not given (0: no FID)
+    classifier:            # ClassifierTraining, for --train-classifier
+      synthetic: 12000
+      frames: 60
+      epochs: 4
+      batch_size: 128
+      lr: 3.0e-4
+
+Unknown sections or keys, and values of the wrong type, are one-line errors naming the file.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+from cinecam.errors import InputError
+from cinecam.eval.generator import SamplingSettings
+from cinecam.eval.protocols import QUICK_SIZES, ProtocolSizes
+
+
+@dataclass(frozen=True)
+class ClassifierTraining:
+    """How ``--train-classifier`` trains the movement classifier (paper appendix B).
+
+    Attributes:
+        synthetic: synthetic sequences generated to train on when no ``--data`` is given.
+        frames: frames of those sequences.
+        epochs: passes over the training split (9:1, seeded).
+        batch_size: sequences per step.
+        lr: peak learning rate.
+    """
+
+    synthetic: int = 12000
+    frames: int = 60
+    epochs: int = 4
+    batch_size: int = 128
+    lr: float = 3e-4
+
+    def __post_init__(self) -> None:
+        for name in ("synthetic", "frames", "epochs", "batch_size"):
+            if getattr(self, name) < 1:
+                raise InputError(f"classifier.{name} must be >= 1, got {getattr(self, name)}")
+        if self.synthetic < 10:
+            raise InputError(f"classifier.synthetic must be at least 10, got {self.synthetic}")
+        if not self.lr > 0:
+            raise InputError(f"classifier.lr must be positive, got {self.lr}")
+
+
+@dataclass(frozen=True)
+class EvalSettings:
+    """The research knobs of one evaluation (see the module doc for the file format)."""
+
+    sizes: Mapping[str, int] = field(default_factory=lambda: MappingProxyType({}))
+    sampling: SamplingSettings = field(default_factory=SamplingSettings)
+    reference_size: int = 2000
+    classifier: ClassifierTraining = field(default_factory=ClassifierTraining)
+
+    def __post_init__(self) -> None:
+        if self.reference_size != 0 and self.reference_size < 4:
+            raise InputError(f"reference_size must be 0 or >= 4, got {self.reference_size}")
+
+    def protocol_sizes(self, quick: bool = False) -> ProtocolSizes:
+        """The protocols' sample sizes: the paper's (or ``QUICK_SIZES``) with ``sizes`` on top."""
+        base = QUICK_SIZES if quick else ProtocolSizes()
+        return dataclasses.replace(base, **dict(self.sizes))
+
+
+_SIZE_FIELDS = {f.name for f in dataclasses.fields(ProtocolSizes)} - {"guidances"}
+
+
+def _section(path, name: str, value, cls) -> dict:
+    """A mapping section checked against ``cls``'s fields (one-line errors naming ``path``)."""
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping):
+        raise InputError(f"{path}: {name} must be a mapping, got {type(value).__name__}")
+    known = {f.name: f for f in dataclasses.fields(cls)}
+    out = {}
+    for key, v in value.items():
+        if key not in known:
+            raise InputError(f"{path}: unknown {name} key {key!r}; known: {', '.join(known)}")
+        out[key] = v
+    return out
+
+
+def _number(path, where: str, value, kind):
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise InputError(f"{path}: {where} must be a number, got {value!r}")
+    if kind is int:
+        if float(value) != int(value):
+            raise InputError(f"{path}: {where} must be an integer, got {value!r}")
+        return int(value)
+    return float(value)
+
+
+def _pair(path, where: str, value):
+    if value is None:
+        return None
+    if not isinstance(value, list | tuple) or len(value) != 2:
+        raise InputError(f"{path}: {where} must be two numbers, got {value!r}")
+    return tuple(_number(path, where, v, float) for v in value)
+
+
+def settings_from_dict(doc, path: str | os.PathLike = "settings") -> EvalSettings:
+    """:class:`EvalSettings` from a decoded settings document (None: all defaults)."""
+    if doc is None:
+        return EvalSettings()
+    if not isinstance(doc, Mapping):
+        raise InputError(f"{path}: expected a mapping of sections, got {type(doc).__name__}")
+    sections = ("sizes", "sampling", "reference_size", "classifier")
+    for key in doc:
+        if key not in sections:
+            raise InputError(f"{path}: unknown section {key!r}; known: {', '.join(sections)}")
+    sizes = doc.get("sizes") or {}
+    if not isinstance(sizes, Mapping):
+        raise InputError(f"{path}: sizes must be a mapping, got {type(sizes).__name__}")
+    checked = {}
+    for key, v in sizes.items():
+        if key not in _SIZE_FIELDS:
+            raise InputError(f"{path}: unknown size {key!r}; known: {', '.join(sorted(_SIZE_FIELDS))}")
+        n = _number(path, f"sizes.{key}", v, int)
+        if n is None or n < 1:
+            raise InputError(f"{path}: sizes.{key} must be a positive integer, got {v!r}")
+        checked[key] = n
+    sampling = _section(path, "sampling", doc.get("sampling"), SamplingSettings)
+    for key in ("steps", "keyframe_projection"):
+        if key in sampling:
+            sampling[key] = _number(path, f"sampling.{key}", sampling[key], int)
+    for key in ("guidance", "seam_filter"):
+        if key in sampling:
+            sampling[key] = _number(path, f"sampling.{key}", sampling[key], float)
+    for key in ("guidance_interval", "guidance_start"):
+        if key in sampling:
+            sampling[key] = _pair(path, f"sampling.{key}", sampling[key])
+    for key in ("sampler", "keyframe_mode"):
+        if key in sampling and not isinstance(sampling[key], str):
+            raise InputError(f"{path}: sampling.{key} must be text, got {sampling[key]!r}")
+    if "snap_keyframes" in sampling and not isinstance(sampling["snap_keyframes"], bool):
+        raise InputError(f"{path}: sampling.snap_keyframes must be true or false")
+    classifier = _section(path, "classifier", doc.get("classifier"), ClassifierTraining)
+    for f in dataclasses.fields(ClassifierTraining):
+        if f.name in classifier:
+            kind = float if f.name == "lr" else int
+            classifier[f.name] = _number(path, f"classifier.{f.name}", classifier[f.name], kind)
+    reference = _number(path, "reference_size", doc.get("reference_size", 2000), int)
+    try:
+        return EvalSettings(
+            sizes=MappingProxyType(checked),
+            sampling=SamplingSettings(**sampling),
+            reference_size=2000 if reference is None else reference,
+            classifier=ClassifierTraining(**classifier),
+        )
+    except InputError as exc:
+        raise InputError(f"{path}: {exc}") from None
+
+
+def load_settings(path: str | os.PathLike | None) -> EvalSettings:
+    """Read an evaluation settings file (YAML, or JSON by its ``.json`` suffix); None: defaults."""
+    if path is None:
+        return EvalSettings()
+    from cinecam.structured_files import read_json_or_yaml
+
+    return settings_from_dict(read_json_or_yaml(path, "evaluation settings file"), path)
