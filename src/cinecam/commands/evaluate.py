@@ -66,9 +66,15 @@ def register(subparsers) -> None:
     )
     p.add_argument("--settings", metavar="FILE", help="evaluation settings, YAML or JSON")
     p.add_argument("--quick", action="store_true", help="small sample sizes")
-    p.add_argument("--replications", type=int, default=3, metavar="N", help="replications for intervals (3)")
-    p.add_argument("--seed", type=int, default=0, metavar="N", help="seed of all sampling and training (0)")
-    p.add_argument("--device", default="cpu", metavar="DEVICE", help="device for --model generation (cpu)")
+    p.add_argument(
+        "--replications", type=int, default=3, metavar="N", help="replications for intervals (3)"
+    )
+    p.add_argument(
+        "--seed", type=int, default=0, metavar="N", help="seed of all sampling and training (0)"
+    )
+    p.add_argument(
+        "--device", default="cpu", metavar="DEVICE", help="device for --model generation (cpu)"
+    )
     p.add_argument("--threads", type=int, default=None, metavar="N", help="CPU threads for torch")
     p.set_defaults(func=run)
 

@@ -70,7 +70,9 @@ class SamplingSettings:
                 else "no projection"
             )
         if self.seam_filter is not None:
-            parts.append(f"seam filter {self.seam_filter:g}" if self.seam_filter else "no seam filter")
+            parts.append(
+                f"seam filter {self.seam_filter:g}" if self.seam_filter else "no seam filter"
+            )
         return ", ".join(parts)
 
 

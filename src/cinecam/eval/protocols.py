@@ -471,7 +471,9 @@ def _keyframe_jerk(ctx: _Context, rng: np.random.Generator) -> dict:
 
 def _seams(ctx: _Context, rng: np.random.Generator) -> dict:
     if not ctx.patch:
-        raise InputError("the seams protocol needs a generator with a patch length (a cinecam model)")
+        raise InputError(
+            "the seams protocol needs a generator with a patch length (a cinecam model)"
+        )
     idx = _sample(ctx, rng, ctx.sizes.n_checks)
     gen = _generate(ctx, [ctx.sentences[i] for i in idx], None, None, rng)
     return {

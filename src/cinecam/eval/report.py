@@ -136,7 +136,7 @@ def _row_label(results: dict, row: str) -> str:
     if row == "real_on_keyframes":
         return "Real data of the prompt, moved onto the keyframes (this run)"
     if row.startswith("real, "):
-        return f"Real data, {row[len('real, '):]} (this run)"
+        return f"Real data, {row[len('real, ') :]} (this run)"
     if results.get("protocol") == "prompts":
         return row if row == "all prompts" else f'"{row}"'
     return f"{results.get('method', 'generated')} {row} (this run)"

@@ -140,7 +140,9 @@ def settings_from_dict(doc, path: str | os.PathLike = "settings") -> EvalSetting
     checked = {}
     for key, v in sizes.items():
         if key not in _SIZE_FIELDS:
-            raise InputError(f"{path}: unknown size {key!r}; known: {', '.join(sorted(_SIZE_FIELDS))}")
+            raise InputError(
+                f"{path}: unknown size {key!r}; known: {', '.join(sorted(_SIZE_FIELDS))}"
+            )
         n = _number(path, f"sizes.{key}", v, int)
         if n is None or n < 1:
             raise InputError(f"{path}: sizes.{key} must be a positive integer, got {v!r}")
