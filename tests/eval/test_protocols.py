@@ -19,7 +19,9 @@ from cinecam.eval.protocols import (
     run_protocol,
     score_set,
 )
+from cinecam.eval.prompts import FILMMAKER_PROMPTS
 from cinecam.eval.report import to_json, to_markdown
+from cinecam.text.clauses import split_clauses
 
 SIZES = ProtocolSizes(
     n_fid=48,
@@ -38,9 +40,14 @@ class RealLookup:
 
     A prompt that holds only the first k of a shot's K sentences returns that shot with
     probability k / K and otherwise a random real sequence (vaguer prompts, more varied
-    cameras). Keyframes are met by blending in the offsets linearly over the sequence, and
-    ``noise`` (relative to the distance) stands in for a model's imperfections.
+    cameras). A filmmaker prompt (:data:`FILMMAKER_PROMPTS`, cut into clauses) returns a real
+    sequence with the labels its words name (as many of them as some sequence has, the
+    movement at least). Keyframes are met by blending in the offsets linearly over the
+    sequence, and ``noise`` (relative to the distance) stands in for a model's imperfections.
+    ``patch`` is the patch length the seams protocol reads.
     """
+
+    patch = 10
 
     def __init__(self, real, noise: float = 0.0):
         self.real = real
@@ -49,8 +56,25 @@ class RealLookup:
         self.by_first = {}
         for i, m in enumerate(real.meta):
             self.by_first.setdefault(m["sentences"][0], []).append(i)
+        self.hand = {tuple(split_clauses(t)): labels for t, labels in FILMMAKER_PROMPTS}
+
+    def _named(self, labels: dict, rng) -> int:
+        items = [("movement", labels["movement"])] + [
+            (k, v) for k, v in labels.items() if k != "movement"
+        ]
+        for keep in range(len(items), 0, -1):
+            hits = [
+                i
+                for i, m in enumerate(self.real.meta)
+                if all(m.get(k) == v for k, v in items[:keep])
+            ]
+            if hits:
+                return int(rng.choice(hits))
+        raise AssertionError(f"no real sequence moves as {labels}")
 
     def _find(self, prompt: list[str], rng) -> int:
+        if tuple(prompt) in self.hand:
+            return self._named(self.hand[tuple(prompt)], rng)
         for i in self.by_first.get(prompt[0], []):
             full = self.real.meta[i]["sentences"]
             if full[: len(prompt)] == prompt:
@@ -317,3 +341,145 @@ def test_score_set_on_an_external_set(real, classifier):
         assert a["mean"] == pytest.approx(100.0)
     nolabels = score_set(real.local[:20], None, classifier, np.random.default_rng(0))
     assert set(nolabels["rows"]["generated"]["metrics"]) == {"diversity", "jerk"}
+
+
+class Spiky(RealLookup):
+    """:class:`RealLookup` whose keyframed shots jump onto their end keyframe in the last two
+    frames, and whose shots step a little at every patch boundary when ``seams`` is set."""
+
+    def __init__(self, real, seams: bool = False):
+        super().__init__(real)
+        self.seams = seams
+
+    def __call__(self, prompts, start_kf, end_kf, seed, guidance):
+        x = super().__call__(prompts, start_kf, end_kf, seed, guidance)
+        if end_kf is not None:
+            x[:, -2:, :3] += 0.2 * x[:, -1:, :3]
+        if self.seams:
+            for k in range(self.patch, x.shape[1], self.patch):
+                x[:, k:, :3] *= 1.02
+        return x
+
+
+def test_keyframe_jerk_finds_a_jump_onto_the_keyframes(real, classifier):
+    rows = {}
+    for name, gen in (("good", RealLookup(real)), ("spiky", Spiky(real))):
+        res = run_protocol(
+            "keyframe_jerk",
+            gen,
+            real,
+            classifier,
+            np.random.default_rng(6),
+            replications=1,
+            sizes=SIZES,
+        )
+        rows[name] = res["rows"]
+    assert set(rows["good"]) == {
+        "no keyframes",
+        "near-style",
+        "far-to-style",
+        "real",
+        "real, moved onto the far-to-style keyframes",
+    }
+
+    def mean(name, row, metric):
+        return rows[name][row]["metrics"][metric]["mean"]
+
+    # the look-up without keyframes is the real data
+    assert mean("good", "no keyframes", "jerk") == pytest.approx(
+        mean("good", "real", "jerk"), rel=0.5
+    )
+    for row in ("near-style", "far-to-style"):
+        assert mean("spiky", row, "jerk_ends") > 10 * mean("good", row, "jerk_ends")
+        assert mean("spiky", row, "jerk_middle") == pytest.approx(mean("good", row, "jerk_middle"))
+    assert mean("spiky", "no keyframes", "jerk") == pytest.approx(
+        mean("good", "no keyframes", "jerk")
+    )
+    md = to_markdown(res)
+    assert "Jerk, first / last F/20" in md and "Real data, moved onto the far-to-style" in md
+
+
+def test_seams_protocol_tells_stepped_patches_from_smooth_ones(real, classifier):
+    def ratio(gen, row="generated"):
+        res = run_protocol(
+            "seams", gen, real, classifier, np.random.default_rng(7), replications=1, sizes=SIZES
+        )
+        return res["rows"][row]["metrics"]["seam_ratio"]["mean"]
+
+    assert 0.5 < ratio(RealLookup(real)) < 2.0
+    assert 0.5 < ratio(RealLookup(real), "real") < 2.0
+    assert ratio(Spiky(real, seams=True)) > 3.0
+
+    def no_patch(prompts, start_kf, end_kf, seed, guidance):
+        return np.repeat(real.local[:1].astype(np.float64), len(prompts), 0)
+
+    with pytest.raises(InputError, match="patch length"):
+        run_protocol("seams", no_patch, real, classifier, np.random.default_rng(0), sizes=SIZES)
+
+
+def test_velocity_protocol_reads_timing_and_settling(real, classifier):
+    res = run_protocol(
+        "velocity",
+        RealLookup(real),
+        real,
+        classifier,
+        np.random.default_rng(8),
+        replications=1,
+        sizes=SIZES,
+    )
+    rows = res["rows"]
+    assert {"fast", "normal", "slow", "real, fast"} <= set(rows)
+    for word in ("fast", "normal", "slow"):
+        for row in (word, f"real, {word}"):
+            assert rows[row]["metrics"]["velocity_pct"]["mean"] == pytest.approx(100.0)
+            assert rows[row]["metrics"]["settled_pct"]["mean"] == pytest.approx(100.0)
+
+    def endless(prompts, start_kf, end_kf, seed, guidance):
+        # every shot a steady push-in to its last frame: it never stops, whatever the word
+        x = np.zeros((len(prompts), real.local.shape[1], 5))
+        x[..., 2] = np.linspace(4.0, 1.0, real.local.shape[1])[None]
+        return x
+
+    bad = run_protocol(
+        "velocity",
+        endless,
+        real,
+        classifier,
+        np.random.default_rng(8),
+        replications=1,
+        sizes=SIZES,
+    )["rows"]
+    assert bad["fast"]["metrics"]["velocity_pct"]["mean"] == pytest.approx(0.0)
+    assert bad["fast"]["metrics"]["arrival_ratio"]["mean"] > 1.5
+    assert "Velocity %" in to_markdown(res)
+
+
+def test_prompts_protocol_scores_each_prompt_by_its_words(real, classifier):
+    res = run_protocol(
+        "prompts",
+        RealLookup(real),
+        real,
+        classifier,
+        np.random.default_rng(9),
+        replications=1,
+        sizes=SIZES,
+    )
+    rows = res["rows"]
+    assert set(rows) == {t for t, _ in FILMMAKER_PROMPTS} | {"all prompts"}
+    pan_left = rows["The camera pans to the left."]
+    assert pan_left["attributes"]["direction"]["mean"] == pytest.approx(100.0)
+
+    def still(prompts, start_kf, end_kf, seed, guidance):
+        # every prompt answered with one static real shot
+        i = next(i for i, m in enumerate(real.meta) if m["movement"] == "static")
+        return np.repeat(real.local[i : i + 1].astype(np.float64), len(prompts), 0)
+
+    bad = run_protocol(
+        "prompts", still, real, classifier, np.random.default_rng(9), replications=1, sizes=SIZES
+    )["rows"]
+    assert bad["The camera pans to the left."]["attributes"]["direction"]["mean"] == 0.0
+    assert bad["The camera pans to the left."]["metrics"]["named_pct"]["mean"] == 0.0
+    good_all = rows["all prompts"]["metrics"]["named_pct"]["mean"]
+    assert good_all > bad["all prompts"]["metrics"]["named_pct"]["mean"] + 30.0
+    md = to_markdown(res)
+    assert '"The camera pans to the left."' in md and "Every named word %" in md
