@@ -1,4 +1,4 @@
-"""``cinecam evaluate`` and ``cinecam eval train-classifier`` from the command line."""
+"""``cinecam evaluate`` from the command line: models, trajectory sets, the classifier, settings."""
 
 from __future__ import annotations
 
@@ -29,6 +29,12 @@ def tiny_classifier(tmp_path_factory):
     return path
 
 
+def _settings(tmp_path, text: str, name: str = "settings.yaml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
 def _one_line_error(capsys, code, *needles):
     err = capsys.readouterr().err.strip()
     assert code == 2
@@ -55,8 +61,8 @@ def test_evaluate_a_plain_npz_with_labels(tmp_path, data, tiny_classifier, capsy
             str(tmp_path / "report.json"),
             "--classifier",
             str(tiny_classifier),
-            "--reference-size",
-            "40",
+            "--settings",
+            str(_settings(tmp_path, "reference_size: 40\n")),
             "--replications",
             "2",
         ]
@@ -85,8 +91,8 @@ def test_evaluate_a_folder_of_cinecam_files(tmp_path, data, tiny_classifier, cap
             str(out),
             "--classifier",
             str(tiny_classifier),
-            "--reference-size",
-            "0",
+            "--settings",
+            str(_settings(tmp_path, "reference_size: 0\n")),
         ]
     )
     assert code == 0, capsys.readouterr().err
@@ -133,18 +139,45 @@ def test_nan_frames_are_rejected(tmp_path, data, tiny_classifier, capsys):
 
 
 def test_unknown_protocol_is_rejected(tmp_path, capsys):
-    code = main(
-        [
-            "evaluate",
-            "--checkpoint",
-            str(tmp_path),
-            "--protocol",
-            "script_to_camera,nope",
-            "--out",
-            str(tmp_path / "r.md"),
-        ]
-    )
+    argv = ["evaluate", "script_to_camera,nope", "--model", str(tmp_path)]
+    code = main([*argv, "--out", str(tmp_path / "r.md")])
     _one_line_error(capsys, code, "unknown protocol 'nope'")
+    code = main(["evaluate", "seams", "--trajectories", str(tmp_path), "--out", "r.md"])
+    _one_line_error(capsys, code, "protocols apply to --model only")
+
+
+@pytest.mark.parametrize(
+    "text, needle",
+    [
+        ("sizes: {n_fid: 0}\n", "sizes.n_fid must be a positive integer"),
+        ("sizes: {n_fidd: 10}\n", "unknown size 'n_fidd'"),
+        ("sampling: {stepz: 3}\n", "unknown sampling key 'stepz'"),
+        ("sampling: {sampler: euler}\n", "sampling.sampler 'euler'"),
+        ("sampling: {guidance_interval: [0.1]}\n", "guidance_interval must be two numbers"),
+        ("sampling: {seam_filter: -2}\n", "seam_filter must be >= 0"),
+        ("reference_size: 2\n", "reference_size must be 0 or >= 4"),
+        ("classifier: {epochs: 0}\n", "classifier.epochs must be >= 1"),
+        ("protocol: all\n", "unknown section 'protocol'"),
+        ("sizes: [1, 2\n", "not valid JSON/YAML"),
+    ],
+)
+def test_bad_settings_files_are_one_line_errors(tmp_path, capsys, text, needle):
+    path = _settings(tmp_path, text)
+    code = main(["evaluate", "--model", str(tmp_path), "--settings", str(path), "--out", "r.md"])
+    _one_line_error(capsys, code, "settings.yaml", needle)
+
+
+def test_settings_set_the_sizes_on_top_of_quick(tmp_path):
+    from cinecam.eval.protocols import QUICK_SIZES, ProtocolSizes
+    from cinecam.eval.settings import load_settings
+
+    s = load_settings(_settings(tmp_path, "sizes: {n_fid: 7}\nsampling: {steps: 3}\n"))
+    assert s.protocol_sizes(quick=True).n_fid == 7
+    assert s.protocol_sizes(quick=True).n_checks == QUICK_SIZES.n_checks
+    assert s.protocol_sizes().n_mm_samples == ProtocolSizes().n_mm_samples
+    assert s.sampling.steps == 3 and s.sampling.sampler == "dpmpp"
+    j = load_settings(_settings(tmp_path, '{"sizes": {"n_fid": 9}}', "s.json"))
+    assert j.protocol_sizes().n_fid == 9
 
 
 def test_bad_label_file_and_report_suffix_are_rejected(tmp_path, data, tiny_classifier, capsys):
@@ -170,42 +203,64 @@ def test_bad_label_file_and_report_suffix_are_rejected(tmp_path, data, tiny_clas
     _one_line_error(capsys, code, ".md or .json")
 
 
-def test_train_classifier_command(tmp_path, capsys):
+def test_train_classifier(tmp_path, capsys):
     out = tmp_path / "cls.safetensors"
-    code = main(
-        [
-            "eval",
-            "train-classifier",
-            "--synthetic",
-            "30",
-            "--epochs",
-            "1",
-            "--batch-size",
-            "16",
-            "--out",
-            str(out),
-        ]
-    )
+    settings = _settings(tmp_path, "classifier: {synthetic: 30, epochs: 1, batch_size: 16}\n")
+    argv = ["evaluate", "--train-classifier", "--settings", str(settings)]
+    code = main([*argv, "--out", str(out)])
     assert code == 0, capsys.readouterr().err
     assert "epoch 1/1" in capsys.readouterr().out
     meta = json.loads(out.with_suffix(".json").read_text())
     assert 0.0 <= meta["info"]["test_accuracy"] <= 1.0
-    assert meta["info"]["training_command"].startswith("cinecam ")
-    code = main(["eval", "train-classifier", "--synthetic", "30", "--out", str(tmp_path / "x.pt")])
+    assert meta["info"]["n_sequences"] == 30 and meta["info"]["epochs"] == 1
+    assert meta["info"]["training_command"].startswith("cinecam evaluate --train-classifier ")
+    code = main([*argv, "--out", str(tmp_path / "x.pt")])
     _one_line_error(capsys, code, ".safetensors")
+    code = main([*argv, "script_to_camera", "--out", str(tmp_path / "y.safetensors")])
+    _one_line_error(capsys, code, "protocols apply to --model only")
 
 
 def test_a_model_report_records_its_sampling_settings(tmp_path, tiny_run, tiny_classifier):
     from cinecam.pipeline import DEFAULT_STEPS
 
-    argv = ["evaluate", "--checkpoint", str(tiny_run), "--quick", "--reference-size", "16"]
-    argv += ["--protocol", "script_to_camera", "--replications", "1"]
-    argv += ["--classifier", str(tiny_classifier)]
-    for steps, out in ((["--steps", "3"], "a"), ([], "b")):
+    argv = ["evaluate", "script_to_camera", "--model", str(tiny_run), "--quick"]
+    argv += ["--replications", "1", "--classifier", str(tiny_classifier)]
+    for text, out in (("sampling: {steps: 3}\n", "a"), ("", "b")):
+        settings = _settings(tmp_path, "reference_size: 16\n" + text, f"{out}.yaml")
         js, md = tmp_path / f"{out}.json", tmp_path / f"{out}.md"
-        assert main([*argv, *steps, "--out", str(js), "--out", str(md)]) == 0
+        assert main([*argv, "--settings", str(settings), "--out", str(js), "--out", str(md)]) == 0
         sampling = json.loads(js.read_text())["results"][0]["sampling"]
-        assert sampling["steps"] == (3 if steps else DEFAULT_STEPS)
+        assert sampling["steps"] == (3 if text else DEFAULT_STEPS)
         assert sampling["sampler"] == "dpmpp" and sampling["keyframe_mode"] == "condition"
         assert sampling["seam_filter"] > 0 and sampling["guidance"] > 0
         assert f"steps={sampling['steps']}" in md.read_text()
+
+
+def test_the_check_protocols_run_on_a_model(tmp_path, tiny_run, tiny_classifier):
+    settings = _settings(
+        tmp_path,
+        "reference_size: 16\nsizes: {n_checks: 6, n_prompt_samples: 1}\nsampling: {steps: 2}\n",
+    )
+    out = tmp_path / "checks.json"
+    argv = ["evaluate", "keyframe_jerk", "seams", "velocity", "prompts", "--model", str(tiny_run)]
+    argv += ["--quick", "--replications", "1", "--classifier", str(tiny_classifier)]
+    assert main([*argv, "--settings", str(settings), "--out", str(out)]) == 0
+    results = json.loads(out.read_text())["results"]
+    assert [r["protocol"] for r in results] == ["keyframe_jerk", "seams", "velocity", "prompts"]
+    seams = results[1]["rows"]["generated"]["metrics"]
+    assert seams["seam_jerk"]["mean"] > 0 and seams["inside_jerk"]["mean"] > 0
+
+
+@pytest.mark.parametrize(
+    "text, needle",
+    [
+        ("sampling: {steps: 5000}\n", "sampling.steps must be in [1, 1000]"),
+        ("sampling: {steps: 0}\n", "sampling.steps must be in [1, 1000]"),
+        ("sampling: {keyframe_projection: -1}\n", "keyframe projection"),
+    ],
+)
+def test_a_model_run_refuses_bad_sampling_settings(tmp_path, tiny_run, capsys, text, needle):
+    settings = _settings(tmp_path, "reference_size: 8\n" + text)
+    argv = ["evaluate", "near_style_keyframes", "--model", str(tiny_run), "--quick"]
+    argv += ["--replications", "1", "--settings", str(settings), "--out", str(tmp_path / "r.md")]
+    _one_line_error(capsys, main(argv), needle)

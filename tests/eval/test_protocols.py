@@ -11,6 +11,7 @@ import pytest
 from cinecam.data.synthetic.generator import generate_sequences
 from cinecam.errors import InputError
 from cinecam.eval.classifier import ClassifierConfig, train_classifier
+from cinecam.eval.prompts import FILMMAKER_PROMPTS
 from cinecam.eval.protocols import (
     PROTOCOLS,
     ProtocolSizes,
@@ -19,7 +20,6 @@ from cinecam.eval.protocols import (
     run_protocol,
     score_set,
 )
-from cinecam.eval.prompts import FILMMAKER_PROMPTS
 from cinecam.eval.report import to_json, to_markdown
 from cinecam.text.clauses import split_clauses
 

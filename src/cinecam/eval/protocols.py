@@ -452,6 +452,12 @@ def _prompt_detail(ctx: _Context, rng: np.random.Generator) -> dict:
     return rows
 
 
+def _check_row(values: dict[str, float]) -> dict:
+    """A report row of check metrics; a metric with no value (NaN: e.g. no frame left after
+    the move, an empty region) is left out of the row."""
+    return {"metrics": {k: v for k, v in values.items() if np.isfinite(v)}, "attributes": {}}
+
+
 def _keyframe_jerk(ctx: _Context, rng: np.random.Generator) -> dict:
     idx = _sample(ctx, rng, ctx.sizes.n_checks)
     other = (idx + rng.integers(1, ctx.n, size=len(idx))) % ctx.n  # a different sequence
@@ -466,7 +472,7 @@ def _keyframe_jerk(ctx: _Context, rng: np.random.Generator) -> dict:
             real, ends[:, 0], ends[:, -1]
         ),
     }
-    return {k: {"metrics": jerk_profile(x, ctx.fps), "attributes": {}} for k, x in sets.items()}
+    return {k: _check_row(jerk_profile(x, ctx.fps)) for k, x in sets.items()}
 
 
 def _seams(ctx: _Context, rng: np.random.Generator) -> dict:
@@ -477,7 +483,7 @@ def _seams(ctx: _Context, rng: np.random.Generator) -> dict:
     idx = _sample(ctx, rng, ctx.sizes.n_checks)
     gen = _generate(ctx, [ctx.sentences[i] for i in idx], None, None, rng)
     return {
-        name: {"metrics": seam_jerk(x, ctx.fps, ctx.patch), "attributes": {}}
+        name: _check_row(seam_jerk(x, ctx.fps, ctx.patch))
         for name, x in (("generated", gen), ("real", ctx.local[idx]))
     }
 
@@ -494,7 +500,7 @@ def _velocity(ctx: _Context, rng: np.random.Generator) -> dict:
     for tag, x in (("", gen), ("real, ", ctx.local[idx])):
         for word, r in velocity_check(x, words, ctx.length[idx]).items():
             r.pop("count")
-            rows[f"{tag}{word}"] = {"metrics": r, "attributes": {}}
+            rows[f"{tag}{word}"] = _check_row(r)
     return rows
 
 
@@ -565,7 +571,10 @@ def _aggregate(reps: list[dict], level: float = 0.95) -> dict:
     for row in rows:
         have = [r[row] for r in reps if row in r]
         m = {}
-        for name in have[0]["metrics"]:
+        names: list[str] = []
+        for h in have:
+            names += [name for name in h["metrics"] if name not in names]
+        for name in names:
             values = [h["metrics"][name] for h in have if name in h["metrics"]]
             m[name] = {**metrics.confidence_interval(values, level).to_dict(), "values": values}
         attrs = {}
