@@ -72,7 +72,7 @@ def paired_accuracy(pipe, classifier, real, steps_list, sampler, n, seed, batch=
     from cinecam.eval.classifier import labels_from_meta, predict
     from cinecam.eval.protocols import _real_arrays
 
-    local, meta, sentences, _ = _real_arrays(real)
+    local, meta, sentences, _, _ = _real_arrays(real)
     idx = np.random.default_rng(seed + 1).choice(len(local), size=min(n, len(local)), replace=False)
     labels = labels_from_meta([meta[i] for i in idx])
     prompts = [sentences[i] for i in idx]

@@ -192,8 +192,8 @@ def load_pipeline(spec: str, frames: int | None = None, device: str = "cpu", cac
 
         from cinecam.data.representation import Normaliser
         from cinecam.data.synthetic.generator import generate_sequences
-        from cinecam.model.denoiser import CameraDenoiser
         from cinecam.model.config import get_config
+        from cinecam.model.denoiser import CameraDenoiser
 
         name = spec.split(":", 1)[1] if ":" in spec else UNTRAINED_CONFIGS.get(frames or 300)
         if name is None:
@@ -221,42 +221,6 @@ def load_pipeline(spec: str, frames: int | None = None, device: str = "cpu", cac
     if frames is not None and pipe.frames != frames:
         raise InputError(f"model {spec} makes {pipe.frames}-frame shots, not {frames}")
     return pipe, note
-
-
-def stated_sentences(meta: dict, properties) -> list[str]:
-    """The sentences of a sequence's description (``meta["sentences"]``) that state one of
-    ``properties`` (``meta["sentence_properties"]``), in description order."""
-    return [s for s, p in zip(meta["sentences"], meta["sentence_properties"]) if p in properties]
-
-
-def sample_descriptions(
-    pipe,
-    sentences: list[list[str]],
-    batch: int,
-    steps: int = 10,
-    guidance=None,
-    cut: bool = False,
-    **sample_kw,
-):
-    """(N, T, 5) local frames, one sample per description: ``steps`` DPM-Solver++ steps (10)
-    at ``guidance`` (None: the model's), ``batch`` descriptions per call, the chunk starting at
-    row ``a`` seeded with ``a`` (so a setting compared with another sees the same noise).
-    ``cut``: the descriptions are already the model's condition clauses (embedded as given,
-    not cut again by the pipeline's front end). ``sample_kw`` goes to
-    :meth:`cinecam.pipeline.CameraPipeline.sample_local` (e.g. ``seam_filter``)."""
-    import numpy as np
-    import torch
-
-    w = pipe.default_guidance if guidance is None else guidance
-    out = []
-    for a in range(0, len(sentences), batch):
-        chunk = sentences[a : a + batch]
-        tokens = pipe.embedder.tokens(chunk) if cut else None
-        cond = pipe.conditioning(chunk, text_tokens=tokens)
-        gen = torch.Generator().manual_seed(a)
-        res = pipe.sample_local(cond, steps, "dpmpp", w, generator=gen, **sample_kw)
-        out.append(res.local)
-    return np.concatenate(out)
 
 
 def run_measured(cmd: list[str], env: dict | None = None, cwd: str | None = None) -> dict:
