@@ -1,34 +1,48 @@
 #!/usr/bin/env bash
-# Evaluate a shipped model with the project's evaluator; reports (.md and .json) go to
-# benchmarks/results/eval/. The held-out set (seed 12345, never used in training) is made first.
+# Rewrite the committed evaluator reports of a shipped model (benchmarks/results/eval/, .md and
+# .json); nothing else should share the CPU. The held-out set (seed 12345, never used in
+# training) is made first: data/eval60 for cinecam-60, data/eval300 for cinecam-300.
 #   bash scripts/evaluate_shipped.sh [MODEL] [THREADS]      # default: cinecam-60, 2 threads
-# Sizes: script-to-camera at the paper's 12,000; the keyframe protocols at KF_N (default 2,000)
-# per replication, 2 replications (the paper's 12,000 takes about 6x longer on this CPU).
+#   FULL=1 bash scripts/evaluate_shipped.sh cinecam-60     # also the keyframes at 12,000
+# Sample sizes are the settings files in benchmarks/eval_settings/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
 export HF_HUB_OFFLINE=1
 M=${1:-cinecam-60}
 T=${2:-2}
-KF_N=${KF_N:-2000}
+case "$M" in
+  cinecam-60) F=60 ;;
+  cinecam-300) F=300 ;;
+  *) echo "evaluate_shipped.sh: MODEL is cinecam-60 or cinecam-300, got $M" >&2; exit 2 ;;
+esac
+D=data/eval$F
 O=benchmarks/results/eval/$M
+S=benchmarks/eval_settings
 mkdir -p benchmarks/results/eval
-[ -f data/eval60/dataset.json ] || cinecam data generate --preset paper --out data/eval60 --seed 12345 --frames 60 --workers 2 --no-progress
+[ -f $D/dataset.json ] || cinecam data generate --preset paper --out $D --seed 12345 --frames $F --workers 2 --no-progress
+E="cinecam evaluate --model $M --data $D --threads $T"
 set -x
-cinecam evaluate --checkpoint "$M" --protocol script_to_camera --replications 1 --data data/eval60 \
-  --threads "$T" --out "$O-script.json" --out "$O-script.md"
-E="cinecam evaluate --checkpoint $M --data data/eval60 --threads $T --size n_fid=$KF_N --size n_pairs_same_kf=$((KF_N / 5)) --size n_detail_shots=5 --size n_detail_samples=30"
-$E --protocol near_style_keyframes,far_to_style_keyframes,same_keyframes_other_text,guidance_sweep,prompt_detail \
-  --replications 2 --out "$O-keyframes.json" --out "$O-keyframes.md"
-$E --protocol near_style_keyframes,far_to_style_keyframes --replications 1 --raw-keyframes \
-  --out "$O-raw-keyframes.json" --out "$O-raw-keyframes.md"
-$E --protocol near_style_keyframes,far_to_style_keyframes --replications 1 --keyframe-mode inpaint \
-  --out "$O-inpaint.json" --out "$O-inpaint.md"
-# the keyframe protocols at the paper's 12,000 samples (about 20 min on 2 threads of the Intel Xeon, 46 min on
-# the AMD EPYC): FULL=1
-if [ "${FULL:-}" = 1 ]; then
-  cinecam evaluate --checkpoint "$M" --data data/eval60 --threads "$T" --size n_fid=12000 \
-    --size n_pairs_same_kf=2000 --replications 2 \
-    --protocol near_style_keyframes,far_to_style_keyframes,same_keyframes_other_text \
-    --out "$O-keyframes-12000.json" --out "$O-keyframes-12000.md"
+if [ "$M" = cinecam-60 ]; then
+  # script-to-camera at the paper's 12,000 samples
+  $E script_to_camera --replications 1 --out "$O-script.json" --out "$O-script.md"
+  $E near_style_keyframes far_to_style_keyframes same_keyframes_other_text guidance_sweep prompt_detail \
+    --settings $S/keyframes-2000.yaml --replications 2 --out "$O-keyframes.json" --out "$O-keyframes.md"
+  $E near_style_keyframes far_to_style_keyframes --settings $S/raw-keyframes.yaml --replications 1 \
+    --out "$O-raw-keyframes.json" --out "$O-raw-keyframes.md"
+  $E near_style_keyframes far_to_style_keyframes --settings $S/inpaint.yaml --replications 1 \
+    --out "$O-inpaint.json" --out "$O-inpaint.md"
+  if [ "${FULL:-}" = 1 ]; then
+    $E near_style_keyframes far_to_style_keyframes same_keyframes_other_text \
+      --settings $S/keyframes-12000.yaml --replications 2 \
+      --out "$O-keyframes-12000.json" --out "$O-keyframes-12000.md"
+  fi
+else
+  $E script_to_camera near_style_keyframes --settings $S/script-300.yaml --replications 1 \
+    --out "$O-script.json" --out "$O-script.md"
+  $E near_style_keyframes far_to_style_keyframes same_keyframes_other_text prompt_detail \
+    --settings $S/keyframes-2000.yaml --replications 2 --out "$O-keyframes.json" --out "$O-keyframes.md"
 fi
+# the motion and prompt checks
+$E keyframe_jerk seams velocity prompts --settings $S/checks.yaml --replications 1 \
+  --out "$O-checks.json" --out "$O-checks.md"

@@ -264,3 +264,16 @@ def test_a_model_run_refuses_bad_sampling_settings(tmp_path, tiny_run, capsys, t
     argv = ["evaluate", "near_style_keyframes", "--model", str(tiny_run), "--quick"]
     argv += ["--replications", "1", "--settings", str(settings), "--out", str(tmp_path / "r.md")]
     _one_line_error(capsys, main(argv), needle)
+
+
+def test_the_committed_settings_files_load():
+    from pathlib import Path
+
+    from cinecam.eval.settings import load_settings
+
+    folder = Path(__file__).resolve().parents[2] / "benchmarks" / "eval_settings"
+    files = sorted(folder.glob("*.yaml"))
+    assert len(files) >= 5
+    for path in files:
+        assert path.name in (folder.parent.parent / "scripts" / "evaluate_shipped.sh").read_text()
+        load_settings(path)
