@@ -32,13 +32,32 @@ def _finite(v) -> bool:
     return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
 
 
-#: TrainConfig fields a user sets (``cinecam train`` flags of the same name): field -> (test,
-#: what a value must be). Checked when a config is made, so a Python caller gets the same checks.
+def _count(v) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool) and v >= 0
+
+
+#: Every TrainConfig field (a recipe's stage sets them by name, :mod:`cinecam.train.recipe`):
+#: field -> (test, what a value must be). Checked when a config is made, so a Python caller gets
+#: the same checks.
 TRAIN_RULES: dict[str, tuple[Callable[[object], bool], str]] = {
     "steps": (_whole, "a positive whole number"),
     "batch_size": (_whole, "a positive whole number"),
     "lr": (lambda v: _finite(v) and v > 0, "a finite number > 0"),
-    "keyframe_noise": (lambda v: _finite(v) and v >= 0, "a finite number >= 0"),
+    "weight_decay": (lambda v: _finite(v) and v >= 0, "a finite number >= 0"),
+    "warmup": (_count, "a whole number >= 0"),
+    "ema_decay": (lambda v: _finite(v) and 0 <= v < 1, "a number in [0, 1)"),
+    "grad_clip": (lambda v: _finite(v) and v > 0, "a finite number > 0"),
+    "cond_drop": (lambda v: _finite(v) and 0 <= v <= 1, "a number in [0, 1]"),
+    "keyframe_prob": (lambda v: _finite(v) and 0 <= v <= 1, "a number in [0, 1]"),
+    "oversample": (
+        lambda v: isinstance(v, tuple)
+        and all(
+            isinstance(r, tuple) and len(r) == 3 and _finite(r[2]) and r[2] > 0 for r in v
+        ),
+        "(key, value, factor > 0) rules",
+    ),
+    "augmentation": (lambda v: v in ("1-to-N", "1-to-1"), "1-to-N or 1-to-1"),
+    "smooth_weight": (lambda v: _finite(v) and v >= 0, "a finite number >= 0"),
     "smooth_strides": (
         lambda v: isinstance(v, tuple) and len(v) > 0 and all(_whole(k) for k in v),
         "positive whole numbers like 1,4,16",
@@ -47,9 +66,20 @@ TRAIN_RULES: dict[str, tuple[Callable[[object], bool], str]] = {
     "high_noise_from": (lambda v: _finite(v) and 0 <= v < 1, "a number in [0, 1)"),
     "start_weight": (lambda v: _finite(v) and v >= 0, "a finite number >= 0"),
     "end_weight": (lambda v: _finite(v) and v >= 0, "a finite number >= 0"),
-    "input_perturbation": (lambda v: _finite(v) and 0 <= v <= 1, "a number in [0, 1]"),
     "path_weight": (lambda v: _finite(v) and v >= 0, "a finite number >= 0"),
+    "path_only": (
+        lambda v: isinstance(v, tuple) and (v == () or len(v) == 2),
+        "() or (keys, values) of KEY=VALUE conditions",
+    ),
+    "checkpoint_every_s": (lambda v: _finite(v) and v >= 0, "a finite number >= 0"),
+    "sample_every": (_count, "a whole number >= 0"),
+    "log_every": (_whole, "a positive whole number"),
+    "seed": (_count, "a whole number >= 0"),
 }
+
+#: TrainConfig fields no shipped model used, since removed: a stored config may still hold
+#: them at this value (read and ignored); any other value is refused.
+REMOVED_TRAIN_FIELDS: dict[str, object] = {"keyframe_noise": 0.0, "input_perturbation": 0.0}
 
 
 def train_value_problem(name: str, value) -> str | None:
@@ -72,11 +102,6 @@ class TrainConfig:
         cond_drop: probability of dropping the whole condition (classifier-free guidance).
         keyframe_prob: probability that a sequence is given keyframes (then start only, end
             only or both, each with equal probability).
-        keyframe_noise: largest standard deviation (standardised feature units) of the noise
-            added to a conditioned keyframe; each sequence draws its own scale uniformly in
-            [0, keyframe_noise], each keyframe its own noise. The target is unchanged, so the
-            network cannot read the movement off a small keyframe difference and must take it
-            from the text (same keyframes, other text); 0 = exact keyframes.
         oversample: ``(metadata key, value, factor)`` rules: a training sequence whose
             metadata has ``key == value`` is drawn ``factor`` times as often (factors of
             several matching rules multiply); the key ``sentence`` matches a whole phrase in
@@ -92,28 +117,22 @@ class TrainConfig:
             padding that creeps), which first differences barely see.
         high_noise_share, high_noise_from: the share of training timesteps drawn uniformly
             from the top of the schedule, t / T in [high_noise_from, 1), instead of from all of
-            it (:func:`cinecam.train.loop.sample_timesteps`); 0 = uniform, as every earlier run.
+            it (:func:`cinecam.train.loop.sample_timesteps`); 0 = uniform.
         start_weight: extra loss weight on the first frames, where a prompt's start framing is
-            named (:func:`cinecam.train.loop.start_frame_weights`); 0 = every frame alike, as
-            every earlier run.
+            named (:func:`cinecam.train.loop.start_frame_weights`); 0 = every frame alike.
         end_weight: extra loss weight on the held end of each shot, the same in total whatever
             its length, where a prompt's end framing is named
-            (:func:`cinecam.train.loop.end_frame_weights`; needs the hold channel); 0 = off, as
-            every earlier run.
-        input_perturbation: gamma of input perturbation (Ning et al., "Input Perturbation
-            Reduces Exposure Bias in Diffusion Models", ICML 2023): the network's input is
-            noised with ``eps + gamma * xi`` while its target keeps ``eps``
-            (:func:`cinecam.train.loop.diffusion_loss`); 0 = off, as every earlier run.
+            (:func:`cinecam.train.loop.end_frame_weights`; needs the hold channel); 0 = off.
         path_weight: weight of the path-shape loss: the error of the camera's displacement
             over each smoothness stride in the character's frame, relative to the shot distance
-            (:func:`cinecam.train.loop.path_loss`); 0 = off, as every earlier run.
+            (:func:`cinecam.train.loop.path_loss`); 0 = off.
         path_only: ``(keys, values)`` of the conditions (joined by ``&``, as
             :func:`cinecam.train.batching.parse_conditions` makes them) that restrict the
             path-shape loss to the sequences meeting them; ``()`` = every sequence.
         checkpoint_every_s: seconds between checkpoints.
         sample_every: steps between sample dumps (0 = never).
         log_every: steps between loss-log lines.
-        seed: seed of the run's single torch.Generator.
+        seed: seed of the parameter initialisation and of the run's single torch.Generator.
     """
 
     steps: int = 20_000
@@ -125,7 +144,6 @@ class TrainConfig:
     grad_clip: float = 1.0
     cond_drop: float = 0.1
     keyframe_prob: float = 0.5
-    keyframe_noise: float = 0.0
     oversample: tuple[tuple[str, str, float], ...] = ()
     augmentation: str = "1-to-N"
     smooth_weight: float = 2.0
@@ -134,7 +152,6 @@ class TrainConfig:
     high_noise_from: float = 0.9
     start_weight: float = 0.0
     end_weight: float = 0.0
-    input_perturbation: float = 0.0
     path_weight: float = 0.0
     path_only: tuple[str, ...] = ()
     checkpoint_every_s: float = 180.0
@@ -199,6 +216,11 @@ class RunConfig:
 
 def _train_config(d: dict) -> TrainConfig:
     d = dict(d)
+    for name, default in REMOVED_TRAIN_FIELDS.items():
+        if name in d and d.pop(name) != default:
+            raise InputError(
+                f"train config: {name} is no longer a training setting (only {default!r} can be read)"
+            )
     if "smooth_strides" in d:  # JSON stores the tuple as a list
         d["smooth_strides"] = tuple(int(k) for k in d["smooth_strides"])
     if "oversample" in d:  # JSON stores the rules as lists

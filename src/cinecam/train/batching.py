@@ -35,14 +35,14 @@ def parse_oversample(text: str) -> tuple[tuple[str, str, float], ...]:
         joined = _join_conditions(cond)
         if not (colon and math.isfinite(f) and f > 0 and joined):
             raise InputError(
-                f"--oversample wants KEY=VALUE:FACTOR rules like movement=orbit:3 or "
+                f"oversample wants KEY=VALUE:FACTOR rules like movement=orbit:3 or "
                 f"movement=pan&scale_start=long:2 (factor > 0), got {part.strip()!r}"
             )
         rules.append((*joined, f))
     return tuple(rules)
 
 
-def parse_conditions(text: str, flag: str = "--path-only") -> tuple[str, str]:
+def parse_conditions(text: str, flag: str = "path_only") -> tuple[str, str]:
     """``"movement=pan&scale_start=extreme_long"`` -> ``("movement&scale_start",
     "pan&extreme_long")``: the conditions of one :func:`parse_oversample` rule, without its
     factor (:func:`condition_mask` reads them)."""
@@ -64,7 +64,7 @@ def _join_conditions(text: str) -> tuple[str, str] | None:
 
 
 def condition_mask(
-    meta: Sequence[dict], key: str, value: str, flag: str = "--oversample"
+    meta: Sequence[dict], key: str, value: str, flag: str = "oversample"
 ) -> np.ndarray:
     """(N,) whether each sequence meets every condition of ``key`` / ``value`` (joined by
     ``&`` as :func:`parse_conditions` makes them; ``sentence``: holds the phrase). Matching no
@@ -139,13 +139,10 @@ class TrainingBatcher:
         augmentation: "1-to-N" or "1-to-1".
         cond_drop: probability of the null condition.
         keyframe_prob: probability of keyframes (then start, end or both, equally likely).
-        keyframe_noise: largest std of the noise added to the conditioned keyframes' feature
-            channels (``feature_channels``); per sequence a scale uniform in [0, this].
-        feature_channels: leading channels the noise touches (a hold flag is left alone).
         weights: (N,) non-negative draw weights of the sequences (:func:`sequence_weights`);
             None = uniform.
         path_mask: (N,) whether the path-shape loss applies to each sequence
-            (:func:`condition_mask` of ``--path-only``); None = to every sequence.
+            (:func:`condition_mask` of ``path_only``); None = to every sequence.
             :meth:`path_weights` gives the drawn batch's.
     """
 
@@ -158,13 +155,9 @@ class TrainingBatcher:
         augmentation: str = "1-to-N",
         cond_drop: float = 0.1,
         keyframe_prob: float = 0.5,
-        keyframe_noise: float = 0.0,
-        feature_channels: int | None = None,
         weights: torch.Tensor | np.ndarray | None = None,
         path_mask: np.ndarray | None = None,
     ):
-        if not keyframe_noise >= 0.0:
-            raise ValueError(f"keyframe_noise must be >= 0, got {keyframe_noise}")
         if augmentation not in ("1-to-N", "1-to-1"):
             raise ValueError(f"unknown augmentation {augmentation!r}")
         self.features = features
@@ -174,8 +167,6 @@ class TrainingBatcher:
         self.augmentation = augmentation
         self.cond_drop = cond_drop
         self.keyframe_prob = keyframe_prob
-        self.keyframe_noise = keyframe_noise
-        self.feature_channels = feature_channels
         self.weights = None
         if weights is not None:
             w = torch.as_tensor(np.asarray(weights, np.float64))
@@ -227,11 +218,6 @@ class TrainingBatcher:
         which = torch.randint(0, 3, (batch_size,), generator=g)
         kf_mask = torch.stack([has_kf & (which != 1), has_kf & (which != 0)], dim=1)  # (B, 2)
         keyframes = torch.stack([x0[:, 0], x0[:, -1]], dim=1)  # (B, 2, C)
-        if self.keyframe_noise > 0:
-            c = self.feature_channels or keyframes.shape[-1]
-            scale = torch.rand(batch_size, 1, 1, generator=g) * self.keyframe_noise
-            noise = torch.randn(keyframes[..., :c].shape, generator=g) * scale
-            keyframes = torch.cat([keyframes[..., :c] + noise, keyframes[..., c:]], dim=-1)
         drop = torch.rand(batch_size, generator=g) < self.cond_drop
         return x0, Conditioning(text, keep, keyframes, kf_mask, drop)
 

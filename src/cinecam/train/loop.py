@@ -97,7 +97,7 @@ def prepare_data(data_dir: str | Path, cfg: RunConfig, encoder=None, cache=None)
         vocabulary=vocabulary,
         weights=sequence_weights(ds.meta, cfg.train.oversample),
         path_mask=(
-            condition_mask(ds.meta, *cfg.train.path_only, flag="--path-only")
+            condition_mask(ds.meta, *cfg.train.path_only, flag="path_only")
             if cfg.train.path_only
             else None
         ),
@@ -108,8 +108,7 @@ def sample_timesteps(b: int, num_train_steps: int, g, high_noise=(0.0, 0.9)) -> 
     """(b,) training timesteps: uniform, except a share drawn from the top of the schedule.
 
     ``high_noise = (share, start)``: each timestep is, with probability ``share``, uniform in
-    ``[ceil(start * T), T)`` instead of ``[0, T)``. Share 0 draws exactly what every earlier run
-    drew (one ``randint``, the same generator state). Why: a model of long sequences reads its
+    ``[ceil(start * T), T)`` instead of ``[0, T)``. Share 0 draws one ``randint`` only. Why: a model of long sequences reads its
     coarse structure off x_t already at high noise (an orbit's direction is readable from x_t at
     t / T = 0.95 on 300 frames; the noise averages out over many frames), so uniform timesteps
     spend little gradient on the few levels where only the text can say it, and sampling from
@@ -134,7 +133,7 @@ def pose_frames(frames: int) -> int:
 def start_frame_weights(frames: int, start_weight: float) -> torch.Tensor | None:
     """(frames,) loss weight per frame: ``1 + start_weight * max(0, 1 - f / K)`` over the
     first K = max(1, frames // 20) frames, 1 elsewhere, scaled to mean 1 (None when the weight
-    is 0: every frame alike, as every earlier run).
+    is 0: every frame alike).
 
     Why: a prompt names the start framing (scale, view, angle) of one frame, frame 0, and the
     end framing of every frame of the held padding after the move. A fast 300-frame push-in
@@ -235,7 +234,6 @@ def diffusion_loss(
     strides=(1,),
     high_noise=(0.0, 0.9),
     frame_weights: torch.Tensor | None = None,
-    input_perturbation: float = 0.0,
     path_weight: float = 0.0,
     normaliser: Normaliser | None = None,
     path_mask: torch.Tensor | None = None,
@@ -251,14 +249,8 @@ def diffusion_loss(
     ``frame_weights`` (T,) or (B, T) weighs the frames of the first term
     (:func:`start_frame_weights`, :func:`end_frame_weights`; None: uniform).
 
-    ``input_perturbation`` gamma > 0 (Ning et al., ICML 2023) feeds the network
-    ``q_sample(x0, t, noise + gamma * xi)`` (xi a second standard normal draw) while the target
-    is computed from ``noise``: at sampling time x_t comes from the network's own earlier
-    estimates, not from q, and a network trained only on q's x_t carries their errors on
-    (exposure bias). 0 draws nothing extra, so the random stream is every earlier run's.
-
     ``path_weight`` > 0 adds that weight times :func:`path_loss` (at ``strides``) of the
-    predicted clean sequence, decoded with ``normaliser``; 0 = off, as every earlier run.
+    predicted clean sequence, decoded with ``normaliser``; 0 = off.
     ``path_mask`` (B,) restricts it to the sequences it marks (None: all of them).
     """
     if path_weight > 0 and normaliser is None:
@@ -266,11 +258,7 @@ def diffusion_loss(
     b = x0.shape[0]
     t = sample_timesteps(b, schedule.num_train_steps, g, high_noise)
     noise = torch.randn(x0.shape, generator=g)
-    if input_perturbation > 0:
-        xi = torch.randn(x0.shape, generator=g)
-        x_t = schedule.q_sample(x0, t, noise + input_perturbation * xi)
-    else:
-        x_t = schedule.q_sample(x0, t, noise)
+    x_t = schedule.q_sample(x0, t, noise)
     out = model(x_t, t, cond)
     target = training_target(x0, noise, t, schedule, prediction)
     if frame_weights is None:
@@ -302,8 +290,49 @@ def lr_at(step: int, cfg) -> float:
     return cfg.lr * max(0.0, 1.0 - (step - cfg.warmup) / max(1, cfg.steps - cfg.warmup))
 
 
+def training_device(device: str | None = None) -> torch.device:
+    """The device this process trains on: ``device`` ("cpu", "cuda", "cuda:K"; under torchrun
+    "cuda" means this process's ``cuda:LOCAL_RANK``), or, when None, the local GPU if there is
+    one, else the CPU. An unusable name is an :class:`InputError`."""
+    local = f"cuda:{int(os.environ.get('LOCAL_RANK', 0))}"
+    if device is None:
+        return torch.device(local if torch.cuda.is_available() else "cpu")
+    try:
+        dev = torch.device(local if device == "cuda" else device)
+    except (RuntimeError, TypeError):
+        raise InputError(f"device {device!r}: not a device name (cpu, cuda, cuda:K)") from None
+    if dev.type not in ("cpu", "cuda"):
+        raise InputError(f"device {device!r}: training runs on cpu or cuda")
+    if dev.type == "cuda" and not (
+        torch.cuda.is_available() and (dev.index or 0) < torch.cuda.device_count()
+    ):
+        raise InputError(f"device {device!r}: no such CUDA device on this machine")
+    return dev
+
+
+def start_distributed(device: torch.device) -> tuple[int, int]:
+    """(rank, world size): joins the process group when started by ``torchrun``
+    (``WORLD_SIZE`` > 1; NCCL on CUDA, gloo on the CPU), else (0, 1)."""
+    if not (dist.is_available() and int(os.environ.get("WORLD_SIZE", "1")) > 1):
+        return 0, 1
+    if not dist.is_initialized():
+        dist.init_process_group("nccl" if device.type == "cuda" else "gloo")
+    return dist.get_rank(), dist.get_world_size()
+
+
+def barrier() -> None:
+    """Wait for every process of a torchrun group (nothing when not distributed)."""
+    if dist.is_available() and dist.is_initialized():
+        dist.barrier()
+
+
 class Trainer:
-    """One training run in ``out_dir``; ``resume=True`` continues from its checkpoint."""
+    """One training run in ``out_dir``; ``resume=True`` continues from its checkpoint.
+
+    ``init_from`` starts from another checkpoint's EMA weights (step, optimiser and schedule
+    start afresh); ``device`` as :func:`training_device`. After :meth:`run`, ``stopped`` says
+    whether SIGTERM / SIGINT ended it before its last step.
+    """
 
     def __init__(
         self,
@@ -313,18 +342,14 @@ class Trainer:
         resume: bool = False,
         log: Callable[[str], None] | None = None,
         init_from: str | Path | None = None,
+        device: str | None = None,
     ):
         self.cfg, self.data, self.out = cfg, data, Path(out_dir)
         self.log = log or (lambda msg: None)
-        self.distributed = dist.is_available() and int(os.environ.get("WORLD_SIZE", "1")) > 1
-        if self.distributed and not dist.is_initialized():
-            backend = "nccl" if torch.cuda.is_available() else "gloo"
-            dist.init_process_group(backend)
-        self.rank = dist.get_rank() if self.distributed else 0
-        self.world = dist.get_world_size() if self.distributed else 1
-        self.device = torch.device(
-            f"cuda:{int(os.environ.get('LOCAL_RANK', 0))}" if torch.cuda.is_available() else "cpu"
-        )
+        self.device = training_device(device)
+        self.rank, self.world = start_distributed(self.device)
+        self.distributed = self.world > 1
+        self.stopped = False
         torch.manual_seed(cfg.train.seed)  # parameter init only; every draw below uses self.g
         self.model = CameraDenoiser(cfg.denoiser).to(self.device)
         self.ema = EMA(self.model, cfg.train.ema_decay)
@@ -338,7 +363,7 @@ class Trainer:
         self.frame_weights = start_frame_weights(cfg.denoiser.frames, cfg.train.start_weight)
         if cfg.train.end_weight > 0 and not cfg.denoiser.hold_channel:
             raise InputError(
-                "--end-weight needs the hold channel (--hold-channel): it finds each shot's "
+                "end_weight needs the hold channel (hold_channel: true): it finds each shot's "
                 "held end from it"
             )
         self.g = torch.Generator().manual_seed(cfg.train.seed * 1000 + self.rank)
@@ -354,8 +379,6 @@ class Trainer:
             cfg.train.augmentation,
             cfg.train.cond_drop,
             cfg.train.keyframe_prob,
-            cfg.train.keyframe_noise,
-            N_FEATURES,
             data.weights,
             data.path_mask,
         )
@@ -400,8 +423,8 @@ class Trainer:
         if ck.text_encoder_id != self.data.text_encoder_id:
             raise InputError(
                 f"{path}: checkpoint was trained with text encoder {ck.text_encoder_id}, this run "
-                f"embeds its sentences with {self.data.text_encoder_id} (pass --text-encoder / "
-                "--text-encoder-path as before)"
+                f"embeds its sentences with {self.data.text_encoder_id} (give the run the text encoder "
+                "and path it had)"
             )
 
     def _init_weights(self, path: Path) -> None:
@@ -419,7 +442,7 @@ class Trainer:
             if mine == theirs:
                 weights = add_hold_channel(weights, ck.config.denoiser)
         if mine != theirs:
-            raise InputError(f"{path}: --init-from checkpoint has another model shape")
+            raise InputError(f"{path}: the start checkpoint has another model shape")
         self._check_encoder(ck, path)
         load_weights_into(self.model, weights, path)
         load_weights_into(self.ema.model, weights, path)
@@ -492,7 +515,6 @@ class Trainer:
                     tc.smooth_strides,
                     (tc.high_noise_share, tc.high_noise_from),
                     self._frame_weights(x0),
-                    tc.input_perturbation,
                     tc.path_weight,
                     self.data.normaliser,
                     self._path_mask(),
@@ -535,6 +557,7 @@ class Trainer:
                 last_ckpt = time.monotonic()
             if stop.requested:
                 self.log(f"stopped by signal at step {self.step}")
+                self.stopped = self.step < tc.steps
                 break
         stop.restore()
         self.save()
@@ -623,5 +646,8 @@ __all__ = [
     "sample_timesteps",
     "lr_at",
     "remove_stale_temps",
+    "training_device",
+    "start_distributed",
+    "barrier",
     "close_distributed",
 ]
