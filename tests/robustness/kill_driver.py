@@ -6,7 +6,8 @@ Run as a script (the fault tests start it in a fresh process)::
 
 The driver imports cinecam, loads the text encoder and fills the embedding cache once, then for
 every cycle forks a child that runs the real command line, ``cinecam.cli.main(["train",
-"--resume", ...])``, and kills it with SIGKILL: at a random moment, or (every other cycle) the
+"--recipe", R, "--resume", ...])`` (R: a one-stage tiny recipe the driver writes beside the
+report), and kills it with SIGKILL: at a random moment, or (every other cycle) the
 instant a checkpoint temp file appears, i.e. in the middle of a checkpoint write. After each kill
 it loads the checkpoint and records its step and the temp files left in the run folder. Forking
 from a warm parent keeps a cycle under a second instead of paying the interpreter, torch and
@@ -27,17 +28,37 @@ from pathlib import Path
 import numpy as np
 import torch
 
-TRAIN_FLAGS = ["--config", "tiny", "--quiet", "--threads", "1", "--checkpoint-every", "0.05"]
+
+def write_recipe(path: Path, steps: int) -> Path:
+    """One tiny stage (``only``) of ``steps`` steps, a checkpoint every 0.05 s, on the
+    robustness dataset (200 sequences, seed 0)."""
+    path.write_text(
+        "name: tiny-model\nconfig: tiny\ndata: {sequences: 200, seed: 0}\nstages:\n"
+        f"  - name: only\n    steps: {steps}\n    checkpoint_every_s: 0.05\n"
+    )
+    return path
 
 
-def train_argv(data: str, out: str, steps: int) -> list[str]:
+def train_argv(recipe: Path, data: str, out: str) -> list[str]:
     """The `cinecam train --resume` argv of every cycle."""
-    return ["train", *TRAIN_FLAGS, "--data", data, "--out", out, "--resume", "--steps", str(steps)]
+    return [
+        "train",
+        "--recipe",
+        str(recipe),
+        "--data",
+        data,
+        "--out",
+        out,
+        "--resume",
+        "--quiet",
+        "--threads",
+        "1",
+    ]
 
 
 def temps(run: Path) -> list[str]:
-    """Names of leftover atomic-write temp files in ``run``."""
-    return sorted(p.name for p in run.glob(".*.tmp-*"))
+    """Names of leftover atomic-write temp files in the stage folder of ``run``."""
+    return sorted(p.name for p in run.glob("only/.*.tmp-*"))
 
 
 def checkpoint_step(run: Path) -> int | None:
@@ -45,7 +66,7 @@ def checkpoint_step(run: Path) -> int | None:
     from cinecam.model.checkpoint import load_checkpoint, load_weights_into
     from cinecam.model.denoiser import CameraDenoiser
 
-    path = run / "checkpoint.safetensors"
+    path = run / "only" / "checkpoint.safetensors"
     if not path.exists():
         return None
     ck = load_checkpoint(path)
@@ -53,8 +74,9 @@ def checkpoint_step(run: Path) -> int | None:
     return ck.step
 
 
-def run_child(argv: list[str]) -> int:
-    """Fork a child that runs ``cinecam <argv>`` with its output discarded; returns its pid."""
+def run_child(argv: list[str], call=None) -> int:
+    """Fork a child that runs ``cinecam <argv>`` (or ``call()``, returning an exit code) with
+    its output discarded; returns its pid."""
     pid = os.fork()
     if pid == 0:  # child
         devnull = os.open(os.devnull, os.O_WRONLY)
@@ -63,7 +85,7 @@ def run_child(argv: list[str]) -> int:
         try:
             from cinecam.cli import main
 
-            code = main(argv)
+            code = call() if call is not None else main(argv)
         except BaseException:
             code = 3
         os._exit(code)
@@ -75,7 +97,7 @@ def wait_for_temp(run: Path, pid: int, timeout: float, old: list[str]) -> bool:
     passes or the child ends (False)."""
     end = time.monotonic() + timeout
     while time.monotonic() < end:
-        if any(p.name not in old for p in run.glob(".checkpoint.safetensors.tmp-*")):
+        if any(p.name not in old for p in run.glob("only/.checkpoint.safetensors.tmp-*")):
             return True
         if os.waitpid(pid, os.WNOHANG) != (0, 0):
             return False
@@ -102,7 +124,8 @@ def main() -> int:
     prepare_data(args.data, get_config("tiny"))  # load the encoder, fill the embedding cache
     rng = np.random.default_rng(args.seed)
     run = Path(args.out)
-    argv = train_argv(args.data, args.out, args.steps)
+    recipe = write_recipe(Path(args.report).with_suffix(".recipe.yaml"), args.steps)
+    argv = train_argv(recipe, args.data, args.out)
     cycles = []
     for k in range(args.cycles):
         before = temps(run) if run.exists() else []
@@ -117,7 +140,8 @@ def main() -> int:
                 # on a loaded machine the first child can take longer than the random window to
                 # reach its first checkpoint; without one, "progress across kills" is untestable
                 deadline = time.monotonic() + 60.0
-                while not (run / "checkpoint.safetensors").exists() and time.monotonic() < deadline:
+                first = run / "only" / "checkpoint.safetensors"
+                while not first.exists() and time.monotonic() < deadline:
                     time.sleep(0.01)
             time.sleep(float(rng.uniform(0.05, 2.0)))
             hit = False
@@ -141,9 +165,17 @@ def main() -> int:
                 "temps_after": temps(run),
             }
         )
-    # a last, uninterrupted resume: three more steps, then a clean exit
-    final_argv = [*argv, "--max-steps", "3"]
-    pid = run_child(final_argv)
+
+    # a last, uninterrupted resume: three more steps (the library's step budget; the command
+    # runs a recipe to its end), then a clean exit
+    def three_more_steps() -> int:
+        from cinecam.train.build import build_model
+        from cinecam.train.recipe import load_recipe
+
+        build_model(load_recipe(recipe), run, data=args.data, resume=True, max_steps=3)
+        return 0
+
+    pid = run_child(argv, three_more_steps)
     _, status = os.waitpid(pid, 0)
     report = {
         "cycles": cycles,

@@ -23,7 +23,7 @@ from cinecam.data.trajectory import Trajectory, load_trajectories
 PNG = b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR\x00\x00\x00\x01\x00\x00\x00\x01\x08\x02\x00\x00\x00"
 EXISTING = b"do not touch\n"
 #: a `cinecam train` command line that is valid up to the flags each row adds
-TRAIN = ["train", "--config", "tiny", "--data", "d", "--out", "r"]
+TRAIN = ["train", "--recipe", str(Path(__file__).resolve().parents[2] / "recipes" / "cinecam-60.yaml")]
 
 
 @pytest.fixture
@@ -212,84 +212,16 @@ def test_blend_refuses(scratch, tiny_run, capsys, argv, expect):
 @pytest.mark.parametrize(
     "argv,expect",
     [
-        (["train", "--config", "tinyy", "--data", "d", "--out", "r"], "unknown config"),
-        (["train", "--config", "tiny", "--data", "nowhere", "--out", "r"], "nowhere"),
-        (["train", "--config", "tiny", "--data", "folder", "--out", "r"], "not a cinecam dataset"),
-        (["train", "--config", "tiny", "--data", "d", "--out", "exists.json"], "not a folder"),
-        ([*TRAIN, "--steps", "0"], "--steps"),
-        ([*TRAIN, "--lr", "0"], "--lr"),
-        (
-            [*TRAIN, "--batch-size", "-3"],
-            "--batch-size",
-        ),
-        (
-            [*TRAIN, "--smooth-strides", "1,0"],
-            "--smooth-strides",
-        ),
-        (
-            [*TRAIN, "--smooth-strides", "x"],
-            "--smooth-strides",
-        ),
-        (
-            [*TRAIN, "--keyframe-noise", "-1"],
-            "--keyframe-noise",
-        ),
-        (
-            [*TRAIN, "--keyframe-noise", "nan"],
-            "--keyframe-noise",
-        ),
-        (
-            [*TRAIN, "--high-noise-share", "2"],
-            "--high-noise-share",
-        ),
-        (
-            [*TRAIN, "--high-noise-share", "nan"],
-            "--high-noise-share",
-        ),
-        (
-            [*TRAIN, "--high-noise-from", "1"],
-            "--high-noise-from",
-        ),
-        (
-            [*TRAIN, "--start-weight", "-1"],
-            "--start-weight",
-        ),
-        (
-            [*TRAIN, "--start-weight", "inf"],
-            "--start-weight",
-        ),
-        (
-            [*TRAIN, "--end-weight", "-2"],
-            "--end-weight",
-        ),
-        (
-            [*TRAIN, "--input-perturbation", "2"],
-            "--input-perturbation",
-        ),
-        (
-            [*TRAIN, "--path-weight", "-1"],
-            "--path-weight",
-        ),
-        (
-            [*TRAIN, "--path-weight", "nan"],
-            "--path-weight",
-        ),
-        (
-            [*TRAIN, "--oversample", "orbit:3"],
-            "KEY=VALUE:FACTOR",
-        ),
-        (
-            [*TRAIN, "--path-only", "movement"],
-            "--path-only wants KEY=VALUE",
-        ),
-        (
-            [*TRAIN, "--path-only", "movement=pan"],
-            "give --path-weight > 0 too",
-        ),
-        (
-            [*TRAIN, "--init-from", "no.safetensors"],
-            "--init-from checkpoint not found",
-        ),
+        (["train", "--recipe", "missing.yaml", "--out", "r"], "recipe not found"),
+        (["train", "--recipe", "image.json", "--out", "r"], "not valid"),
+        (["train", "--recipe", "kf-typo.yaml", "--out", "r"], "did you mean 'stages'"),
+        ([*TRAIN, "--out", "exists.json"], "not a folder"),
+        ([*TRAIN, "--out", "r", "--data", "nowhere"], "nowhere"),
+        ([*TRAIN, "--out", "r", "--data", "folder"], "not a cinecam dataset"),
+        ([*TRAIN, "--out", "r", "--threads", "0"], "--threads"),
+        ([*TRAIN, "--out", "r", "--device", "tpu"], "device 'tpu'"),
+        ([*TRAIN, "--out", "r", "--steps", "3"], "unrecognized arguments: --steps"),
+        ([*TRAIN, "--out", "r", "--config", "tiny"], "unrecognized arguments: --config"),
         (["data", "generate", "--sequences", "0", "--out", "newdata"], "sequences"),
         (["data", "generate", "--preset", "huge", "--out", "newdata"], "preset"),
         (["data", "generate", "--sequences", "3", "--out", "exists.json"], "exists.json"),
@@ -301,14 +233,15 @@ def test_train_and_data_refuse(scratch, capsys, argv, expect):
 
 
 def test_train_refuses_an_oversample_rule_that_matches_nothing(scratch, tiny_dataset, capsys):
-    argv = ["train", "--config", "tiny", "--data", str(tiny_dataset), "--out", "r"]
-    msg = assert_refused([*argv, "--oversample", "movement=orbitt:3"], scratch, capsys)
-    assert "movement=orbitt: no training sequence has it" in msg
-    assert not (scratch / "r" / "checkpoint.safetensors").exists()
-    argv += ["--path-weight", "5"]
-    msg = assert_refused([*argv, "--path-only", "movement=orbitt"], scratch, capsys)
-    assert "--path-only movement=orbitt: no training sequence has it" in msg
-    assert not (scratch / "r" / "checkpoint.safetensors").exists()
+    head = "name: m\nconfig: tiny\ndata: {sequences: 300, seed: 0}\nstages:\n  - name: a\n"
+    (scratch / "over.yaml").write_text(head + "    oversample: [movement=orbitt:3]\n")
+    (scratch / "path.yaml").write_text(head + "    path_weight: 5\n    path_only: movement=orbitt\n")
+    argv = ["train", "--data", str(tiny_dataset), "--out", "r"]
+    msg = assert_refused([*argv, "--recipe", "over.yaml"], scratch, capsys)
+    assert "oversample movement=orbitt: no training sequence has it" in msg
+    msg = assert_refused([*argv, "--recipe", "path.yaml"], scratch, capsys)
+    assert "path_only movement=orbitt: no training sequence has it" in msg
+    assert not (scratch / "r").exists()
 
 
 @pytest.mark.parametrize("window", ["-1", "100000"])

@@ -39,6 +39,17 @@ def leftover_temps(folder: Path) -> list[str]:
     return sorted(p.name for p in folder.glob(".*.tmp-*"))
 
 
+def one_stage_recipe(path: Path, steps: int, **train) -> Path:
+    """A recipe of one tiny stage (``only``) of ``steps`` steps on the robustness dataset
+    (200 sequences, seed 0); ``train`` adds stage settings."""
+    extra = "".join(f"    {k}: {v}\n" for k, v in train.items())
+    path.write_text(
+        "name: tiny-model\nconfig: tiny\ndata: {sequences: 200, seed: 0}\nstages:\n"
+        f"  - name: only\n    steps: {steps}\n{extra}"
+    )
+    return path
+
+
 @pytest.mark.parametrize("cycles", [8, pytest.param(24, marks=pytest.mark.slow)])
 def test_sigkill_and_resume_cycles(tmp_path, robust_dataset, train_env, cycles):
     """`cinecam train --resume` killed with SIGKILL `cycles` times, half of them mid-checkpoint."""
@@ -71,25 +82,30 @@ def test_sigkill_and_resume_cycles(tmp_path, robust_dataset, train_env, cycles):
 def test_torn_temp_file_is_ignored_and_truncated_checkpoint_refused(
     tmp_path, robust_dataset, robust_cache, monkeypatch, capsys
 ):
+    from cinecam.text.cache import EmbeddingCache
+    from cinecam.train.build import build_model
+    from cinecam.train.recipe import load_recipe
+
     monkeypatch.setenv("CINECAM_CACHE", str(robust_cache))
-    run = tmp_path / "run"
-    base = ["train", "--config", "tiny", "--data", str(robust_dataset), "--out", str(run)]
-    base += ["--quiet", "--threads", "1"]
-    code, _ = run_cli([*base, "--max-steps", "4"], capsys)
-    assert code == 0
+    out = tmp_path / "out"
+    recipe_path = one_stage_recipe(tmp_path / "r.yaml", 1000)
+    recipe, cache = load_recipe(recipe_path), EmbeddingCache(robust_cache)
+    build_model(recipe, out, data=robust_dataset, max_steps=4, cache=cache)
+    run = out / "only"
     ckpt = run / CHECKPOINT_NAME
     data = ckpt.read_bytes()
     # a torn write: the temp file of an interrupted checkpoint, cut in the middle
     torn = run / f".{CHECKPOINT_NAME}.tmp-abc123.safetensors"
     torn.write_bytes(data[: len(data) // 3])
-    code, err = run_cli([*base, "--resume", "--max-steps", "2"], capsys)
-    assert code == 0, err
+    build_model(recipe, out, data=robust_dataset, resume=True, max_steps=2, cache=cache)
     assert load_checkpoint(ckpt).step == 6
     assert leftover_temps(run) == []
     # the checkpoint itself cut short (e.g. copied by hand): one clear line, exit 2
+    base = ["train", "--recipe", str(recipe_path), "--data", str(robust_dataset)]
+    base += ["--out", str(out), "--quiet", "--threads", "1", "--resume"]
     for cut in (0, 7, 100, len(data) // 2, len(data) - 1):
         ckpt.write_bytes(data[:cut])
-        code, err = run_cli([*base, "--resume", "--max-steps", "1"], capsys)
+        code, err = run_cli(base, capsys)
         assert code == 2 and len(err) == 1, (cut, err)
         assert str(ckpt) in err[0] and "Traceback" not in err[0]
 
@@ -123,11 +139,13 @@ def test_full_disk_stops_with_clear_message(
 
         monkeypatch.setattr(ckmod, "save_file", save_file)
     try:
-        run = mnt / "run"
-        argv = ["train", "--config", "tiny", "--data", str(robust_dataset), "--out", str(run)]
-        argv += ["--quiet", "--threads", "1", "--checkpoint-every", "0", "--max-steps", "30"]
+        out = mnt / "run"
+        recipe = one_stage_recipe(tmp_path / "r.yaml", 30, checkpoint_every_s=0)
+        argv = ["train", "--recipe", str(recipe), "--data", str(robust_dataset)]
+        argv += ["--out", str(out), "--quiet", "--threads", "1"]
         code, err = run_cli(argv, capsys)
         assert code == 2 and len(err) == 1, err
+        run = out / "only"
         assert "could not write" in err[0] and str(run) in err[0]
         ck = load_checkpoint(run / CHECKPOINT_NAME)  # the last good one is intact
         assert ck.step >= 1

@@ -31,14 +31,30 @@ def _png(path, seed):
 
 @pytest.fixture(scope="module")
 def clip_run(tmp_path_factory, tiny_dataset, tiny_clip_dir, embedding_cache):
+    """A tiny model trained 8 steps on CLIP's sentence vectors; its stage folder. The recipe
+    names the encoder's folder relative to the working directory (``./tiny-clip``)."""
     mp = pytest.MonkeyPatch()
     mp.setenv("CINECAM_CACHE", str(embedding_cache.root))
-    out = tmp_path_factory.mktemp("clip-run") / "run"
-    argv = ["train", "--config", "tiny", "--data", tiny_dataset, "--out", out, "--steps", "8"]
-    argv += ["--text-encoder", "clip", "--text-encoder-path", tiny_clip_dir, "--quiet"]
+    home = tmp_path_factory.mktemp("clip-run")
+    (home / tiny_clip_dir.name).symlink_to(tiny_clip_dir)
+    (home / "recipe.yaml").write_text(CLIP_RECIPE.format(name=tiny_clip_dir.name))
+    mp.chdir(home)
+    argv = ["train", "--recipe", "recipe.yaml", "--data", tiny_dataset, "--out", "run", "--quiet"]
     assert cli_main([str(a) for a in argv]) == 0
     mp.undo()
-    return out
+    return home / "run" / "only"
+
+
+CLIP_RECIPE = """\
+name: tiny-clip-model
+config: tiny
+data: {{sequences: 300, seed: 0}}
+text_encoder: clip
+text_encoder_path: ./{name}
+stages:
+  - name: only
+    steps: 8
+"""
 
 
 @pytest.fixture
@@ -95,15 +111,17 @@ def test_unreadable_reference_image_is_one_line(clip_run, tiny_clip_dir, images,
 
 
 def test_resuming_with_another_encoder_is_refused(
-    clip_run, tiny_dataset, make_tiny_clip, tmp_path, embedding_cache, monkeypatch, capsys
+    clip_run, tiny_clip_dir, tiny_dataset, make_tiny_clip, tmp_path, embedding_cache, monkeypatch, capsys
 ):
     import shutil
 
     monkeypatch.setenv("CINECAM_CACHE", str(embedding_cache.root))
-    run = tmp_path / "run"
-    shutil.copytree(clip_run, run)
-    other = make_tiny_clip(tmp_path / "other-clip", seed=1)
+    # the same recipe, resumed where ./tiny-clip is another CLIP: refused, not re-embedded
+    shutil.copytree(clip_run.parent, tmp_path / "run", symlinks=True)
+    shutil.copy(clip_run.parent.parent / "recipe.yaml", tmp_path / "recipe.yaml")
+    make_tiny_clip(tmp_path / tiny_clip_dir.name, seed=1)
     capsys.readouterr()  # save_pretrained's progress bars
-    argv = ["train", "--config", "tiny", "--data", tiny_dataset, "--out", run, "--resume"]
-    code, err = _cli([*argv, "--text-encoder-path", other, "--steps", "9", "--quiet"], capsys)
+    monkeypatch.chdir(tmp_path)
+    argv = ["train", "--recipe", "recipe.yaml", "--data", tiny_dataset, "--out", "run"]
+    code, err = _cli([*argv, "--resume", "--quiet"], capsys)
     assert code == 2 and len(err) == 1 and "trained with text encoder clip:" in err[0], err

@@ -345,9 +345,12 @@ def test_training_and_generation_use_the_cut(
     assert data.sentence_index.shape[1] > plain.sentence_index.shape[1]
 
     monkeypatch.setenv("CINECAM_CACHE", str(embedding_cache.root))
-    run = tmp_path / "run"
-    argv = ["train", "--config", "tiny", "--data", str(tiny_dataset), "--out", str(run)]
-    assert cli_main([*argv, "--steps", "4", "--text-clauses", "transitions", "--quiet"]) == 0
+    recipe = tmp_path / "r.yaml"
+    head = "name: m\nconfig: tiny\ndata: {sequences: 300, seed: 0}\nstages:\n  - name: only\n"
+    recipe.write_text(head + "    steps: 4\n    text_clauses: transitions\n")
+    argv = ["train", "--recipe", str(recipe), "--data", str(tiny_dataset), "--quiet"]
+    assert cli_main([*argv, "--out", str(tmp_path / "out")]) == 0
+    run = tmp_path / "out" / "only"
     pipe = CameraPipeline.from_pretrained(run)
     assert pipe.config.text_clauses == "transitions"
     prompt = "slow push in from a long shot to a close-up, low angle"
@@ -368,10 +371,10 @@ def test_training_and_generation_use_the_cut(
         "low angle.",
     ]
     # an unknown mode is refused by the command line, before anything is written
-    with pytest.raises(SystemExit) as exc:
-        cli_main([*argv[:-1], str(tmp_path / "bad"), "--text-clauses", "words"])
-    assert exc.value.code == 2 and not (tmp_path / "bad").exists()
-    assert "invalid choice: 'words'" in capsys.readouterr().err
+    recipe.write_text(head + "    steps: 4\n    text_clauses: words\n")
+    assert cli_main([*argv, "--out", str(tmp_path / "bad")]) == 2
+    assert not (tmp_path / "bad").exists()
+    assert "text_clauses 'words'" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize(

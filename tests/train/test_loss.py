@@ -7,6 +7,7 @@ import pytest
 import torch
 
 from cinecam.diffusion.schedules import NoiseSchedule, ScheduleConfig
+from cinecam.errors import InputError
 from cinecam.model.config import RunConfig, get_config
 from cinecam.train.loop import diffusion_loss
 
@@ -174,7 +175,7 @@ def test_end_weight_gives_every_shot_end_the_same_extra_weight_however_long_it_h
 
 
 @pytest.mark.parametrize(
-    "field, value", [("start_weight", 8.0), ("end_weight", 8.0), ("input_perturbation", 0.1)]
+    "field, value", [("start_weight", 8.0), ("end_weight", 8.0), ("path_weight", 2.0)]
 )
 def test_a_loss_setting_survives_the_checkpoint_config_and_old_configs_default_to_off(field, value):
     cfg = get_config("tiny").replace_train(**{field: value})
@@ -185,48 +186,16 @@ def test_a_loss_setting_survives_the_checkpoint_config_and_old_configs_default_t
     assert getattr(RunConfig.from_dict(old).train, field) == 0.0
 
 
-class Seen(torch.nn.Module):
-    """An x0-predicting 'model' that records its inputs and answers zeros."""
-
-    def __init__(self):
-        super().__init__()
-        self.inputs = []
-
-    def forward(self, x_t, t, cond):
-        self.inputs.append((x_t.clone(), t.clone()))
-        return torch.zeros_like(x_t)
-
-
-def test_input_perturbation_noises_the_input_not_the_target_and_zero_is_the_old_loss():
-    schedule = NoiseSchedule.from_config(ScheduleConfig(kind="cosine"))
-    x0 = torch.randn(8, F_, C_, generator=torch.Generator().manual_seed(2))
-
-    def run(gamma, prediction="x0"):
-        net, g = Seen(), torch.Generator().manual_seed(0)
-        loss = diffusion_loss(
-            net, x0, None, schedule, prediction, g, 0.0, (1,), input_perturbation=gamma
-        )
-        return float(loss), net.inputs[0], g
-
-    plain, (x_plain, t_plain), g_plain = run(0.0)
-    default = diffusion_loss(
-        Seen(), x0, None, schedule, "x0", torch.Generator().manual_seed(0), 0.0, (1,)
-    )
-    assert plain == pytest.approx(float(default))  # 0 is the loss of every earlier run
-    bumped, (x_ip, t_ip), g_ip = run(0.1)
-    assert torch.equal(t_ip, t_plain)  # the same timesteps and noise, plus gamma * xi
-    # the input moved by sqrt(1 - ab_t) * gamma * xi: about 0.1 of the noise's size
-    ab = schedule.alphas_cumprod[t_plain][:, None, None]
-    xi = (x_ip - x_plain) / ((1 - ab).sqrt() * 0.1)
-    assert float(xi.std()) == pytest.approx(1.0, abs=0.05)
-    # the x0 target is unchanged: a model answering zeros has the same loss either way
-    assert bumped == pytest.approx(plain)
-    # one extra normal draw per element: the generator has moved on further
-    assert not torch.equal(torch.rand(3, generator=g_plain), torch.rand(3, generator=g_ip))
-    # for eps prediction the target stays the drawn noise, not noise + gamma * xi
-    eps_plain, _, _ = run(0.0, "eps")
-    eps_ip, _, _ = run(0.1, "eps")
-    assert eps_ip == pytest.approx(eps_plain)
+@pytest.mark.parametrize("field", ["keyframe_noise", "input_perturbation"])
+def test_a_removed_setting_is_read_at_its_old_default_and_refused_otherwise(field):
+    """Checkpoints made before a setting was removed store it; at 0 (all of them) it is read
+    and dropped, any other value is a one-line refusal."""
+    old = get_config("tiny").to_dict()
+    old["train"][field] = 0.0
+    assert RunConfig.from_dict(old) == get_config("tiny")
+    old["train"][field] = 0.1
+    with pytest.raises(InputError, match=f"{field} is no longer a training setting"):
+        RunConfig.from_dict(old)
 
 
 def _features(local):

@@ -147,10 +147,19 @@ def test_shipped_recipe_expands_to_the_stages_the_model_shipped_with(name):
     assert recipe.name == name and recipe.config == card["config"]
     assert recipe.data.command() == card["data"]
     assert card["recipe"] == f"recipes/{name}.yaml"
-    assert card["training_command"] == f"cinecam train --recipe recipes/{name}.yaml --out runs/{name}"
+    assert (
+        card["training_command"] == f"cinecam train --recipe recipes/{name}.yaml --out runs/{name}"
+    )
     shipped = card["stages"]
     assert [st["stage"] for st in shipped] == [st.name for st in recipe.stages]
-    optional = ("high_noise", "start_weight", "end_weight", "path_weight", "path_only", "oversample")
+    optional = (
+        "high_noise",
+        "start_weight",
+        "end_weight",
+        "path_weight",
+        "path_only",
+        "oversample",
+    )
     for stage, entry in zip(recipe.stages, shipped, strict=True):
         assert stage.steps == entry["steps"], stage.name
         mine = stage_settings(stage)
@@ -210,8 +219,10 @@ HEAD = "name: m\nconfig: tiny\ndata: {sequences: 10}\nstages:\n"
         (HEAD + GOOD_STAGE + "  - name: s\n    average: {}\n", "two or more stages, got 0"),
         (HEAD + GOOD_STAGE + "  - name: s\n    average: [a]\n", "two or more stages, got 1"),
         (HEAD + GOOD_STAGE + "  - name: b\n  - name: s\n    average: {a: 1, b: 0}\n", "> 0"),
-        (HEAD + GOOD_STAGE + "  - name: b\n  - name: s\n    average: [a, b]\n    lr: 1\n",
-         "trains nothing"),
+        (
+            HEAD + GOOD_STAGE + "  - name: b\n  - name: s\n    average: [a, b]\n    lr: 1\n",
+            "trains nothing",
+        ),
         (HEAD + "  - name: a\n    lr: 0\n", "lr must be a finite number > 0, got 0"),
         (HEAD + "  - name: a\n    steps: -3\n", "steps must be a positive whole number"),
         (HEAD + "  - name: a\n    high_noise_share: 2\n", "high_noise_share must be a number in"),
@@ -220,8 +231,10 @@ HEAD = "name: m\nconfig: tiny\ndata: {sequences: 10}\nstages:\n"
         (HEAD + "  - name: a\n    path_only: movement=pan\n", "give path_weight > 0 too"),
         (HEAD + "  - name: a\n    end_weight: 8\n", "end_weight needs the hold channel"),
         (HEAD + "  - name: a\n    steps: 4\n    stop_at: 5\n", "stop_at must be"),
-        (HEAD + "  - name: a\n    hold_channel: true\n  - name: b\n    hold_channel: false\n",
-         "its parent 'a' has the hold channel"),
+        (
+            HEAD + "  - name: a\n    hold_channel: true\n  - name: b\n    hold_channel: false\n",
+            "its parent 'a' has the hold channel",
+        ),
         (HEAD + GOOD_STAGE + GOOD_STAGE, "used twice"),
         (HEAD + "  - name: data\n", "not 'data'"),
         (HEAD.replace("tiny", "tinyy"), "unknown config 'tinyy'"),
@@ -249,8 +262,10 @@ def test_train_refuses_a_missing_recipe_a_file_as_out_and_other_data(
     for argv, expect in (
         (["--recipe", str(tmp_path / "none.yaml"), "--out", str(tmp_path / "o")], "not found"),
         (["--recipe", str(recipe), "--out", str(tmp_path / "file")], "not a folder"),
-        (["--recipe", str(recipe), "--out", str(tmp_path / "o"), "--data", str(tiny_dataset)],
-         "dataset has count 300"),
+        (
+            ["--recipe", str(recipe), "--out", str(tmp_path / "o"), "--data", str(tiny_dataset)],
+            "dataset has count 300",
+        ),
         (["--recipe", str(recipe), "--out", str(tmp_path / "o"), "--threads", "0"], "--threads"),
     ):
         assert cli_main(["train", *argv]) == 2

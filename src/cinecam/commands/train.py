@@ -22,8 +22,9 @@ def register(sub) -> None:
     p.add_argument("--recipe", required=True, help="the recipe file (YAML)")
     p.add_argument("--out", required=True, help="run folder (stages, data, the model)")
     p.add_argument(
-        "--data", help="train on this dataset folder (it must match the recipe's data) "
-        "instead of making DIR/data"
+        "--data",
+        help="train on this dataset folder (it must match the recipe's data) "
+        "instead of making DIR/data",
     )
     p.add_argument(
         "--resume", action="store_true", help="continue the run in --out (finished stages are kept)"
@@ -79,8 +80,7 @@ def run(args: argparse.Namespace) -> int:
         close_distributed()
     if not result.finished:
         print(
-            f"stopped in stage {result.stage} at step {result.step}; "
-            f"continue with --resume",
+            f"stopped in stage {result.stage} at step {result.step}; continue with --resume",
             file=sys.stderr,
         )
         return 130

@@ -104,6 +104,23 @@ def check_dataset(data_dir: Path, recipe: Recipe) -> None:
             )
 
 
+def check_conditions(data_dir: Path, recipe: Recipe) -> None:
+    """Every stage's ``oversample`` and ``path_only`` conditions must match some sequence of
+    the dataset (a typo would otherwise train on nothing), checked before any stage runs."""
+    from cinecam.data.dataset import load_dataset
+    from cinecam.train.batching import condition_mask, sequence_weights
+
+    meta = load_dataset(data_dir).meta
+    for stage in recipe.stages:
+        tc = stage.config.train
+        try:
+            sequence_weights(meta, tc.oversample)
+            if tc.path_only:
+                condition_mask(meta, *tc.path_only, flag="path_only")
+        except InputError as exc:
+            raise InputError(f"{recipe.path}: stage {stage.name!r}: {exc}") from None
+
+
 def make_data(recipe: Recipe, data_dir: Path, workers: int = 1) -> None:
     """Generate the recipe's dataset into ``data_dir`` unless a complete one matching it is
     there (a partial one, from a killed run, is replaced)."""
@@ -153,11 +170,12 @@ def build_model(
     out = Path(out)
     log = log or (lambda msg: None)
     check_run_folder(recipe, out, resume)
+    dev = training_device(device)
     if data is not None:
         check_dataset(Path(data), recipe)
+        check_conditions(Path(data), recipe)
     encoder = get_encoder(recipe.text_encoder, path=recipe.text_encoder_path)
     recipe = with_text_dim(recipe, encoder.dim)
-    dev = training_device(device)
     rank, _ = start_distributed(dev)
     data_dir = Path(data) if data is not None else out / "data"
     if rank == 0:
@@ -166,6 +184,7 @@ def build_model(
             atomic_write_bytes(out / RECIPE_COPY, Path(recipe.path).read_bytes())
         if data is None:
             make_data(recipe, data_dir, workers)
+            check_conditions(data_dir, recipe)
     barrier()
     budget = max_steps
     seconds: dict[str, float] = {}
@@ -184,6 +203,7 @@ def build_model(
             seconds[stage.name] = 0.0
             continue
         if ckpt.is_file() and read_metadata(ckpt)["step"] >= stage.steps:
+            _check_encoder(ckpt, encoder.id)
             seconds[stage.name] = _stage_seconds(ckpt)
             continue
         if budget is not None and budget <= 0:
@@ -197,9 +217,9 @@ def build_model(
         if budget is not None:
             todo = min(todo, budget)
 
-        def step_done(step, end, loss, name=stage.name):
+        def step_done(step, end, loss, name=stage.name, last=stage.steps):
             if progress is not None:
-                progress(name, step, stage.steps, loss)
+                progress(name, step, last, loss)
 
         before = trainer.step
         trainer.run(max_steps=todo, progress=step_done)
@@ -214,6 +234,16 @@ def build_model(
         write_model(recipe, out, seconds, dev, encoder.id)
     barrier()
     return BuildResult(True, recipe.final.name, recipe.final.steps, model)
+
+
+def _check_encoder(ckpt: Path, encoder_id: str) -> None:
+    """A finished stage's weights must come from the encoder this run embeds with."""
+    theirs = read_metadata(ckpt)["text_encoder_id"]
+    if theirs != encoder_id:
+        raise InputError(
+            f"{ckpt}: checkpoint was trained with text encoder {theirs}, this run embeds its "
+            f"sentences with {encoder_id} (give the run the text encoder and path it had)"
+        )
 
 
 def _step(ckpt: Path) -> int:

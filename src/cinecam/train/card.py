@@ -68,7 +68,7 @@ def stage_entry(stage: Stage, train_seconds: float) -> dict:
 
 
 def machine_name(device: str) -> str:
-    """"<CPU model>, <N> cores" and, on CUDA, the GPU's name."""
+    """ "<CPU model>, <N> cores" and, on CUDA, the GPU's name."""
     cpu = platform.processor() or "unknown CPU"
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
