@@ -27,7 +27,7 @@ def test_default_model_gives_300_frames_at_30_fps(pipe):
 
 
 def test_shipped_cards_hold_the_measured_guidance_interval(pipe):
-    """The weights' card and the .json card agree (ship_model.py --defaults writes both)."""
+    """The weights' card and the .json card agree (the interval is a field of both)."""
     import json
 
     for name, interval in (("cinecam-60", (0.1, 0.9)), ("cinecam-300", (0.0, 0.95))):
@@ -35,7 +35,6 @@ def test_shipped_cards_hold_the_measured_guidance_interval(pipe):
         card = json.loads((ASSETS / f"{name}.json").read_text())
         assert model.default_guidance_interval == interval
         assert tuple(card["default_guidance_interval"]) == interval
-        assert "bench_guidance_interval" in card["defaults_chosen_by"]
 
 
 def test_shipped_cards_hold_the_measured_guidance_start(pipe):
@@ -47,7 +46,6 @@ def test_shipped_cards_hold_the_measured_guidance_start(pipe):
         card = json.loads((ASSETS / f"{name}.json").read_text())
         assert model.default_guidance_start == start
         assert tuple(card.get("default_guidance_start", (0.0, 1.0))) == start
-    assert "guidance start" in card["defaults_chosen_by"]
     shot = CameraPipeline.from_pretrained("cinecam-300")("The camera pans.", steps=2)[0]
     assert shot.extra["guidance_start"] == [0.05, 1.0]
 

@@ -214,7 +214,7 @@ def test_blend_refuses(scratch, tiny_run, capsys, argv, expect):
     [
         (["train", "--recipe", "missing.yaml", "--out", "r"], "recipe not found"),
         (["train", "--recipe", "image.json", "--out", "r"], "not valid"),
-        (["train", "--recipe", "kf-typo.yaml", "--out", "r"], "did you mean 'stages'"),
+        (["train", "--recipe", "kf-typo.yaml", "--out", "r"], "unknown key 'strat'"),
         ([*TRAIN, "--out", "exists.json"], "not a folder"),
         ([*TRAIN, "--out", "r", "--data", "nowhere"], "nowhere"),
         ([*TRAIN, "--out", "r", "--data", "folder"], "not a cinecam dataset"),

@@ -156,13 +156,13 @@ def test_conditions_parse_like_an_oversample_rule_and_mark_the_batch_just_drawn(
     )
     assert parse_conditions("movement=pan") == parse_oversample("movement=pan:2")[0][:2]
     for bad in ("movement", "movement=", "=pan", "movement=pan&", ""):
-        with pytest.raises(InputError, match="--path-only wants KEY=VALUE"):
+        with pytest.raises(InputError, match="path_only wants KEY=VALUE"):
             parse_conditions(bad)
     meta = [{"movement": "pan"}, {"movement": "orbit"}, {"movement": "pan"}]
-    mask = condition_mask(meta, "movement", "pan", flag="--path-only")
+    mask = condition_mask(meta, "movement", "pan", flag="path_only")
     assert mask.tolist() == [True, False, True]
-    with pytest.raises(InputError, match="--path-only movement=boom: no training sequence"):
-        condition_mask(meta, "movement", "boom", flag="--path-only")
+    with pytest.raises(InputError, match="path_only movement=boom: no training sequence"):
+        condition_mask(meta, "movement", "boom", flag="path_only")
     # the batcher gives the drawn sequences' marks
     n, t, c, e = 3, 8, 6, 4
     b = TrainingBatcher(

@@ -11,6 +11,7 @@ import torch
 from safetensors.torch import load_file
 
 from cinecam.cli import main as cli_main
+from cinecam.errors import InputError
 from cinecam.model.checkpoint import load_checkpoint, read_metadata
 from cinecam.model.config import RunConfig
 from cinecam.train.build import build_model
@@ -127,7 +128,7 @@ def test_resume_of_a_killed_stage_continues_in_a_new_process(tmp_path, embedding
     assert not build_model(rec, out, max_steps=3, cache=embedding_cache).finished
     data_stamp = (out / "data" / "dataset.json").stat().st_mtime_ns
     assert load_checkpoint(out / "base" / "checkpoint.safetensors").step == 3
-    with pytest.raises(Exception, match="--resume"):
+    with pytest.raises(InputError, match="--resume"):
         build_model(rec, out, cache=embedding_cache)
     res = build_model(rec, out, resume=True, max_steps=9, cache=embedding_cache)
     assert (res.stage, res.step) == ("branch-a", 2)
