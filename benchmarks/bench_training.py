@@ -1,7 +1,7 @@
 """Training cost: sequences per second and peak RSS of the default config, and the time the
 shipped models took to train.
 
-1. **Throughput and memory**: ``cinecam train`` runs in a new process (the command users run,
+1. **Throughput and memory**: ``cinecam train`` runs a one-stage recipe in a new process (the command users run,
    data loading and text embedding included) for ``--steps`` steps; sequences per second come
    from its loss log (``seconds`` counts optimiser steps only) between the first and the last
    logged row, so the first ``log_every`` steps (warm-up) are left out; peak RSS is the
@@ -157,20 +157,32 @@ def main(argv: list[str] | None = None) -> int:
                 f"synthetic {args.sequences} sequences made for this benchmark "
                 f"({time.perf_counter() - t0:.1f} s; data/paper{cfg.denoiser.frames} not found)"
             )
+        info = json.loads((data / "dataset.json").read_text())
+        recipe = Path(tmp) / "recipe.yaml"  # one stage: the named config for --steps steps
+        recipe.write_text(
+            json.dumps(
+                {
+                    "name": "bench",
+                    "config": args.config,
+                    "data": {
+                        "sequences": info["count"],
+                        "seed": info["seed"],
+                        "frames": info["frames"],
+                    },
+                    "stages": [{"name": "timed", "steps": args.steps, "checkpoint_every_s": 1e9}],
+                }
+            )
+        )
         cmd = cinecam_command() + [
             "train",
-            "--config",
-            args.config,
+            "--recipe",
+            str(recipe),
             "--data",
             str(data),
             "--out",
             str(Path(tmp) / "run"),
-            "--steps",
-            str(args.steps),
             "--threads",
             str(threads),
-            "--checkpoint-every",
-            "1e9",
             "--quiet",
         ]
         env = dict(os.environ)
@@ -180,7 +192,7 @@ def main(argv: list[str] | None = None) -> int:
         if run["rc"] != 0:
             print(run["stderr"], file=sys.stderr)
             raise SystemExit(f"cinecam train failed (exit {run['rc']})")
-        rows = read_loss_log(Path(tmp) / "run" / "loss.jsonl")
+        rows = read_loss_log(Path(tmp) / "run" / "timed" / "loss.jsonl")
     speed = throughput(rows, cfg.train.batch_size)
     result.update(
         {
