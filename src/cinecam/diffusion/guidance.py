@@ -83,38 +83,8 @@ def check_guidance_interval(interval, what: str = "guidance interval") -> tuple[
     return lo, hi
 
 
-def _two_numbers(text: str, what: str, expected: str) -> list[float]:
-    """A command line's "A,B" as two floats; else InputError "{what} {text!r}: {expected}"."""
-    try:
-        values = [float(v) for v in str(text).split(",")]
-    except ValueError:
-        raise InputError(f"{what} {text!r}: {expected}") from None
-    if len(values) != 2:
-        raise InputError(f"{what} {text!r}: {expected}")
-    return values
-
-
-def parse_guidance_interval(text: str, what: str = "--guidance-interval") -> tuple[float, float]:
-    """A command line's "LO,HI" as a checked interval (:func:`check_guidance_interval`)."""
-    values = _two_numbers(text, what, "expected two numbers LO,HI in [0, 1]")
-    return check_guidance_interval(values, what)
-
-
 #: No ramp at the start: every frame gets the guidance scale.
 NO_START = (0.0, 1.0)
-
-#: What the guidance extrapolates from: ``none``, the null condition (plain classifier-free
-#: guidance); ``movement`` / ``end``, the prompt's movement / end-framing clauses alone, so that
-#: those are followed at w = 1 and the other clauses at w (docs/MODEL.md, "Anchored guidance").
-GUIDANCE_ANCHORS = ("none", "movement", "end")
-
-
-def check_guidance_anchor(anchor, what: str = "guidance anchor") -> str:
-    """``anchor`` if it is one of :data:`GUIDANCE_ANCHORS`; else InputError."""
-    if anchor not in GUIDANCE_ANCHORS:
-        raise InputError(f"{what} {anchor!r} is unknown; use {' or '.join(GUIDANCE_ANCHORS)}")
-    return anchor
-
 
 def check_guidance_start(start, what: str = "guidance start") -> tuple[float, float]:
     """``start`` as a (fraction, w0) pair with 0 <= fraction < 1 and w0 a finite number >= 0;
@@ -128,11 +98,6 @@ def check_guidance_start(start, what: str = "guidance start") -> tuple[float, fl
     if not (math.isfinite(w0) and w0 >= 0.0):
         raise InputError(f"{what} {start!r}: W0 must be a finite number >= 0")
     return frac, w0
-
-
-def parse_guidance_start(text: str, what: str = "--guidance-start") -> tuple[float, float]:
-    """A command line's "FRACTION,W0" as a checked pair (:func:`check_guidance_start`)."""
-    return check_guidance_start(_two_numbers(text, what, "expected two numbers FRACTION,W0"), what)
 
 
 def frame_guidance_scale(

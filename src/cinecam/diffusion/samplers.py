@@ -348,6 +348,22 @@ _ALIASES = {"dpm-solver++": "dpmpp", "dpmsolver++": "dpmpp", "dpm++": "dpmpp", "
 SAMPLER_NAMES = tuple(_SAMPLERS)
 
 
+def sampler_key(name: str) -> str:
+    """The registry key of sampler ``name`` (case-insensitive, aliases resolved); else a
+    one-line InputError, with the closest name when one is close."""
+    import difflib
+
+    key = str(name).strip().lower()
+    key = _ALIASES.get(key, key)
+    if key not in _SAMPLERS:
+        hint = difflib.get_close_matches(key, SAMPLER_NAMES, n=1)
+        extra = f" (did you mean {hint[0]!r}?)" if hint else ""
+        raise InputError(
+            f"sampler {name!r} is unknown{extra}; choose one of {', '.join(SAMPLER_NAMES)}"
+        )
+    return key
+
+
 def make_sampler(name: str, schedule: NoiseSchedule, prediction_type: str = "eps", **kwargs):
     """Build a sampler by name.
 
@@ -362,8 +378,4 @@ def make_sampler(name: str, schedule: NoiseSchedule, prediction_type: str = "eps
     Returns:
         A :class:`Sampler`; call ``set_timesteps`` before stepping.
     """
-    key = str(name).strip().lower()
-    key = _ALIASES.get(key, key)
-    if key not in _SAMPLERS:
-        raise InputError(f"sampler {name!r} is unknown; choose one of {', '.join(SAMPLER_NAMES)}")
-    return _SAMPLERS[key](schedule, prediction_type, **kwargs)
+    return _SAMPLERS[sampler_key(name)](schedule, prediction_type, **kwargs)

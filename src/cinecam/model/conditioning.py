@@ -8,9 +8,7 @@ token easy to ignore in our first sketch. ``c_k`` is an optional start and an op
 keyframe, each independently present.
 
 All tensors are batch-first. Dropping the whole condition (classifier-free guidance) is the
-``drop`` flag; the network substitutes its learned null embedding. ``roles`` says what each
-clause is about, for anchored guidance (:meth:`Conditioning.anchored`); the network never reads
-it.
+``drop`` flag; the network substitutes its learned null embedding.
 """
 
 from __future__ import annotations
@@ -31,9 +29,6 @@ class Conditioning:
             space (:class:`cinecam.data.representation.Normaliser`).
         keyframe_mask: (B, 2) bool, True where the start / end keyframe is given.
         drop: (B,) bool, True = unconditional (the learned null condition replaces everything).
-        roles: (B, S) long or None, each clause's index in
-            :data:`cinecam.text.clauses.CLAUSE_ROLES` (:func:`cinecam.text.clauses.clause_role`);
-            only sampling reads it.
     """
 
     text: torch.Tensor
@@ -41,7 +36,6 @@ class Conditioning:
     keyframes: torch.Tensor
     keyframe_mask: torch.Tensor
     drop: torch.Tensor
-    roles: torch.Tensor | None = None
 
     @property
     def batch_size(self) -> int:
@@ -52,31 +46,15 @@ class Conditioning:
 
     @staticmethod
     def _fields() -> tuple[str, ...]:
-        return ("text", "text_mask", "keyframes", "keyframe_mask", "drop", "roles")
+        return ("text", "text_mask", "keyframes", "keyframe_mask", "drop")
 
     def _map(self, fn) -> Conditioning:
-        """``fn`` applied to every tensor field (``roles`` stays None when it is)."""
-        return Conditioning(
-            *(None if getattr(self, f) is None else fn(getattr(self, f)) for f in self._fields())
-        )
+        """``fn`` applied to every tensor field."""
+        return Conditioning(*(fn(getattr(self, f)) for f in self._fields()))
 
     def null(self) -> Conditioning:
         """The same batch with every condition dropped."""
         return replace(self, drop=torch.ones_like(self.drop))
-
-    def anchored(self, role: str) -> Conditioning:
-        """The base of anchored guidance: each row conditioned on its clauses of ``role``
-        (:data:`cinecam.text.clauses.CLAUSE_ROLES`) alone, its keyframes kept, and the null
-        condition (:meth:`null`) where it has none (or no ``roles`` are known).
-
-        Guidance ``base + w (cond - base)`` then follows those clauses at w = 1 and extrapolates
-        only what the others add (docs/MODEL.md, "Anchored guidance")."""
-        from cinecam.text.clauses import CLAUSE_ROLES
-
-        if self.roles is None:
-            return self.null()
-        keep = self.text_mask & (self.roles == CLAUSE_ROLES.index(role))
-        return replace(self, text_mask=keep, drop=self.drop | ~keep.any(1))
 
     def without_keyframes(self) -> Conditioning:
         return replace(self, keyframe_mask=torch.zeros_like(self.keyframe_mask))
@@ -87,13 +65,10 @@ class Conditioning:
 
     @staticmethod
     def cat(items: list[Conditioning]) -> Conditioning:
-        """Concatenate along the batch (used for the doubled guidance batch); ``roles`` are
-        kept only when every item has them."""
+        """Concatenate along the batch (used for the doubled guidance batch)."""
         s = max(c.text.shape[1] for c in items)
         padded = [c.padded_to(s) for c in items]
         fields = Conditioning._fields()
-        if any(c.roles is None for c in padded):
-            fields = tuple(f for f in fields if f != "roles")
         return Conditioning(*(torch.cat([getattr(c, f) for c in padded], dim=0) for f in fields))
 
     def padded_to(self, s: int) -> Conditioning:
@@ -103,7 +78,4 @@ class Conditioning:
             return self
         text = torch.cat([self.text, self.text.new_zeros(b, s - s0, e)], dim=1)
         mask = torch.cat([self.text_mask, self.text_mask.new_zeros(b, s - s0)], dim=1)
-        roles = self.roles
-        if roles is not None:
-            roles = torch.cat([roles, roles.new_zeros(b, s - s0)], dim=1)
-        return replace(self, text=text, text_mask=mask, roles=roles)
+        return replace(self, text=text, text_mask=mask)

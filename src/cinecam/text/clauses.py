@@ -18,7 +18,6 @@ training sentences and to every prompt.
 
 from __future__ import annotations
 
-import functools
 import re
 
 from cinecam.data.synthetic.templates import (
@@ -60,9 +59,6 @@ _SHOT_TO = re.compile(
     flags=re.IGNORECASE,
 )
 _TERMINAL = re.compile(r"[.!?]+$")
-# The end of a change as :func:`split_transition` leaves it: "to a close-up.", "ends on a close-up.",
-# "finish from the front.", "it ends up behind him."
-_END_CLAUSE = re.compile(rf"^(?:to\s|(?:(?:it|we|the\s+\w+)\s+)?{_END_VERB})", flags=re.IGNORECASE)
 #: A user's movement words, the one vocabulary of every rule below: a name -> the word's forms,
 #: as regex alternatives without groups. Each rule names the words it is about
 #: (:func:`_movement_words`), and the rules differ on purpose: "moves away from him" names what it
@@ -283,45 +279,6 @@ def split_transition(clause: str) -> list[str]:
     if move:
         return [move.group("m").strip() + end, "to " + move.group("b").strip() + end]
     return [clause]
-
-
-#: What a conditioned clause says, for anchored guidance
-#: (:meth:`cinecam.model.conditioning.Conditioning.anchored`): the movement, only where the shot
-#: ends (the end part of a change), or anything else.
-CLAUSE_ROLES = ("other", "movement", "end")
-
-_ANY_MOVEMENT_WORD = re.compile(r"\b" + _movement_words(*MOVEMENT_WORDS) + r"\b", re.IGNORECASE)
-_CAPTION_PROPERTIES = (
-    "movement", "direction", "angle", "scale", "view", "screen_x", "screen_y", "velocity",
-    "duration",
-)  # fmt: skip
-
-
-@functools.lru_cache(maxsize=65536)
-def clause_role(clause: str) -> str:
-    """The :data:`CLAUSE_ROLES` entry of one conditioned clause.
-
-    ``end``: the end part :func:`split_transition` cuts from a change ("to a close-up.", "ends
-    on a long shot.", "finish from the front."). ``movement``: a caption's movement sentence
-    ("The camera pushes in.", "The camera pans to the left.", read by the captions' own
-    templates), or a clause that no template reads and that holds a movement word
-    (:data:`MOVEMENT_WORDS`: "Slow dolly in."). A template sentence of another property
-    ("It pans to the left.", a pan's direction sentence) is ``other``. A test checks the roles
-    over the generated captions.
-
-    Example:
-        >>> [clause_role(c) for c in split_transition("The camera pushes in to a close-up.")]
-        ['movement', 'end']
-    """
-    from cinecam.data.synthetic.captions import read_sentence
-
-    text = clause.strip()
-    if _END_CLAUSE.match(text):
-        return "end"
-    said = [p for p in _CAPTION_PROPERTIES if read_sentence(p, text)]
-    if "movement" in said or (not said and _ANY_MOVEMENT_WORD.search(text)):
-        return "movement"
-    return "other"
 
 
 def check_clause_mode(mode: str, what: str = "text clause mode") -> str:
