@@ -176,26 +176,15 @@ def _fade_to(local: np.ndarray, target: np.ndarray, frames: int = FADE_FRAMES) -
     return out
 
 
-def generate_sequence(
-    pipe,
-    shots: ShotList,
-    generator: torch.Generator,
-    steps: int | None = None,
-    sampler: str = "dpmpp",
-    guidance: float | None = None,
-    track=None,
-    guidance_interval: tuple[float, float] | None = None,
-    guidance_start: tuple[float, float] | None = None,
-):
-    """Generate and chain the segments; returns one Trajectory and per-segment frame ranges.
-    ``guidance_interval`` and ``guidance_start`` None take the model's
-    (:meth:`CameraPipeline.sample_local`)."""
+def generate_sequence(pipe, shots: ShotList, generator: torch.Generator, sampling=None, track=None):
+    """Generate and chain the segments, their noise drawn in order from ``generator``; returns
+    one Trajectory whose ``extra['segments']`` holds each segment's frame range. ``sampling``
+    (a :class:`cinecam.pipeline.SamplingConfig`; default: the model card's) applies to every
+    segment, with the shot list's ``steps`` and ``guidance`` where it gives them."""
     from cinecam.data.trajectory import Trajectory
 
-    guidance = pipe.default_guidance if guidance is None else guidance
-    kw = dict(steps=steps, sampler=sampler, guidance=guidance, generator=generator, fps=shots.fps)
-    kw["guidance_interval"] = guidance_interval
-    kw["guidance_start"] = guidance_start
+    kw = dict(sampling=sampling, steps=shots.steps, guidance=shots.guidance)
+    kw.update(generator=generator, fps=shots.fps)
     pieces: list[np.ndarray] = []
     for shot in shots.shots:
         start = shot.start_keyframe

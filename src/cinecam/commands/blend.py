@@ -33,7 +33,12 @@ def register(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from cinecam.atomic import check_output_path
-    from cinecam.commands.generate import cli_cache, parse_keyframe, validate_common
+    from cinecam.commands.generate import (
+        cli_cache,
+        parse_keyframe,
+        sampling_from_args,
+        validate_common,
+    )
     from cinecam.errors import InputError
     from cinecam.export import BATCH_EXPORTERS, exporter_for, write_trajectories, write_trajectory
     from cinecam.pipeline import CameraPipeline, blend
@@ -66,11 +71,7 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         start_keyframe=start,
         end_keyframe=end,
-        steps=args.steps,
-        sampler=args.sampler,
-        guidance=pipe.default_guidance if args.guidance is None else args.guidance,
-        guidance_interval=args.guidance_interval,
-        guidance_start=args.guidance_start,
+        sampling=sampling_from_args(args, pipe),
         fps=args.fps,
         character_height=args.character_height,
     )

@@ -7,27 +7,12 @@ import difflib
 import math
 from pathlib import Path
 
-SAMPLERS = ("dpmpp", "ddim", "ddpm")
-
-
-def add_guidance_schedule_args(p: argparse.ArgumentParser) -> None:
-    """``--guidance-interval LO,HI`` and ``--guidance-start FRACTION,W0`` (generate, blend,
-    sequence and evaluate); parsed later by :mod:`cinecam.diffusion.guidance`'s
-    ``parse_guidance_interval`` / ``parse_guidance_start`` for a one-line error."""
-    p.add_argument(
-        "--guidance-interval",
-        default=None,
-        metavar="LO,HI",
-        help="noise levels t/T at which guidance applies, e.g. 0,1 for every step "
-        "(default: the model's)",
-    )
-    p.add_argument(
-        "--guidance-start",
-        default=None,
-        metavar="FRACTION,W0",
-        help="over the first FRACTION of the frames the guidance scale rises from W0 to "
-        "--guidance, e.g. 0.05,1; 0,1 is off (default: the model's)",
-    )
+from cinecam.commands.sampling import (  # noqa: F401 (add_guidance_schedule_args: evaluate)
+    add_guidance_schedule_args,
+    add_sampling_args,
+    check_sampling_file,
+    sampling_from_args,
+)
 
 
 def add_model_args(p: argparse.ArgumentParser) -> None:
@@ -37,15 +22,7 @@ def add_model_args(p: argparse.ArgumentParser) -> None:
         default=None,
         help="shipped model name (cinecam-300, cinecam-60), run folder or checkpoint file",
     )
-    p.add_argument("--steps", type=int, default=None, help="sampling steps (default 20)")
-    p.add_argument("--sampler", default="dpmpp", help="dpmpp (default), ddim or ddpm")
-    p.add_argument(
-        "--guidance",
-        type=float,
-        default=None,
-        help="classifier-free guidance scale (default: the model's)",
-    )
-    add_guidance_schedule_args(p)
+    add_sampling_args(p)
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument(
         "--fps", type=float, default=30.0, help="frames per second of the output (default 30)"
@@ -93,33 +70,12 @@ def register(sub) -> None:
     )
     p.add_argument("--end-keyframe", help="x,y,z,px,py of the last frame")
     p.add_argument("--keyframes", help='JSON/YAML file {"start": [x,y,z,px,py], "end": [...]}')
-    p.add_argument("--keyframe-mode", default="condition", help="condition (default) or inpaint")
-    p.add_argument(
-        "--keyframe-projection",
-        type=int,
-        metavar="FRAMES",
-        help="with keyframes as a condition: the model frames over which the sampler imposes "
-        "them at every step (default: a fifth of the model's frames; 0 = off)",
-    )
-    p.add_argument(
-        "--seam-filter",
-        type=float,
-        metavar="FRAMES",
-        help="time scale, in model frames, of the minimum-jerk correction of the steps between "
-        "the denoiser's patches (default: patch / 5, 2 for cinecam-300; 0 = off)",
-    )
     p.add_argument("--reference-image", nargs="+", help="frames of a reference clip (clip models)")
     p.add_argument(
         "--smooth",
         type=float,
         metavar="SECONDS",
         help="smooth the camera in world space (for a moving character)",
-    )
-    p.add_argument(
-        "--smooth-tolerance",
-        type=float,
-        default=0.01,
-        help="largest framing change allowed by --smooth, screen units (0.01)",
     )
     add_model_args(p)
     p.set_defaults(func=run)
@@ -216,35 +172,27 @@ def write_outputs(trajs: list, plan: list[list[Path]]) -> list[Path]:
 def validate_common(args) -> None:
     from cinecam.errors import InputError
 
-    if args.sampler not in SAMPLERS and args.sampler not in ("dpm-solver++", "dpmsolver++"):
-        hint = difflib.get_close_matches(args.sampler, SAMPLERS, n=1)
-        extra = f" (did you mean {hint[0]!r}?)" if hint else ""
-        raise InputError(
-            f"unknown sampler {args.sampler!r}{extra}; choose from {', '.join(SAMPLERS)}"
-        )
     if args.steps is not None and args.steps <= 0:
         raise InputError(f"--steps must be positive, got {args.steps}")
     if not 0 <= args.seed < 2**63:  # torch.Generator.manual_seed takes a 64-bit integer
         raise InputError(f"--seed must be an integer in [0, 2**63), got {args.seed}")
     if args.guidance is not None and (not math.isfinite(args.guidance) or args.guidance < 0):
         raise InputError(f"--guidance must be a finite number >= 0, got {args.guidance}")
-    if getattr(args, "guidance_interval", None) is not None:
-        from cinecam.diffusion.guidance import parse_guidance_interval
-
-        args.guidance_interval = parse_guidance_interval(args.guidance_interval)
-    if getattr(args, "guidance_start", None) is not None:
-        from cinecam.diffusion.guidance import parse_guidance_start
-
-        args.guidance_start = parse_guidance_start(args.guidance_start)
     if not (math.isfinite(args.fps) and 0 < args.fps <= 1000):
         raise InputError(f"--fps must be in (0, 1000], got {args.fps}")
     if not (math.isfinite(args.character_height) and 0.05 <= args.character_height <= 100):
         raise InputError(
             f"--character-height must be in [0.05, 100] metres, got {args.character_height}"
         )
+    check_sampling_file(args)
 
 
-def smooth_all(trajs: list, seconds: float, tolerance: float) -> list:
+#: Largest framing change ``--smooth`` allows, screen units (``cinecam convert --smooth`` takes
+#: its own ``--smooth-tolerance``).
+SMOOTH_TOLERANCE = 0.01
+
+
+def smooth_all(trajs: list, seconds: float, tolerance: float = SMOOTH_TOLERANCE) -> list:
     from cinecam.errors import InputError
     from cinecam.geometry.smoothing import SmoothingConfig, smooth_trajectory
 
@@ -292,18 +240,12 @@ def requested_frames(args, model_frames: int) -> int | None:
 
 
 def run(args: argparse.Namespace) -> int:
-    import torch
-
     from cinecam.errors import InputError
     from cinecam.pipeline import CameraPipeline
 
     validate_common(args)
     if args.num_samples <= 0 or args.num_samples > 1024:
         raise InputError(f"--num-samples must be in [1, 1024], got {args.num_samples}")
-    if args.keyframe_mode not in ("condition", "inpaint"):
-        raise InputError(
-            f"unknown --keyframe-mode {args.keyframe_mode!r}; use condition or inpaint"
-        )
     if args.prompt is None and not args.reference_image:
         raise InputError("give a prompt (or --reference-image for clip models)")
     start = parse_keyframe(args.start_keyframe, "--start-keyframe") if args.start_keyframe else None
@@ -323,27 +265,17 @@ def run(args: argparse.Namespace) -> int:
     track = track_from_args(
         args, frames or pipe.output_frames(args.fps), args.fps, args.character_height
     )
-    guidance = pipe.default_guidance if args.guidance is None else args.guidance
-    g = torch.Generator().manual_seed(args.seed)
     kw = dict(
         num_samples=args.num_samples,
-        steps=args.steps,
-        sampler=args.sampler,
-        guidance=guidance,
+        sampling=sampling_from_args(args, pipe),
         start_keyframe=start,
         end_keyframe=end,
-        keyframe_mode=args.keyframe_mode,
-        generator=g,
         frames=frames,
         fps=args.fps,
         character_height=args.character_height,
         seed=args.seed,
         track=track,
         trim=args.trim,
-        keyframe_projection=args.keyframe_projection,
-        seam_filter=args.seam_filter,
-        guidance_interval=args.guidance_interval,
-        guidance_start=args.guidance_start,
     )
     if args.reference_image:
         trajs = pipe.from_reference_images(args.reference_image, prompt=args.prompt, **kw)
@@ -352,7 +284,7 @@ def run(args: argparse.Namespace) -> int:
             raise InputError("prompt is empty: describe the shot, e.g. 'The camera pushes in.'")
         trajs = pipe(args.prompt, **kw)
     if args.smooth is not None:
-        trajs = smooth_all(trajs, args.smooth, args.smooth_tolerance)
+        trajs = smooth_all(trajs, args.smooth)
     written = write_outputs(trajs, plan)
     if trajs and trajs[0].extra.get("clauses"):  # how the text front end read the prompt
         print("read as: " + " | ".join(trajs[0].extra["clauses"]))

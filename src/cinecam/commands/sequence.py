@@ -29,7 +29,7 @@ def run(args: argparse.Namespace) -> int:
 
     from cinecam.atomic import check_output_path
     from cinecam.commands.character import check_character_args, track_from_args
-    from cinecam.commands.generate import cli_cache, validate_common
+    from cinecam.commands.generate import cli_cache, sampling_from_args, validate_common
     from cinecam.export import exporter_for, write_trajectory
     from cinecam.pipeline import CameraPipeline
     from cinecam.sequence import generate_sequence, load_shot_list
@@ -47,14 +47,7 @@ def run(args: argparse.Namespace) -> int:
         shots = dataclasses.replace(shots, transition=args.transition)
     seed = shots.seed if shots.seed is not None else args.seed
     traj = generate_sequence(
-        pipe,
-        shots,
-        torch.Generator().manual_seed(int(seed)),
-        steps=shots.steps or args.steps,
-        sampler=args.sampler,
-        guidance=shots.guidance if shots.guidance is not None else args.guidance,
-        guidance_interval=args.guidance_interval,
-        guidance_start=args.guidance_start,
+        pipe, shots, torch.Generator().manual_seed(int(seed)), sampling_from_args(args, pipe)
     )
     track = track_from_args(args, traj.n_frames, shots.fps, shots.character_height)
     if track is not None:

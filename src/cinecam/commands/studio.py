@@ -25,6 +25,12 @@ def register(subparsers) -> None:
     p.add_argument(
         "--max-samples", type=int, default=16, help="cap on samples per request (default 16)"
     )
+    p.add_argument(
+        "--sampling-config",
+        metavar="FILE",
+        default=None,
+        help="YAML/JSON mapping of sampling settings over the model's (see cinecam generate)",
+    )
     p.set_defaults(func=run)
 
 
@@ -39,17 +45,21 @@ def run(args) -> int:
         raise InputError(
             "the studio needs the Python package viser (pip install viser==1.1.1)"
         ) from None
-    from cinecam.pipeline import CameraPipeline, resolve_model_path
+    from cinecam.pipeline import CameraPipeline, SamplingConfig, resolve_model_path
     from cinecam.viz.studio import Studio, StudioConfig
 
     resolve_model_path(args.model)  # a bad --model fails now, not in the page
+    if args.sampling_config:  # and a bad sampling config
+        SamplingConfig.from_file(args.sampling_config)
     print("loading the model...")
     from cinecam.commands.generate import cli_cache
 
     pipe = CameraPipeline.from_pretrained(args.model, cache=cli_cache())
-    studio = Studio(
-        pipe, StudioConfig(host=args.host, port=args.port, max_samples=args.max_samples)
-    )
+    sampling = None
+    if args.sampling_config:
+        sampling = SamplingConfig.from_file(args.sampling_config, base=pipe.sampling)
+    config = StudioConfig(args.host, args.port, args.max_samples, sampling=sampling)
+    studio = Studio(pipe, config)
     print(f"cinecam studio at {studio.url} (Ctrl+C to stop)")
     try:
         studio.server.sleep_forever()

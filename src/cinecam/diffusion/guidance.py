@@ -86,6 +86,7 @@ def check_guidance_interval(interval, what: str = "guidance interval") -> tuple[
 #: No ramp at the start: every frame gets the guidance scale.
 NO_START = (0.0, 1.0)
 
+
 def check_guidance_start(start, what: str = "guidance start") -> tuple[float, float]:
     """``start`` as a (fraction, w0) pair with 0 <= fraction < 1 and w0 a finite number >= 0;
     else InputError. Fraction 0 is no ramp."""

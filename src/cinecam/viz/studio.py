@@ -198,12 +198,16 @@ class StudioConfig:
         port: TCP port (0 = any free port; viser tries the next ones when taken).
         max_samples: cap on samples per request.
         character_height: metres.
+        sampling: the sampling settings of every request (a
+            :class:`cinecam.pipeline.SamplingConfig`; steps and guidance as the page sets them);
+            None: the model card's.
     """
 
     host: str = "127.0.0.1"
     port: int = 8080
     max_samples: int = MAX_SAMPLES
     character_height: float = DEFAULT_CHARACTER_HEIGHT_M
+    sampling: object | None = None
 
 
 class Studio:
@@ -244,6 +248,11 @@ class Studio:
     def pipeline(self):
         """The loaded pipeline (blocks until it is loaded; re-raises a loading error)."""
         return self._pipeline.result()
+
+    def sampling(self):
+        """The sampling settings requests start from: :attr:`StudioConfig.sampling`, else the
+        loaded model's card's (blocks until the model is loaded)."""
+        return self.config.sampling or self.pipeline().sampling
 
     def submit(self, fn: Callable, *args) -> Future:
         """Run ``fn(*args)`` on the generation worker."""
@@ -373,15 +382,18 @@ class StudioSession:
         self.client.camera.look_at = tuple(head * np.array([1.0, 0.6, 1.0]))
 
     def _build_gui(self) -> None:
-        from cinecam.pipeline import DEFAULT_STEPS
+        from cinecam.pipeline import SamplingConfig
 
         gui, cap = self.client.gui, self.studio.config.max_samples
+        ready = self.studio._pipeline.done() and self.studio._pipeline.exception() is None
+        initial = self.studio.sampling() if ready else self.studio.config.sampling
+        initial = initial or SamplingConfig()
         gui.add_markdown("**cinecam studio**: describe the shot, pin keyframes, generate.")
         self.prompt = gui.add_text("Prompt", DEFAULT_PROMPT, multiline=True)
         self.samples = gui.add_number("Samples", 3, min=1, max=cap, step=1)
         self.seed = gui.add_number("Seed", 0, min=0, max=2**31 - 1, step=1)
-        self.steps = gui.add_number("Steps", DEFAULT_STEPS, min=1, max=MAX_STEPS, step=1)
-        self.guidance = gui.add_number("Guidance", 2.0, min=0.0, max=10.0, step=0.1)
+        self.steps = gui.add_number("Steps", initial.steps, min=1, max=MAX_STEPS, step=1)
+        self.guidance = gui.add_number("Guidance", initial.guidance, min=0.0, max=10.0, step=0.1)
         self.start = _KeyframeControls(self, "start", ("long", "eye_level", "front", "right", "middle"), "0, 0, 1.6, 0.5, 0")  # fmt: skip
         self.end = _KeyframeControls(self, "end", ("medium_close_up", "eye_level", "right_front", "right", "middle"), "0.3, 0, 0.4, 0.5, 0")  # fmt: skip
         self.generate = gui.add_button("Generate", color="green")
@@ -410,7 +422,11 @@ class StudioSession:
         exc = future.exception()
         if exc is not None:
             self.message(f"the model could not be loaded: {exc}", error=True)
-        elif not self.trajectories:
+            return
+        if self.studio.config.sampling is None:  # the page showed the package defaults
+            sampling = future.result().sampling
+            self.steps.value, self.guidance.value = sampling.steps, sampling.guidance
+        if not self.trajectories:
             self.status.content = "Ready."
 
     # -- messages ----------------------------------------------------------------------------
@@ -462,18 +478,10 @@ class StudioSession:
         self.studio.submit(self._run, request)
 
     def _run(self, request: dict) -> None:
-        import torch
-
         text, error = "", False
         try:
             pipe = self.studio.pipeline()
-            seed = request.pop("seed")
-            trajs = pipe(
-                **request,
-                generator=torch.Generator().manual_seed(seed),
-                seed=seed,
-                character_height=self.height,
-            )
+            trajs = pipe(**request, sampling=self.studio.sampling(), character_height=self.height)
             keyframes = {
                 k: (None if v is None else np.asarray(v).tolist())
                 for k, v in (("start", request["start_keyframe"]), ("end", request["end_keyframe"]))
