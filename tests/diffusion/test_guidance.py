@@ -153,23 +153,6 @@ def test_bad_intervals_are_refused(bad):
         check_guidance_interval(bad)
 
 
-@pytest.mark.parametrize("text", ["0.1", "a,b", "0.1,0.9,1", "0.9,0.1", "nan,1"])
-def test_bad_interval_text_is_one_line(text):
-    from cinecam.diffusion.guidance import parse_guidance_interval
-    from cinecam.errors import InputError
-
-    with pytest.raises(InputError, match="--guidance-interval") as err:
-        parse_guidance_interval(text)
-    assert "\n" not in str(err.value)
-
-
-def test_interval_text_parses():
-    from cinecam.diffusion.guidance import parse_guidance_interval
-
-    assert parse_guidance_interval("0.1,0.9") == (0.1, 0.9)
-    assert parse_guidance_interval(" 0 , 1 ") == (0.0, 1.0)
-
-
 def test_frame_scale_ramps_from_w0_to_w_over_the_first_frames():
     from cinecam.diffusion.guidance import NO_START, frame_guidance_scale
 
@@ -225,16 +208,3 @@ def test_bad_guidance_starts_are_refused(bad):
 
     with pytest.raises(InputError, match="guidance start"):
         check_guidance_start(bad)
-
-
-@pytest.mark.parametrize("text", ["0.05", "a,b", "0.05,1,2", "1.5,1", "nan,1", "0.05,-2"])
-def test_bad_guidance_start_text_is_one_line(text):
-    from cinecam.diffusion.guidance import parse_guidance_start
-    from cinecam.errors import InputError
-
-    with pytest.raises(InputError, match="--guidance-start") as err:
-        parse_guidance_start(text)
-    assert "\n" not in str(err.value)
-    from cinecam.diffusion.guidance import parse_guidance_start as parse
-
-    assert parse("0.05,1") == (0.05, 1.0) and parse(" 0 , 1 ") == (0.0, 1.0)

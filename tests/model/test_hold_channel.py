@@ -10,7 +10,13 @@ from cinecam.data.representation import hold_flags
 from cinecam.errors import InputError
 from cinecam.model.conditioning import Conditioning
 from cinecam.model.denoiser import CameraDenoiser, DenoiserConfig, add_hold_channel
-from cinecam.pipeline import held_from, hold_padding, hold_start, still_onto_keyframes
+from cinecam.pipeline import (
+    SamplingConfig,
+    held_from,
+    hold_padding,
+    hold_start,
+    still_onto_keyframes,
+)
 
 CFG = DenoiserConfig(frames=24, patch=4, width=32, layers=2, heads=2, keyframes_in_null=True)
 
@@ -165,7 +171,7 @@ def test_generated_padding_is_exactly_still(hold_pipe):
 
     cond = hold_pipe.conditioning(["The camera pushes in fast."] * 8)
     g = torch.Generator().manual_seed(0)
-    res = hold_pipe.sample_local(cond, steps=4, generator=g, seam_filter=0)
+    res = hold_pipe.sample_local(cond, SamplingConfig(steps=4, seam_filter=0), g)
     x = res.local
     for i, n in enumerate(res.motion_length):
         if 0 < n < x.shape[1]:  # held from its arrival frame n - 1 on
@@ -175,7 +181,7 @@ def test_generated_padding_is_exactly_still(hold_pipe):
     np.testing.assert_array_equal(res.motion_length, motion_length(x))
     # the seam filter eases the move into the same held pose: the still tail is exact and
     # starts where it did
-    res_f = hold_pipe.sample_local(cond, steps=4, generator=torch.Generator().manual_seed(0))
+    res_f = hold_pipe.sample_local(cond, SamplingConfig(steps=4), torch.Generator().manual_seed(0))
     still = lambda row: len(row) - np.argmax(np.any(row[::-1] != row[-1], axis=1))  # noqa: E731
     for i in range(len(x)):
         assert still(res_f.local[i]) == still(x[i])
@@ -185,16 +191,16 @@ def test_generated_padding_is_exactly_still(hold_pipe):
     cond = hold_pipe.conditioning(
         ["The camera pushes in fast."] * 8, None, np.repeat(end[None], 8, 0)
     )
-    res = hold_pipe.sample_local(cond, steps=4, generator=torch.Generator().manual_seed(1))
+    res = hold_pipe.sample_local(cond, SamplingConfig(steps=4), torch.Generator().manual_seed(1))
     np.testing.assert_allclose(res.local[:, -1], np.repeat(end[None], 8, 0), atol=1e-9)
     for mode in ("inpaint", "condition"):  # and through the user-facing call
         shots = hold_pipe(
             "The camera pushes in fast.",
             num_samples=2,
             steps=3,
-            keyframe_mode=mode,
+            sampling=hold_pipe.sampling.replace(keyframe_mode=mode),
             end_keyframe=end,
-            generator=torch.Generator().manual_seed(2),
+            seed=2,
         )
         for s in shots:
             s.validate()
@@ -206,9 +212,8 @@ def test_raw_keyframes_hold_the_reached_pose(hold_pipe):
     end = np.array([0.1, 0.05, 0.6, 0.2, 0.0])
     cond = hold_pipe.conditioning(["The camera pushes in."] * 8, None, np.repeat(end[None], 8, 0))
     g = torch.Generator().manual_seed(1)
-    raw = hold_pipe.sample_local(
-        cond, steps=4, generator=g, snap_keyframes=False, keyframe_projection=0
-    ).local
+    raw = SamplingConfig(steps=4, snap_keyframes=False, keyframe_projection=0)
+    raw = hold_pipe.sample_local(cond, raw, g).local
     assert not np.allclose(raw[:, -1], end[None], atol=1e-6)
 
 

@@ -11,6 +11,7 @@ import torch
 from cinecam.errors import InputError
 from cinecam.pipeline import (
     CameraPipeline,
+    SamplingConfig,
     blend,
     blend_tokens,
     fit_length,
@@ -42,9 +43,8 @@ def test_samplers_and_guidance(pipe, sampler):
     out = pipe(
         "The camera orbits around the character.",
         steps=steps,
-        sampler=sampler,
         guidance=1.0,
-        generator=torch.Generator().manual_seed(0),
+        sampling=pipe.sampling.replace(sampler=sampler),
     )
     assert np.isfinite(out[0].local).all()
 
@@ -56,20 +56,25 @@ def test_guidance_interval_default_comes_from_the_model_card(pipe, model_card):
     assert pipe.default_guidance_interval == (0.0, 1.0)  # a run folder records none: plain CFG
     plain = pipe(prompt, generator=g(), **kw)[0]
     assert plain.extra["guidance_interval"] == [0.0, 1.0]
+    full = pipe.sampling.replace(guidance_interval=(0, 1))
     np.testing.assert_array_equal(
-        plain.local, pipe(prompt, generator=g(), guidance_interval=(0, 1), **kw)[0].local
+        plain.local, pipe(prompt, generator=g(), sampling=full, **kw)[0].local
     )
-    narrow = pipe(prompt, generator=g(), guidance_interval=(0.1, 0.9), **kw)[0]
+    narrow = pipe.sampling.replace(guidance_interval=(0.1, 0.9))
+    narrow = pipe(prompt, generator=g(), sampling=narrow, **kw)[0]
     assert narrow.extra["guidance_interval"] == [0.1, 0.9]
     assert not np.allclose(narrow.local, plain.local)  # the first step is no longer guided
-    with model_card(pipe, default_guidance_interval=[0.1, 0.9]):
+    with model_card(pipe, default_guidance_interval=[0.1, 0.9]):  # an older card's key
+        card = pipe(prompt, generator=g(), **kw)[0]
+    np.testing.assert_array_equal(card.local, narrow.local)
+    with model_card(pipe, sampling={"guidance_interval": [0.1, 0.9]}):  # today's card
         card = pipe(prompt, generator=g(), **kw)[0]
     np.testing.assert_array_equal(card.local, narrow.local)
     with model_card(pipe, default_guidance_interval=[0.9, 0.1]):
         with pytest.raises(InputError, match="guidance interval"):
             pipe(prompt, **kw)
     with pytest.raises(InputError, match="guidance interval"):
-        pipe(prompt, guidance_interval=(0.5, 2.0), **kw)
+        pipe.sampling.replace(guidance_interval=(0.5, 2.0))
 
 
 def test_guidance_start_default_comes_from_the_model_card(pipe, model_card):
@@ -79,10 +84,12 @@ def test_guidance_start_default_comes_from_the_model_card(pipe, model_card):
     assert pipe.default_guidance_start == (0.0, 1.0)  # a run folder records none: no ramp
     plain = pipe(prompt, generator=g(), **kw)[0]
     assert plain.extra["guidance_start"] == [0.0, 1.0]
+    off = pipe.sampling.replace(guidance_start=(0, 1))
     np.testing.assert_array_equal(
-        plain.local, pipe(prompt, generator=g(), guidance_start=(0, 1), **kw)[0].local
+        plain.local, pipe(prompt, generator=g(), sampling=off, **kw)[0].local
     )
-    ramped = pipe(prompt, generator=g(), guidance_start=(0.25, 1.0), **kw)[0]
+    ramped = pipe.sampling.replace(guidance_start=(0.25, 1.0))
+    ramped = pipe(prompt, generator=g(), sampling=ramped, **kw)[0]
     assert ramped.extra["guidance_start"] == [0.25, 1.0]
     assert not np.allclose(ramped.local[0], plain.local[0])  # the first frames guided less
     with model_card(pipe, default_guidance_start=[0.25, 1.0]):
@@ -92,7 +99,7 @@ def test_guidance_start_default_comes_from_the_model_card(pipe, model_card):
         with pytest.raises(InputError, match="guidance start"):
             pipe(prompt, **kw)
     with pytest.raises(InputError, match="guidance start"):
-        pipe(prompt, guidance_start=(0.1, -1.0), **kw)
+        pipe.sampling.replace(guidance_start=(0.1, -1.0))
 
 
 def test_inpaint_keyframes_are_exact(pipe):
@@ -103,8 +110,7 @@ def test_inpaint_keyframes_are_exact(pipe):
         start_keyframe=start,
         end_keyframe=end,
         steps=4,
-        keyframe_mode="inpaint",
-        generator=torch.Generator().manual_seed(0),
+        sampling=pipe.sampling.replace(keyframe_mode="inpaint"),
     )[0]
     np.testing.assert_allclose(out.local[0], start, atol=1e-6)
     np.testing.assert_allclose(out.local[-1], end, atol=1e-6)
@@ -122,8 +128,8 @@ def test_bad_inputs(pipe):
     with pytest.raises(InputError, match="frames"):
         pipe("The camera orbits.", frames=10_000)
     assert pipe.output_frames(30.0) == 300 and pipe.output_frames(24.0) == 240
-    with pytest.raises(InputError, match="sampler"):
-        pipe("The camera orbits.", sampler="euler")
+    with pytest.raises(InputError, match="sampler 'euler' is unknown"):
+        pipe("The camera orbits.", sampling=pipe.sampling.replace(sampler="euler"))
     with pytest.raises(InputError, match="model"):
         CameraPipeline.from_pretrained("/no/such/model")
 
@@ -192,17 +198,10 @@ def test_blend_endpoints_match_prompts(pipe):
         blend_tokens(ea, eb, 1.0), eb
     )
     kf = np.array([0.0, 0.0, 1.2, 0.0, 0.0])
-    res = blend(
-        pipe, a, b, [0.0, 0.5, 1.0], seed=1, steps=3, start_keyframe=kf, keyframe_mode="inpaint"
-    )
+    inpaint = pipe.sampling.replace(keyframe_mode="inpaint")
+    res = blend(pipe, a, b, [0.0, 0.5, 1.0], seed=1, steps=3, start_keyframe=kf, sampling=inpaint)
     assert [w for w, _ in res] == [0.0, 0.5, 1.0]
-    plain = pipe(
-        a,
-        steps=3,
-        start_keyframe=kf,
-        keyframe_mode="inpaint",
-        generator=torch.Generator().manual_seed(1),
-    )[0]
+    plain = pipe(a, steps=3, start_keyframe=kf, sampling=inpaint, seed=1)[0]
     np.testing.assert_allclose(res[0][1].local, plain.local, atol=1e-5)
     for _, t in res:
         np.testing.assert_allclose(t.local[0], kf, atol=1e-6)
@@ -217,7 +216,7 @@ def test_sequence_chains_without_jump_cuts(pipe, tmp_path):
         "  - prompt: The camera pushes in.\n    frames: 40\n"
     )
     sl = load_shot_list(shots, pipe.output_frames)
-    traj = generate_sequence(pipe, sl, torch.Generator().manual_seed(0), steps=3)
+    traj = generate_sequence(pipe, sl, torch.Generator().manual_seed(0), SamplingConfig(steps=3))
     assert traj.n_frames == 45 + 40 - 1
     (s0, e0), (s1, e1) = traj.extra["segments"]
     assert e0 == s1
@@ -263,10 +262,16 @@ def test_cli_generate_and_errors(tiny_run, tmp_path, monkeypatch):
     assert r.returncode == 0, r.stderr
     data = json.loads(out.read_text())
     assert data["format"] == "cinecam.trajectory" and len(data["frames"]) == 300
+    eulr, interval = tmp_path / "eulr.yaml", tmp_path / "interval.json"
+    eulr.write_text("sampler: eulr\n")
+    interval.write_text('{"guidance_interval": [0.9, 0.1]}')
     cases = [
         (["generate", "", "-o", str(tmp_path / "a.json")], "empty"),
         (["generate", "x", "-o", str(tmp_path / "b.json"), "--frames", "0"], "frames"),
-        (["generate", "x", "-o", str(tmp_path / "c.json"), "--sampler", "eulr"], "sampler"),
+        (
+            ["generate", "x", "-o", str(tmp_path / "c.json"), "--sampling-config", str(eulr)],
+            "sampler 'eulr' is unknown",
+        ),
         (
             ["generate", "x", "-o", str(tmp_path / "d.json"), "--start-keyframe", "0,0,1,nan,0"],
             "finite",
@@ -285,12 +290,12 @@ def test_cli_generate_and_errors(tiny_run, tmp_path, monkeypatch):
         (["generate", "x", "-o", str(out)], "exists"),
         (["generate", "x", "-o", str(tmp_path / "f.xyz")], "unknown output format"),
         (
-            ["generate", "x", "-o", str(tmp_path / "a2.json"), "--guidance-interval", "0.9,0.1"],
-            "--guidance-interval",
+            ["generate", "x", "-o", str(tmp_path / "a2.json"), "--sampling-config", str(interval)],
+            "guidance interval",
         ),
         (
-            ["generate", "x", "-o", str(tmp_path / "a3.json"), "--guidance-start", "2,1"],
-            "--guidance-start",
+            ["generate", "x", "-o", str(tmp_path / "a3.json"), "--guidance-interval", "0,1"],
+            "unrecognized arguments: --guidance-interval",
         ),
     ]
     for args, msg in cases:
@@ -324,6 +329,8 @@ def test_cli_keyframes_file_blend_and_sequence(tiny_run, tmp_path):
         "start: [0.0, 0.1, 1.4, 0.2, -0.1]\nend: {x: 0.3, y: 0.1, z: 0.5, px: 0.0, py: 0.0}\n"
     )
     out = tmp_path / "k.npz"
+    inpaint = tmp_path / "inpaint.yaml"
+    inpaint.write_text("keyframe_mode: inpaint\n")
     r = run_cli(
         "generate",
         "The camera pushes in.",
@@ -333,8 +340,8 @@ def test_cli_keyframes_file_blend_and_sequence(tiny_run, tmp_path):
         str(kf),
         "--num-samples",
         "3",
-        "--keyframe-mode",
-        "inpaint",
+        "--sampling-config",
+        str(inpaint),
         "--model",
         str(tiny_run),
         "--steps",
@@ -497,35 +504,35 @@ def test_keyframe_projection_lands_and_is_checked(pipe):
         [["The camera pushes in."]] * 2, np.stack([start] * 2), np.stack([end] * 2)
     )
     g = torch.Generator().manual_seed(0)
-    raw = pipe.sample_local(cond, 4, generator=g, snap_keyframes=False, keyframe_projection=6)
+    raw = SamplingConfig(steps=4, snap_keyframes=False)
     plain = pipe.sample_local(
-        cond,
-        4,
-        generator=torch.Generator().manual_seed(0),
-        snap_keyframes=False,
-        keyframe_projection=0,
+        cond, raw.replace(keyframe_projection=0), torch.Generator().manual_seed(0)
     )
+    raw = pipe.sample_local(cond, raw.replace(keyframe_projection=6), g)
     # the network's own output, with the estimate projected at every step, meets the keyframes
     # far more closely than without (the last step's x0 is the projected one)
     d_proj = np.abs(raw.local[:, 0] - start).max() + np.abs(raw.local[:, -1] - end).max()
     d_plain = np.abs(plain.local[:, 0] - start).max() + np.abs(plain.local[:, -1] - end).max()
     assert d_proj < 1e-3 < d_plain
-    default = pipe.sample_local(cond, 4, generator=torch.Generator().manual_seed(0))
+    default = pipe.sample_local(cond, SamplingConfig(steps=4), torch.Generator().manual_seed(0))
     assert np.abs(default.local[:, 0] - start).max() < 1e-6  # on by default, then snapped
     for bad in (-1, pipe.frames, 2.5, True):
         with pytest.raises(InputError, match="keyframe projection"):
-            pipe.sample_local(cond, 2, keyframe_projection=bad)
+            pipe.sample_local(cond, SamplingConfig(steps=2, keyframe_projection=bad))
 
 
 def test_keyframe_projection_from_the_api_and_the_cli(pipe, tiny_run, tmp_path):
     import os
 
     start = [0.0, 0.1, 1.5, 0.3, -0.2]
-    off = pipe("The camera pushes in.", start_keyframe=start, steps=2, keyframe_projection=0)
+    no_projection = pipe.sampling.replace(keyframe_projection=0)
+    off = pipe("The camera pushes in.", start_keyframe=start, steps=2, sampling=no_projection)
     assert off[0].extra["keyframe_projection"] == 0
     on = pipe("The camera pushes in.", start_keyframe=start, steps=2)
     assert on[0].extra["keyframe_projection"] == max(1, pipe.frames // 5)
     out = tmp_path / "p.json"
+    config = tmp_path / "projection.yaml"
+    config.write_text("keyframe_projection: 3\n")
     r = run_cli(
         "generate",
         "The camera pushes in.",
@@ -537,8 +544,8 @@ def test_keyframe_projection_from_the_api_and_the_cli(pipe, tiny_run, tmp_path):
         "2",
         "--start-keyframe",
         "0,0.1,1.5,0.3,-0.2",
-        "--keyframe-projection",
-        "3",
+        "--sampling-config",
+        str(config),
         env=dict(os.environ, HF_HUB_OFFLINE="1"),
     )
     assert r.returncode == 0, r.stderr
@@ -551,7 +558,8 @@ def test_seam_filter_default_is_recorded_and_can_be_turned_off(pipe):
 
     start = [0.0, 0.1, 1.5, 0.3, -0.2]
     on = pipe("The camera pushes in.", start_keyframe=start, steps=2, seed=0)
-    off = pipe("The camera pushes in.", start_keyframe=start, steps=2, seed=0, seam_filter=0)
+    no_filter = pipe.sampling.replace(seam_filter=0)
+    off = pipe("The camera pushes in.", start_keyframe=start, steps=2, seed=0, sampling=no_filter)
     want = default_seam_filter(pipe.config.denoiser.patch)
     assert want > 0
     assert on[0].extra["seam_filter"] == want and off[0].extra["seam_filter"] == 0.0
@@ -561,7 +569,7 @@ def test_seam_filter_default_is_recorded_and_can_be_turned_off(pipe):
     assert jerk(on[0]) < jerk(off[0])
     for bad in (-1, float("nan"), pipe.frames + 1):
         with pytest.raises(InputError, match="seam filter"):
-            pipe("The camera pushes in.", steps=2, seam_filter=bad)
+            pipe("The camera pushes in.", steps=2, sampling=pipe.sampling.replace(seam_filter=bad))
 
 
 def test_default_steps_are_the_packages_and_recorded(pipe):

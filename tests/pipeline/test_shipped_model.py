@@ -27,14 +27,15 @@ def test_default_model_gives_300_frames_at_30_fps(pipe):
 
 
 def test_shipped_cards_hold_the_measured_guidance_interval(pipe):
-    """The weights' card and the .json card agree (ship_model.py --defaults writes both)."""
+    """The .json card's ``sampling`` object is what the pipeline samples with."""
     import json
 
     for name, interval in (("cinecam-60", (0.1, 0.9)), ("cinecam-300", (0.0, 0.95))):
         model = pipe if name == "cinecam-60" else CameraPipeline.from_pretrained(name)
         card = json.loads((ASSETS / f"{name}.json").read_text())
-        assert model.default_guidance_interval == interval
-        assert tuple(card["default_guidance_interval"]) == interval
+        assert model.sampling.guidance_interval == interval
+        assert tuple(card["sampling"]["guidance_interval"]) == interval
+        assert not any(k.startswith("default_guidance") for k in card)
         assert "bench_guidance_interval" in card["defaults_chosen_by"]
 
 
@@ -45,8 +46,8 @@ def test_shipped_cards_hold_the_measured_guidance_start(pipe):
     for name, start in (("cinecam-60", (0.0, 1.0)), ("cinecam-300", (0.05, 1.0))):
         model = pipe if name == "cinecam-60" else CameraPipeline.from_pretrained(name)
         card = json.loads((ASSETS / f"{name}.json").read_text())
-        assert model.default_guidance_start == start
-        assert tuple(card.get("default_guidance_start", (0.0, 1.0))) == start
+        assert model.sampling.guidance_start == start
+        assert tuple(card["sampling"].get("guidance_start", (0.0, 1.0))) == start
     assert "guidance start" in card["defaults_chosen_by"]
     shot = CameraPipeline.from_pretrained("cinecam-300")("The camera pans.", steps=2)[0]
     assert shot.extra["guidance_start"] == [0.05, 1.0]
@@ -174,13 +175,8 @@ def test_keyframes_hold_on_the_shipped_model(pipe):
     cond = pipe.conditioning(
         [["The camera pushes in."]] * n, np.repeat(start[None], n, 0), np.repeat(end[None], n, 0)
     )
-    raw = pipe.sample_local(
-        cond,
-        8,
-        generator=torch.Generator().manual_seed(2),
-        snap_keyframes=False,
-        keyframe_projection=0,
-    ).local
+    raw = pipe.sampling.replace(steps=8, snap_keyframes=False, keyframe_projection=0)
+    raw = pipe.sample_local(cond, raw, torch.Generator().manual_seed(2)).local
     for frame, kf in ((0, start), (-1, end)):
         rel = np.linalg.norm(raw[:, frame, :3] - kf[:3], axis=1) / np.linalg.norm(kf[:3])
         screen = np.abs(raw[:, frame, 3:] - kf[3:]).max(axis=1)
