@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import torch
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
@@ -179,15 +178,53 @@ keyframes = st.one_of(
     end=keyframes,
     sampler=st.sampled_from(["ddim", "dpmpp", "ddpm", "nope"]),
     fps=st.sampled_from([30.0, 0.0, -1.0, float("nan"), 1e9]),
+    seed=st.sampled_from([0, 5, -1, 2**63, 1.5, True, None]),
 )
-def test_pipeline_call(pipe, prompt, n, steps, guidance, frames, start, end, sampler, fps):
-    kw = dict(num_samples=n, guidance=guidance, frames=frames, sampler=sampler, fps=fps)
-    kw.update(start_keyframe=start, end_keyframe=end, generator=torch.Generator().manual_seed(0))
+def test_pipeline_call(pipe, prompt, n, steps, guidance, frames, start, end, sampler, fps, seed):
+    kw = dict(num_samples=n, guidance=guidance, frames=frames, fps=fps, seed=seed)
+    kw.update(start_keyframe=start, end_keyframe=end)
     if steps is not None:
         kw["steps"] = steps
-    trajs = clean(pipe, prompt, **kw)
+    sampling = clean(pipe.sampling.replace, sampler=sampler)
+    if sampling is None:
+        return
+    trajs = clean(pipe, prompt, sampling=sampling, **kw)
     if trajs is not None:
         assert len(trajs) == n
         for t in trajs:
             assert t.n_frames == (frames or pipe.output_frames(fps)) and finite(t.local)
             t.validate()
+
+
+@API
+@given(
+    key=st.sampled_from(
+        [
+            "steps",
+            "sampler",
+            "guidance",
+            "guidance_interval",
+            "guidance_start",
+            "keyframe_mode",
+            "keyframe_projection",
+            "seam_filter",
+            "snap_keyframes",
+            "sampelr",
+            "",
+        ]
+    ),  # fmt: skip
+    value=st.one_of(
+        st.none(),
+        st.booleans(),
+        st.integers(-5, 10**6),
+        floats,
+        st.text(max_size=6),
+        st.lists(st.one_of(floats, st.text(max_size=3)), max_size=3),
+    ),  # fmt: skip
+)
+def test_sampling_config_values(key, value):
+    from cinecam.pipeline import SamplingConfig
+
+    cfg = clean(SamplingConfig.from_dict, {key: value}, "config.yaml")
+    if cfg is not None:  # an accepted config is what its record reads back as
+        assert SamplingConfig.from_dict(cfg.to_dict()) == cfg

@@ -51,7 +51,30 @@ def scratch(tmp_path, monkeypatch, embedding_cache):
         "seed: abc\nshots:\n  - prompt: Orbit.\n    frames: 20\n"
     )
     (tmp_path / "shots-trunc.yaml").write_text("shots:\n  - prompt: [Orbit.\n")
+    for name, text in SAMPLING_FILES.items():
+        (tmp_path / name).write_text(text)
     return tmp_path
+
+
+#: --sampling-config files: bad ones (the one-line error each gets is in BAD_GENERATE) and one
+#: good one.
+SAMPLING_FILES = {
+    "sc-kp.yaml": "keyframe_projection: -1\n",
+    "sc-kp-text.yaml": "keyframe_projection: x\n",
+    "sc-kp-long.yaml": "keyframe_projection: 60\n",
+    "sc-seam.yaml": "seam_filter: -1\n",
+    "sc-seam-nan.yaml": "seam_filter: .nan\n",
+    "sc-sampler.yaml": "sampler: ddmi\n",
+    "sc-mode.yaml": "keyframe_mode: paint\n",
+    "sc-typo.yaml": "sampelr: ddim\n",
+    "sc-interval.yaml": "guidance_interval: [0.9, 0.1]\n",
+    "sc-start.json": '{"guidance_start": [0.05]}',
+    "sc-snap.yaml": "snap_keyframes: maybe\n",
+    "sc-list.yaml": "- sampler: ddim\n",
+    "sc-empty.yaml": "",
+    "sc-trunc.json": '{"sampler": "dd',
+    "sc-good.yaml": "sampler: ddim\nkeyframe_projection: 0\n",
+}
 
 
 def snapshot(folder: Path) -> dict[str, bytes]:
@@ -91,18 +114,28 @@ BAD_GENERATE = [
     (["Orbit.", "-o", "out.json", "--num-samples", "0"], "--num-samples"),
     (["Orbit.", "-o", "out.json", "--num-samples", "100000"], "--num-samples"),
     (["Orbit.", "-o", "out.json", "--steps", "0"], "--steps"),
-    (["Orbit.", "-o", "out.json", "--keyframe-projection", "-1"], "keyframe projection"),
-    (["Orbit.", "-o", "out.json", "--keyframe-projection", "x"], "--keyframe-projection"),
-    (["Orbit.", "-o", "out.json", "--seam-filter", "-1"], "seam filter"),
-    (["Orbit.", "-o", "out.json", "--seam-filter", "nan"], "seam filter"),
+    (["Orbit.", "-o", "out.json", "--sampling-config", "sc-kp.yaml"], "keyframe projection"),
+    (["Orbit.", "-o", "out.json", "--sampling-config", "sc-kp-text.yaml"], "keyframe projection"),
+    (["Orbit.", "-o", "out.json", "--sampling-config", "sc-kp-long.yaml"], "in [0, 59]"),
+    (["Orbit.", "-o", "out.json", "--sampling-config", "sc-seam.yaml"], "seam filter"),
+    (["Orbit.", "-o", "out.json", "--sampling-config", "sc-seam-nan.yaml"], "seam filter"),
+    (["Orbit.", "-o", "out.json", "--sampling-config", "sc-typo.yaml"], "did you mean 'sampler'"),
+    (["Orbit.", "-o", "out.json", "--sampling-config", "sc-interval.yaml"], "guidance interval"),
+    (["Orbit.", "-o", "out.json", "--sampling-config", "sc-start.json"], "guidance start"),
+    (["Orbit.", "-o", "out.json", "--sampling-config", "sc-snap.yaml"], "snap_keyframes"),
+    (["Orbit.", "-o", "out.json", "--sampling-config", "sc-list.yaml"], "expected a mapping"),
+    (["Orbit.", "-o", "out.json", "--sampling-config", "sc-empty.yaml"], "expected a mapping"),
+    (["Orbit.", "-o", "out.json", "--sampling-config", "sc-trunc.json"], "not valid"),
+    (["Orbit.", "-o", "out.json", "--sampling-config", "missing.yaml"], "not found"),
+    (["Orbit.", "-o", "out.json", "--keyframe-projection", "3"], "unrecognized arguments"),
     (["Orbit.", "-o", "out.json", "--steps", "100000"], "steps"),
     (["Orbit.", "-o", "out.json", "--guidance", "nan"], "--guidance"),
     (["Orbit.", "-o", "out.json", "--guidance", "-1"], "--guidance"),
     (["Orbit.", "-o", "out.json", "--seed", str(2**70)], "seed"),
-    (["Orbit.", "-o", "out.json", "--sampler", "ddmi"], "did you mean"),
+    (["Orbit.", "-o", "out.json", "--sampling-config", "sc-sampler.yaml"], "did you mean"),
     (["Orbit.", "-o", "out.json", "--fps", "0"], "--fps"),
     (["Orbit.", "-o", "out.json", "--character-height", "inf"], "--character-height"),
-    (["Orbit.", "-o", "out.json", "--keyframe-mode", "paint"], "keyframe-mode"),
+    (["Orbit.", "-o", "out.json", "--sampling-config", "sc-mode.yaml"], "keyframe mode"),
     (["Orbit.", "-o", "out.json", "--start-keyframe", "1,2,3"], "5 numbers"),
     (["Orbit.", "-o", "out.json", "--start-keyframe", "nan,0,1,0,0"], "finite"),
     (["Orbit.", "-o", "out.json", "--start-keyframe", "0,0,1,1.5,0"], "outside [-1, 1]"),
@@ -182,10 +215,13 @@ def test_convert_refuses(scratch, capsys, args, expect):
         ("shots-trunc.yaml", "not valid"),
         ("image.json", "not valid"),
         ("missing.yaml", "not found"),
+        ("ok.yaml --sampling-config sc-typo.yaml", "did you mean 'sampler'"),
     ],
 )
 def test_sequence_refuses(scratch, tiny_run, capsys, shots, expect):
-    argv = ["sequence", shots, "-o", "seq.json", "--model", str(tiny_run), "--steps", "2"]
+    (scratch / "ok.yaml").write_text("shots:\n  - prompt: Orbit.\n    frames: 20\n")
+    shots, *more = shots.split()
+    argv = ["sequence", shots, "-o", "seq.json", "--model", str(tiny_run), "--steps", "2", *more]
     assert expect in assert_refused(argv, scratch, capsys)
 
 
@@ -202,6 +238,10 @@ def test_sequence_refuses_existing_output(scratch, tiny_run, capsys):
         (["blend", "Orbit.", "Push in.", "-o", "b.json", "--weights", "x,y"], "--weights"),
         (["blend", "Orbit.", "Push in.", "-o", "b.json", "--weights", "nan"], "weight"),
         (["blend", "Orbit.", "Push in.", "-o", "exists.json"], "--overwrite"),
+        (
+            ["blend", "Orbit.", "Push in.", "-o", "b.json", "--sampling-config", "sc-mode.yaml"],
+            "keyframe mode",
+        ),
     ],
 )
 def test_blend_refuses(scratch, tiny_run, capsys, argv, expect):
@@ -348,7 +388,7 @@ flag_values = {
         min_size=3,
         max_size=6,
     ).map(",".join),
-    "--sampler": st.sampled_from(["ddim", "dpmpp", "ddpm", "euler"]),
+    "--sampling-config": st.sampled_from(["sc-good.yaml", "sc-sampler.yaml", "sc-kp-long.yaml"]),
     "--character-height": st.sampled_from(["1.8", "0", "-1", "1e9", "nan"]),
 }
 prompts = st.one_of(

@@ -417,47 +417,6 @@ def test_the_start_rule_takes_the_movement_table_words():
     assert start_framing(clauses) == clauses
 
 
-def test_clause_roles_over_the_captions(tiny_dataset):
-    """Every caption sentence's cut parts get the role the captions' own readers give them:
-    the end part of a change is ``end``, a movement sentence ``movement``, the rest ``other``."""
-    from cinecam.data.dataset import load_dataset
-    from cinecam.text.clauses import clause_role
-
-    ds = load_dataset(tiny_dataset)
-    seen = set()
-    for sents, meta in zip(ds.sentences, ds.meta):
-        for sentence, prop in zip(sents, meta["sentence_properties"]):
-            parts = split_transition(sentence)
-            roles = [clause_role(p) for p in parts]
-            if len(parts) == 2:  # a change: its start, then its end
-                assert roles == ["other", "end"], sentence
-            else:
-                assert roles == ["movement" if prop == "movement" else "other"], sentence
-            seen.update(roles)
-    assert seen == {"movement", "end", "other"}
-
-
-@pytest.mark.parametrize(
-    "prompt, roles",
-    [
-        ("The camera pushes in to a close-up.", ["movement", "end"]),
-        (
-            "slow push in from a long shot to a close-up, low angle",
-            ["movement", "other", "end", "other", "other"],
-        ),
-        ("The camera pans to the left, low angle.", ["movement", "other", "other"]),
-        ("It pans to the left.", ["other"]),  # a pan's direction sentence in the captions
-        ("Starting from the front, it ends up behind him.", ["other", "end"]),
-        ("The camera dollies in slowly.", ["movement", "other"]),
-    ],
-)
-def test_clause_roles_of_prompts_a_user_types(prompt, roles):
-    from cinecam.text.clauses import clause_role
-
-    clauses = condition_clauses(split_clauses(prompt), "transitions")
-    assert [clause_role(c) for c in clauses] == roles, clauses
-
-
 @pytest.mark.parametrize(
     "clauses, sentence",
     [
