@@ -58,8 +58,8 @@ def test_api_guidance_default_is_the_model_cards(pipe, model_card):
     assert not np.allclose(card.local, plain.local)
     with model_card(pipe, default_guidance=3.5):  # an older card's key is still read
         np.testing.assert_array_equal(pipe(PROMPT, steps=3, seed=2)[0].local, card.local)
-    with model_card(pipe, sampling={"guidance": 3.5}, default_guidance=1.0):  # sampling wins
-        assert pipe.sampling.guidance == 3.5
+    with model_card(pipe, sampling={"guidance": 3.5, "steps": 7}, default_guidance=1.0):
+        assert pipe.sampling == SamplingConfig(guidance=1.0, steps=7)  # each entry over its field
 
 
 def test_card_beside_the_weights_is_read(tiny_run, tmp_path, embedding_cache):
@@ -70,6 +70,7 @@ def test_card_beside_the_weights_is_read(tiny_run, tmp_path, embedding_cache):
     (tmp_path / "mine.json").write_text(json.dumps(card))
     pipe = CameraPipeline.from_pretrained(weights, cache=embedding_cache)
     assert pipe.sampling == SamplingConfig(guidance=1.5, guidance_interval=(0.1, 0.9))
+    assert pipe.info["name"] == "mine"
     assert pipe(PROMPT, steps=2)[0].extra["guidance_interval"] == [0.1, 0.9]
     (tmp_path / "mine.json").write_text(json.dumps({"sampling": {"guidence": 1.5}}))
     with pytest.raises(

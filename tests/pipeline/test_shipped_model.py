@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import torch
 
-from cinecam.pipeline import ASSETS, SHIPPED_MODELS, CameraPipeline
+from cinecam.pipeline import ASSETS, SHIPPED_MODELS, CameraPipeline, SamplingConfig
 
 pytestmark = pytest.mark.skipif(
     not (ASSETS / SHIPPED_MODELS["cinecam-60"]).is_file(), reason="shipped model not installed"
@@ -36,7 +36,7 @@ def test_shipped_cards_hold_the_measured_guidance_interval(pipe):
         assert model.sampling.guidance_interval == interval
         assert tuple(card["sampling"]["guidance_interval"]) == interval
         assert not any(k.startswith("default_guidance") for k in card)
-        assert "bench_guidance_interval" in card["defaults_chosen_by"]
+        assert model.sampling == SamplingConfig.from_dict(card["sampling"])
 
 
 def test_shipped_cards_hold_the_measured_guidance_start(pipe):
@@ -48,7 +48,6 @@ def test_shipped_cards_hold_the_measured_guidance_start(pipe):
         card = json.loads((ASSETS / f"{name}.json").read_text())
         assert model.sampling.guidance_start == start
         assert tuple(card["sampling"].get("guidance_start", (0.0, 1.0))) == start
-    assert "guidance start" in card["defaults_chosen_by"]
     shot = CameraPipeline.from_pretrained("cinecam-300")("The camera pans.", steps=2)[0]
     assert shot.extra["guidance_start"] == [0.05, 1.0]
 

@@ -41,6 +41,8 @@ def resolve_model_path(name_or_path: str | Path | None) -> Path:
 def read_card(weights: Path, info: dict) -> dict:
     """A model's card: the ``info`` its weights file records, updated by the ``.json`` card
     beside it (``NAME.json`` for ``NAME.safetensors``, as shipped models have), if there is one.
+    A ``.json`` card with a ``sampling`` object drops the weights' ``default_guidance*`` entries
+    (:mod:`cinecam.pipeline.sampling`).
     """
     card = dict(info)
     path = weights.with_suffix(".json")
@@ -52,6 +54,9 @@ def read_card(weights: Path, info: dict) -> dict:
             raise InputError(f"{path}: model card is not valid JSON ({first})") from None
         if not isinstance(extra, dict):
             raise InputError(f"{path}: model card must be a JSON object")
+        if "sampling" in extra:  # it supersedes the weights' older sampling entries
+            for key in ("default_guidance", "default_guidance_interval", "default_guidance_start"):
+                card.pop(key, None)
         card.update(extra)
     return card
 

@@ -6,9 +6,9 @@ holds any of the fields below, e.g.::
 
     "sampling": {"guidance": 2.0, "guidance_interval": [0.0, 0.95], "guidance_start": [0.05, 1.0]}
 
-and the fields it leaves out take the package defaults. A card without ``sampling`` (a run
-folder, an older model) is read from its ``default_guidance``, ``default_guidance_interval`` and
-``default_guidance_start`` entries, if any.
+and the fields it leaves out take the package defaults. The ``default_guidance``,
+``default_guidance_interval`` and ``default_guidance_start`` entries of older cards (and of run
+folders' checkpoints) are still read, each over the field it names.
 """
 
 from __future__ import annotations
@@ -176,11 +176,11 @@ class SamplingConfig:
 
     @classmethod
     def from_card(cls, card: dict, where: str = "model card") -> SamplingConfig:
-        """The sampling defaults a model card records (see the module docstring)."""
-        if "sampling" in card:
-            return cls.from_dict(card["sampling"], f"{where}: sampling")
+        """The sampling defaults a model card records (see the module docstring); a card's
+        ``default_guidance*`` entries, where it has them, override its ``sampling`` fields."""
+        base = cls.from_dict(card.get("sampling", {}), f"{where}: sampling")
         legacy = {f: card[k] for k, f in LEGACY_CARD_KEYS.items() if k in card}
-        return cls.from_dict(legacy, where)
+        return cls.from_dict(legacy, where, base)
 
 
 def check_field_names(data: dict, where: str) -> None:
