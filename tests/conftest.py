@@ -58,3 +58,11 @@ def model_card():
             pipe.info.update(saved)
 
     return entries
+
+
+def pytest_collection_modifyitems(items):
+    """Tests that drive a browser (the ``browser_context`` fixture) belong to the slow tier,
+    with the ones that start processes, torchrun or a benchmark (marked where they stand)."""
+    for item in items:
+        if "browser_context" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.slow)

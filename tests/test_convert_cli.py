@@ -137,6 +137,7 @@ def test_write_paper_text_is_exact(tmp_path):
     assert np.array_equal(read_paper_text(tmp_path / "x.txt"), local)
 
 
+@pytest.mark.slow  # starts a process
 def test_process_exit_code(tmp_path):
     bad = tmp_path / "bad.txt"
     bad.write_text("1 2 3\n")

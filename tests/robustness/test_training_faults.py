@@ -50,7 +50,8 @@ def one_stage_recipe(path: Path, steps: int, **train) -> Path:
     return path
 
 
-@pytest.mark.parametrize("cycles", [8, pytest.param(24, marks=pytest.mark.slow)])
+@pytest.mark.slow  # starts `cinecam train` processes and kills them
+@pytest.mark.parametrize("cycles", [8, 24])
 def test_sigkill_and_resume_cycles(tmp_path, robust_dataset, train_env, cycles):
     """`cinecam train --resume` killed with SIGKILL `cycles` times, half of them mid-checkpoint."""
     run, report = tmp_path / "run", tmp_path / "report.json"
