@@ -43,23 +43,11 @@ METRICS = ("r_precision", "fid", "kf_dist", "diversity")
 
 
 def steps_generate_fn(pipe, steps: int, sampler: str = "dpmpp", batch: int = 256):
-    """A :class:`cinecam.eval.protocols.GenerateFn` sampling ``pipe`` with ``steps`` steps."""
+    """A :class:`cinecam.eval.protocols.GenerateFn` sampling ``pipe`` with the model card's
+    sampling config at ``steps`` steps of ``sampler``."""
+    from cinecam.pipeline import as_generate_fn
 
-    def generate(prompts, start_kf, end_kf, seed, guidance):
-        g = torch.Generator().manual_seed(int(seed))
-        w = pipe.default_guidance if guidance is None else float(guidance)
-        out = []
-        for i in range(0, len(prompts), batch):
-            j = min(len(prompts), i + batch)
-            cond = pipe.conditioning(
-                prompts[i:j],
-                None if start_kf is None else start_kf[i:j],
-                None if end_kf is None else end_kf[i:j],
-            )
-            out.append(pipe.sample_local(cond, steps, sampler, w, generator=g).local)
-        return np.concatenate(out)  # (N, T, 5)
-
-    return generate
+    return as_generate_fn(pipe, pipe.sampling.replace(steps=steps, sampler=sampler), batch)
 
 
 def paired_accuracy(pipe, classifier, real, steps_list, sampler, n, seed, batch=256) -> dict:
@@ -248,7 +236,7 @@ def main(argv: list[str] | None = None) -> int:
             "model": note,
             "model_frames": pipe.frames,
             "sampler": args.sampler,
-            "guidance": pipe.default_guidance,
+            "guidance": pipe.sampling.guidance,
             "classifier": dict(getattr(classifier, "info", {})),
             "real": real_note,
             "sizes": {"n": args.n, "replications": args.replications},

@@ -113,9 +113,10 @@ def cinecam_runner(pipe, batch: int, guidance: float, seed: int, device: str):
     from cinecam.model.conditioning import Conditioning
 
     cond = pipe.conditioning([None] * batch, text_tokens=text_tokens(pipe, batch, _gen(seed)))
+    sampling = pipe.sampling.replace(sampler="dpmpp", guidance=float(guidance))
 
     def run_cpu(k: int):
-        return pipe.sample_local(cond, k, "dpmpp", guidance, generator=_gen(seed))
+        return pipe.sample_local(cond, sampling.replace(steps=k), _gen(seed))
 
     if device == "cpu":
         return run_cpu
@@ -213,7 +214,7 @@ def main(argv: list[str] | None = None) -> int:
     for frames in args.frames:
         spec = getattr(args, f"model_{frames}", None) or f"untrained:{frames}"
         pipe, note = load_pipeline(spec, frames, device)
-        guidance = pipe.default_guidance if args.guidance is None else args.guidance
+        guidance = pipe.sampling.guidance if args.guidance is None else args.guidance
         models[str(frames)] = {
             "model": note,
             "parameters": pipe.model.num_parameters(),
@@ -274,7 +275,7 @@ def main(argv: list[str] | None = None) -> int:
         frames = 300 if 300 in args.frames else args.frames[0]
         batch = 64 if 64 in args.batches else args.batches[-1]
         pipe, _ = load_pipeline(getattr(args, f"model_{frames}"), frames, device)
-        g = pipe.default_guidance if args.guidance is None else args.guidance
+        g = pipe.sampling.guidance if args.guidance is None else args.guidance
         run = cinecam_runner(pipe, batch, g, args.seed, device)
         run(1)
         profile = {

@@ -151,10 +151,12 @@ def test_unknown_protocol_is_rejected(tmp_path, capsys):
     [
         ("sizes: {n_fid: 0}\n", "sizes.n_fid must be a positive integer"),
         ("sizes: {n_fidd: 10}\n", "unknown size 'n_fidd'"),
-        ("sampling: {stepz: 3}\n", "unknown sampling key 'stepz'"),
-        ("sampling: {sampler: euler}\n", "sampling.sampler 'euler'"),
-        ("sampling: {guidance_interval: [0.1]}\n", "guidance_interval must be two numbers"),
-        ("sampling: {seam_filter: -2}\n", "seam_filter must be >= 0"),
+        ("sampling: {stepz: 3}\n", "sampling: unknown sampling setting 'stepz' (did you mean"),
+        ("sampling: {sampler: euler}\n", "sampling: sampler 'euler' is unknown"),
+        ("sampling: {guidance_interval: [0.1]}\n", "sampling: guidance interval"),
+        ("sampling: {seam_filter: -2}\n", "sampling: seam filter must be"),
+        ("sampling: {steps: 0}\n", "sampling: steps must be an integer >= 1"),
+        ("sampling: [steps]\n", "sampling: expected a mapping"),
         ("reference_size: 2\n", "reference_size must be 0 or >= 4"),
         ("classifier: {epochs: 0}\n", "classifier.epochs must be >= 1"),
         ("protocol: all\n", "unknown section 'protocol'"),
@@ -175,7 +177,7 @@ def test_settings_set_the_sizes_on_top_of_quick(tmp_path):
     assert s.protocol_sizes(quick=True).n_fid == 7
     assert s.protocol_sizes(quick=True).n_checks == QUICK_SIZES.n_checks
     assert s.protocol_sizes().n_mm_samples == ProtocolSizes().n_mm_samples
-    assert s.sampling.steps == 3 and s.sampling.sampler == "dpmpp"
+    assert dict(s.sampling) == {"steps": 3}  # the fields it sets, over the model card's
     j = load_settings(_settings(tmp_path, '{"sizes": {"n_fid": 9}}', "s.json"))
     assert j.protocol_sizes().n_fid == 9
 
@@ -254,9 +256,12 @@ def test_the_check_protocols_run_on_a_model(tmp_path, tiny_run, tiny_classifier)
 @pytest.mark.parametrize(
     "text, needle",
     [
-        ("sampling: {steps: 5000}\n", "sampling.steps must be in [1, 1000]"),
-        ("sampling: {steps: 0}\n", "sampling.steps must be in [1, 1000]"),
-        ("sampling: {keyframe_projection: -1}\n", "keyframe projection"),
+        (
+            "sampling: {steps: 5000}\n",
+            "settings.yaml: sampling: steps must be an integer in [1, 1000]",
+        ),
+        ("sampling: {keyframe_projection: 60}\n", "settings.yaml: sampling: keyframe projection"),
+        ("sampling: {keyframe_projection: -1}\n", "settings.yaml: sampling: keyframe projection"),
     ],
 )
 def test_a_model_run_refuses_bad_sampling_settings(tmp_path, tiny_run, capsys, text, needle):

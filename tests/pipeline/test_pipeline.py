@@ -53,7 +53,7 @@ def test_guidance_interval_default_comes_from_the_model_card(pipe, model_card):
     prompt = "The camera pushes in. Low angle."
     kw = dict(steps=4, guidance=2.5)
     g = lambda: torch.Generator().manual_seed(5)  # noqa: E731
-    assert pipe.default_guidance_interval == (0.0, 1.0)  # a run folder records none: plain CFG
+    assert pipe.sampling.guidance_interval == (0.0, 1.0)  # a run folder records none: plain CFG
     plain = pipe(prompt, generator=g(), **kw)[0]
     assert plain.extra["guidance_interval"] == [0.0, 1.0]
     full = pipe.sampling.replace(guidance_interval=(0, 1))
@@ -81,7 +81,7 @@ def test_guidance_start_default_comes_from_the_model_card(pipe, model_card):
     prompt = "The camera pushes in. Low angle."
     kw = dict(steps=4, guidance=2.5)
     g = lambda: torch.Generator().manual_seed(5)  # noqa: E731
-    assert pipe.default_guidance_start == (0.0, 1.0)  # a run folder records none: no ramp
+    assert pipe.sampling.guidance_start == (0.0, 1.0)  # a run folder records none: no ramp
     plain = pipe(prompt, generator=g(), **kw)[0]
     assert plain.extra["guidance_start"] == [0.0, 1.0]
     off = pipe.sampling.replace(guidance_start=(0, 1))

@@ -284,28 +284,23 @@ def test_train_refuses_an_oversample_rule_that_matches_nothing(scratch, tiny_dat
     assert not (scratch / "r").exists()
 
 
-@pytest.mark.parametrize("window", ["-1", "100000"])
-def test_evaluate_refuses_a_bad_projection_window(scratch, tiny_run, capsys, window):
-    argv = ["evaluate", "--checkpoint", str(tiny_run), "--quick", "--reference-size", "8"]
-    argv += ["--protocol", "near_style_keyframes", "--replications", "1", "--out", "r.md"]
-    assert "keyframe projection" in assert_refused(
-        [*argv, "--keyframe-projection", window], scratch, capsys
-    )
-
-
-@pytest.mark.parametrize("steps", ["0", "-3", "5000"])
-def test_evaluate_refuses_bad_steps(scratch, tiny_run, capsys, steps):
-    argv = ["evaluate", "--checkpoint", str(tiny_run), "--quick", "--reference-size", "8"]
-    argv += ["--protocol", "script_to_camera", "--replications", "1", "--out", "r.md"]
-    assert "--steps must be in [1, 1000]" in assert_refused(
-        [*argv, "--steps", steps], scratch, capsys
-    )
-
-
-def test_evaluate_refuses_a_bad_seam_filter(scratch, tiny_run, capsys):
-    argv = ["evaluate", "--checkpoint", str(tiny_run), "--quick", "--reference-size", "8"]
-    argv += ["--protocol", "script_to_camera", "--replications", "1", "--out", "r.md"]
-    assert "seam filter" in assert_refused([*argv, "--seam-filter", "-2"], scratch, capsys)
+@pytest.mark.parametrize(
+    "sampling, expect",
+    [
+        ("{keyframe_projection: -1}", "eval.yaml: sampling: keyframe projection"),
+        ("{keyframe_projection: 100000}", "eval.yaml: sampling: keyframe projection"),
+        ("{steps: 0}", "eval.yaml: sampling: steps must be an integer"),
+        ("{steps: -3}", "eval.yaml: sampling: steps must be an integer"),
+        ("{steps: 5000}", "eval.yaml: sampling: steps must be an integer in [1, 1000]"),
+        ("{seam_filter: -2}", "eval.yaml: sampling: seam filter"),
+        ("{seam_filter: .nan}", "eval.yaml: sampling: seam filter"),
+    ],
+)
+def test_evaluate_refuses_bad_sampling_settings(scratch, tiny_run, capsys, sampling, expect):
+    (scratch / "eval.yaml").write_text(f"reference_size: 8\nsampling: {sampling}\n")
+    argv = ["evaluate", "near_style_keyframes", "--model", str(tiny_run), "--quick"]
+    argv += ["--replications", "1", "--settings", "eval.yaml", "--out", "r.md"]
+    assert expect in assert_refused(argv, scratch, capsys)
 
 
 # ----- generated flag combinations -----------------------------------------------------------

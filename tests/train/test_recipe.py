@@ -178,13 +178,8 @@ def test_shipped_recipe_expands_to_the_stages_the_model_shipped_with(name):
     meta = read_metadata(ASSETS / f"{name}.safetensors")
     assert recipe.final.config == RunConfig.from_dict(meta["config"])
     assert meta["info"] == card  # the card in the weights' header is the .json card
-    sampling = {
-        "guidance": card["default_guidance"],
-        "guidance_interval": card["default_guidance_interval"],
-    }
-    if "default_guidance_start" in card:
-        sampling["guidance_start"] = card["default_guidance_start"]
-    assert recipe.sampling == sampling
+    assert recipe.sampling == card["sampling"]  # the card's sampling defaults are the recipe's
+    assert not any(key.startswith("default_guidance") for key in card)  # nothing overrides them
     assert card["recipe_sha256"] == recipe.sha256  # the card names this very file
 
 

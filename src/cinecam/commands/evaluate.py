@@ -185,7 +185,8 @@ def _run_protocols(args, settings, names: list[str]) -> int:
 
     outs = _report_paths(args)
     sizes = settings.protocol_sizes(args.quick)
-    generate_fn = pipeline_generate_fn(args.model, settings.sampling, args.device)
+    where = f"{args.settings}: sampling" if args.settings else "sampling"
+    generate_fn = pipeline_generate_fn(args.model, settings.sampling, args.device, where=where)
     classifier = load_classifier(args.classifier)
     real = _reference(args, settings, generate_fn.frames, args.seed + 7919)
     if real is None:
@@ -206,7 +207,7 @@ def _run_protocols(args, settings, names: list[str]) -> int:
                 method=generate_fn.name,
             )
         )
-        results[-1]["sampling"] = dict(generate_fn.settings)
+        results[-1]["sampling"] = generate_fn.sampling.to_dict()
         print(f"{name}: done", flush=True)
     for out in outs:
         write_report(results, out)

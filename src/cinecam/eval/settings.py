@@ -1,4 +1,4 @@
-"""Evaluation settings files: sample sizes, sampling overrides, reference and classifier training.
+"""Evaluation settings files: sample sizes, sampling changes, reference and classifier training.
 
 A settings file (``cinecam evaluate --settings FILE``, YAML or JSON) holds the research knobs
 of an evaluation; every section and key is optional::
@@ -6,12 +6,13 @@ of an evaluation; every section and key is optional::
     sizes:             # fields of cinecam.eval.protocols.ProtocolSizes, on top of the paper's
       n_fid: 2000      # sizes (or of the --quick sizes)
       n_pairs_same_kf: 400
-    sampling:          # cinecam.eval.generator.SamplingSettings (default: the model card's)
+    sampling:          # fields of cinecam.pipeline.SamplingConfig, over the model card's
       steps: 20
+      sampler: dpmpp                 # or ddim, ddpm
       guidance: 2.0
       keyframe_mode: condition       # or inpaint
-      snap_keyframes: true           # false: the network's own keyframes
-      keyframe_projection: 12        # frames; 0 = off
+      snap_keyframes: true           # false: the network's own keyframes (and no projection
+      keyframe_projection: 12        #   unless one is given); frames, 0 = off
       seam_filter: 0                 # model frames; 0 = off
       guidance_interval: [0.1, 0.9]
       guidance_start: [0.05, 1.0]
@@ -23,7 +24,10 @@ of an evaluation; every section and key is optional::
       batch_size: 128
       lr: 3.0e-4
 
-Unknown sections or keys, and values of the wrong type, are one-line errors naming the file.
+Unknown sections or keys, and values of the wrong type, are one-line errors naming the file;
+the ``sampling`` section is read by :meth:`cinecam.pipeline.SamplingConfig.from_dict`, with the
+keys and checks of ``cinecam generate --sampling-config`` (the limits that depend on the model,
+such as the steps of its schedule, are checked when the model is loaded).
 """
 
 from __future__ import annotations
@@ -35,8 +39,8 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 
 from cinecam.errors import InputError
-from cinecam.eval.generator import SamplingSettings
 from cinecam.eval.protocols import QUICK_SIZES, ProtocolSizes
+from cinecam.pipeline.sampling import SamplingConfig
 
 
 @dataclass(frozen=True)
@@ -69,10 +73,15 @@ class ClassifierTraining:
 
 @dataclass(frozen=True)
 class EvalSettings:
-    """The research knobs of one evaluation (see the module doc for the file format)."""
+    """The research knobs of one evaluation (see the module doc for the file format).
+
+    ``sampling`` holds the SamplingConfig fields the file sets (checked values; pairs as
+    tuples), laid over the model card's config by
+    :func:`cinecam.eval.generator.pipeline_generate_fn`.
+    """
 
     sizes: Mapping[str, int] = field(default_factory=lambda: MappingProxyType({}))
-    sampling: SamplingSettings = field(default_factory=SamplingSettings)
+    sampling: Mapping[str, object] = field(default_factory=lambda: MappingProxyType({}))
     reference_size: int = 2000
     classifier: ClassifierTraining = field(default_factory=ClassifierTraining)
 
@@ -116,12 +125,13 @@ def _number(path, where: str, value, kind):
     return float(value)
 
 
-def _pair(path, where: str, value):
+def _sampling(path, value) -> dict:
+    """The ``sampling`` section: the SamplingConfig fields it sets, checked by
+    :meth:`SamplingConfig.from_dict` (one-line errors starting ``PATH: sampling:``)."""
     if value is None:
-        return None
-    if not isinstance(value, list | tuple) or len(value) != 2:
-        raise InputError(f"{path}: {where} must be two numbers, got {value!r}")
-    return tuple(_number(path, where, v, float) for v in value)
+        return {}
+    config = SamplingConfig.from_dict(value, f"{path}: sampling")
+    return {key: getattr(config, key) for key in value}
 
 
 def settings_from_dict(doc, path: str | os.PathLike = "settings") -> EvalSettings:
@@ -147,21 +157,7 @@ def settings_from_dict(doc, path: str | os.PathLike = "settings") -> EvalSetting
         if n is None or n < 1:
             raise InputError(f"{path}: sizes.{key} must be a positive integer, got {v!r}")
         checked[key] = n
-    sampling = _section(path, "sampling", doc.get("sampling"), SamplingSettings)
-    for key in ("steps", "keyframe_projection"):
-        if key in sampling:
-            sampling[key] = _number(path, f"sampling.{key}", sampling[key], int)
-    for key in ("guidance", "seam_filter"):
-        if key in sampling:
-            sampling[key] = _number(path, f"sampling.{key}", sampling[key], float)
-    for key in ("guidance_interval", "guidance_start"):
-        if key in sampling:
-            sampling[key] = _pair(path, f"sampling.{key}", sampling[key])
-    for key in ("sampler", "keyframe_mode"):
-        if key in sampling and not isinstance(sampling[key], str):
-            raise InputError(f"{path}: sampling.{key} must be text, got {sampling[key]!r}")
-    if "snap_keyframes" in sampling and not isinstance(sampling["snap_keyframes"], bool):
-        raise InputError(f"{path}: sampling.snap_keyframes must be true or false")
+    sampling = _sampling(path, doc.get("sampling"))
     classifier = _section(path, "classifier", doc.get("classifier"), ClassifierTraining)
     for f in dataclasses.fields(ClassifierTraining):
         if f.name in classifier:
@@ -171,7 +167,7 @@ def settings_from_dict(doc, path: str | os.PathLike = "settings") -> EvalSetting
     try:
         return EvalSettings(
             sizes=MappingProxyType(checked),
-            sampling=SamplingSettings(**sampling),
+            sampling=MappingProxyType(sampling),
             reference_size=2000 if reference is None else reference,
             classifier=ClassifierTraining(**classifier),
         )

@@ -173,26 +173,6 @@ class CameraPipeline:
             cfg.frames, cfg.patch, self.schedule.num_train_steps
         )
 
-    @property
-    def default_guidance(self) -> float:
-        """``sampling.guidance``: the guidance scale of the model card (else 2)."""
-        return self.sampling.guidance
-
-    @property
-    def default_guidance_interval(self) -> tuple[float, float]:
-        """``sampling.guidance_interval`` of the model card (else (0, 1))."""
-        return self.sampling.guidance_interval
-
-    @property
-    def default_guidance_start(self) -> tuple[float, float]:
-        """``sampling.guidance_start`` of the model card (else (0, 1): off)."""
-        return self.sampling.guidance_start
-
-    def seam_filter_frames(self, seam_filter: float | None = None) -> float:
-        """The seam filter's time scale in model frames: as given (checked), else the
-        model's default (:func:`cinecam.model.seams.default_seam_filter`)."""
-        return self.resolve_sampling(SamplingConfig(seam_filter=seam_filter)).seam_filter
-
     # -- the call ----------------------------------------------------------------------------
     def __call__(
         self,

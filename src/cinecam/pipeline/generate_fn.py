@@ -8,23 +8,23 @@ import torch
 from cinecam.pipeline.sampling import SamplingConfig
 
 
-def as_generate_fn(pipe, sampling: SamplingConfig | None = None, batch_size: int = 512, **fields):
+def as_generate_fn(pipe, sampling: SamplingConfig | None = None, batch_size: int = 512):
     """Wrap a pipeline in the evaluator's ``GenerateFn`` signature.
 
     ``fn(prompts (N lists of sentences), start_kf (N, 5) | None, end_kf (N, 5) | None, seed,
     guidance) -> (N, T, 5)`` local trajectories at the model's length, float32. Sampling follows
-    ``sampling`` (default: the model card's, read when ``fn`` is called) with ``fields``
-    (:class:`SamplingConfig` fields; None values are ignored) and the ``guidance`` the evaluator
-    passes (None: the config's). One ``torch.Generator().manual_seed(seed)`` draws the noise of
-    every batch of ``batch_size`` prompts, in order.
+    ``sampling`` (default: the model card's, read when ``fn`` is called) with the ``guidance``
+    the evaluator passes (None: the config's). One ``torch.Generator().manual_seed(seed)`` draws
+    the noise of every batch of ``batch_size`` prompts, in order.
     """
-    changes = {k: v for k, v in fields.items() if v is not None}
-    SamplingConfig().replace(**changes)  # a bad name or value fails here, not mid-evaluation
+    if sampling is not None:  # a bad config or one out of the model's range fails here
+        pipe.resolve_sampling(sampling)
 
     def generate(prompts, start_kf, end_kf, seed, guidance):
         g = torch.Generator().manual_seed(int(seed))
-        cfg = (sampling or pipe.sampling).replace(**changes)
-        cfg = pipe.resolve_sampling(cfg, guidance=None if guidance is None else float(guidance))
+        cfg = pipe.resolve_sampling(
+            sampling, guidance=None if guidance is None else float(guidance)
+        )
         out = []
         for i in range(0, len(prompts), batch_size):
             sl = slice(i, i + batch_size)

@@ -76,7 +76,7 @@ for c in CASES:
         c["model"], CameraPipeline.from_pretrained(c["model"])
     )
     kw = dict(c["kw"])
-    kw.setdefault("guidance", pipe.default_guidance)
+    kw.setdefault("guidance", pipe.sampling.guidance)
     shots = pipe(c["prompt"], generator=torch.Generator().manual_seed(c["seed"]), **kw)
     out[c["name"]] = np.stack([s.local for s in shots]).astype(np.float64)
     meta.append({k: c[k] for k in ("name", "model", "prompt", "seed")} | {"kw": kw})
