@@ -238,6 +238,28 @@ def test_a_model_report_records_its_sampling_settings(tmp_path, tiny_run, tiny_c
         assert f"steps={sampling['steps']}" in md.read_text()
 
 
+def test_the_generator_lays_the_overrides_over_the_model_card(tiny_run):
+    from cinecam.eval.generator import pipeline_generate_fn
+    from cinecam.pipeline import CameraPipeline, SamplingConfig
+
+    pipe = CameraPipeline.from_pretrained(tiny_run)
+    card = pipeline_generate_fn(str(tiny_run))
+    assert card.sampling == pipe.resolve_sampling()  # the card's, windows set for the model
+    assert card.sampling.keyframe_projection > 0 and card.sampling.seam_filter > 0
+    assert card.name == "cinecam (condition)"
+    raw = pipeline_generate_fn(str(tiny_run), {"snap_keyframes": False, "steps": 3})
+    assert raw.sampling == card.sampling.replace(
+        snap_keyframes=False, keyframe_projection=0, steps=3
+    )
+    assert raw.name == "cinecam (condition), raw keyframes"
+    kept = pipeline_generate_fn(str(tiny_run), {"snap_keyframes": False, "keyframe_projection": 4})
+    assert kept.sampling.keyframe_projection == 4
+    assert kept.name == "cinecam (condition), raw keyframes, projected over 4 frames"
+    off = pipeline_generate_fn(str(tiny_run), {"keyframe_mode": "inpaint", "seam_filter": 0})
+    assert off.sampling.seam_filter == 0 and off.name == "cinecam (inpaint), no seam filter"
+    assert isinstance(off.sampling, SamplingConfig)
+
+
 def test_the_check_protocols_run_on_a_model(tmp_path, tiny_run, tiny_classifier):
     settings = _settings(
         tmp_path,
