@@ -239,6 +239,7 @@ def run_cli(*args, env=None):
     )
 
 
+@pytest.mark.slow  # starts cinecam processes
 def test_cli_generate_and_errors(tiny_run, tmp_path, monkeypatch):
     import os
 
@@ -320,6 +321,7 @@ def test_cli_generate_and_errors(tiny_run, tmp_path, monkeypatch):
     assert frames.returncode == 2 and "more than the model supports" in frames.stderr
 
 
+@pytest.mark.slow  # starts cinecam processes
 def test_cli_keyframes_file_blend_and_sequence(tiny_run, tmp_path):
     import os
 

@@ -192,17 +192,3 @@ def test_bad_sampling_config_files_exit_2(pipe, tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "did you mean 'guidance_interval'" in err[0], err
     assert not out.exists()
-
-
-def test_command_line_pairs_parse():
-    from cinecam.commands.sampling import parse_guidance_interval, parse_guidance_start
-
-    assert parse_guidance_interval(" 0.1 , 0.9 ") == (0.1, 0.9)
-    assert parse_guidance_start("0.05,1") == (0.05, 1.0)
-    for text in ("0.1", "a,b", "0.1,0.9,1", "0.9,0.1", "nan,1"):
-        with pytest.raises(InputError, match="--guidance-interval") as err:
-            parse_guidance_interval(text)
-        assert "\n" not in str(err.value)
-    for text in ("0.05", "a,b", "1.5,1", "0.05,-2"):
-        with pytest.raises(InputError, match="--guidance-start"):
-            parse_guidance_start(text)

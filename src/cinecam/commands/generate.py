@@ -7,8 +7,7 @@ import difflib
 import math
 from pathlib import Path
 
-from cinecam.commands.sampling import (  # noqa: F401 (add_guidance_schedule_args: evaluate)
-    add_guidance_schedule_args,
+from cinecam.commands.sampling import (
     add_sampling_args,
     check_sampling_file,
     sampling_from_args,
