@@ -5,7 +5,7 @@
 For each shipped model the card (``src/cinecam/assets/models/NAME.json``) and the card in its
 weights' header get, per protocol, the generated row's means (R-Prec %, FID, Diversity,
 MultiModality, jerk 1/s^3, KF dist) and the report they come from: the keyframe protocols from
-``benchmarks/results/eval/NAME-keyframes-eased.json`` (2 replications), script-to-camera from
+``benchmarks/results/eval/NAME-keyframes.json`` (2 replications), script-to-camera from
 ``NAME-script.json``. The tensors are rewritten unchanged (checked).
 """
 
@@ -29,7 +29,7 @@ def card_metrics(name: str) -> dict:
     """Protocol -> {report, replications, metric means} for shipped model ``name``; the first
     report that holds a protocol gives it."""
     metrics: dict = {}
-    for report in (f"{REPORTS}/{name}-keyframes-eased.json", f"{REPORTS}/{name}-script.json"):
+    for report in (f"{REPORTS}/{name}-keyframes.json", f"{REPORTS}/{name}-script.json"):
         for result in json.loads((ROOT / report).read_text())["results"]:
             if result["protocol"] in metrics:
                 continue

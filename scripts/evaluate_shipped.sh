@@ -3,7 +3,6 @@
 # .json); nothing else should share the CPU. The held-out set (seed 12345, never used in
 # training) is made first: data/eval60 for cinecam-60, data/eval300 for cinecam-300.
 #   bash scripts/evaluate_shipped.sh [MODEL] [THREADS]      # default: cinecam-60, 2 threads
-#   FULL=1 bash scripts/evaluate_shipped.sh cinecam-60     # also the keyframes at 12,000
 # Sample sizes are the settings files in benchmarks/eval_settings/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -24,25 +23,17 @@ mkdir -p benchmarks/results/eval
 E="cinecam evaluate --model $M --data $D --threads $T"
 set -x
 if [ "$M" = cinecam-60 ]; then
-  # script-to-camera at the paper's 12,000 samples
+  # script-to-camera at the paper's 12,000 samples; the paper's inpainting baseline
   $E script_to_camera --replications 1 --out "$O-script.json" --out "$O-script.md"
-  $E near_style_keyframes far_to_style_keyframes same_keyframes_other_text guidance_sweep prompt_detail \
-    --settings $S/keyframes-2000.yaml --replications 2 --out "$O-keyframes.json" --out "$O-keyframes.md"
-  $E near_style_keyframes far_to_style_keyframes --settings $S/raw-keyframes.yaml --replications 1 \
-    --out "$O-raw-keyframes.json" --out "$O-raw-keyframes.md"
   $E near_style_keyframes far_to_style_keyframes --settings $S/inpaint.yaml --replications 1 \
     --out "$O-inpaint.json" --out "$O-inpaint.md"
-  if [ "${FULL:-}" = 1 ]; then
-    $E near_style_keyframes far_to_style_keyframes same_keyframes_other_text \
-      --settings $S/keyframes-12000.yaml --replications 2 \
-      --out "$O-keyframes-12000.json" --out "$O-keyframes-12000.md"
-  fi
 else
   $E script_to_camera near_style_keyframes --settings $S/script-300.yaml --replications 1 \
     --out "$O-script.json" --out "$O-script.md"
-  $E near_style_keyframes far_to_style_keyframes same_keyframes_other_text prompt_detail \
-    --settings $S/keyframes-2000.yaml --replications 2 --out "$O-keyframes.json" --out "$O-keyframes.md"
 fi
+# the keyframe protocols: 2,000 samples x 2 replications, 400 keyframe pairs
+$E near_style_keyframes far_to_style_keyframes same_keyframes_other_text \
+  --settings $S/keyframes-2000.yaml --replications 2 --out "$O-keyframes.json" --out "$O-keyframes.md"
 # the motion and prompt checks
 $E keyframe_jerk seams velocity prompts --settings $S/checks.yaml --replications 1 \
   --out "$O-checks.json" --out "$O-checks.md"

@@ -11,6 +11,7 @@ import torch
 from safetensors.torch import load_file
 
 from cinecam.cli import main as cli_main
+from cinecam.data.trajectory import load_trajectories
 from cinecam.errors import InputError
 from cinecam.model.checkpoint import load_checkpoint, read_metadata
 from cinecam.model.config import RunConfig
@@ -92,6 +93,12 @@ def test_tiny_recipe_runs_end_to_end_and_resumes_to_the_same_weights(
     for k in wa:
         mean = (0.25 * wa[k].double() + 0.75 * b.ema[k].double()).to(wa[k].dtype)
         torch.testing.assert_close(soup[k], mean)
+    # the run folder is a model: `generate --model DIR` samples the recipe's last weights
+    shot = tmp_path / "shot.json"
+    assert (
+        cli_main(["generate", "The camera pushes in.", "--model", str(full), "-o", str(shot)]) == 0
+    )
+    assert load_trajectories(shot)[0].local.shape == (300, 5)
     # stopped in the middle of branch-b, then resumed from the command line
     part = tmp_path / "part"
     from cinecam.train.recipe import load_recipe

@@ -19,7 +19,11 @@ DEFAULT_MODEL = "cinecam-60"
 
 
 def resolve_model_path(name_or_path: str | Path | None) -> Path:
-    """A shipped model name, a run folder (its checkpoint) or a checkpoint file -> a file path."""
+    """A shipped model name, a run folder or a checkpoint file -> a file path.
+
+    A run folder is a training run's (its ``checkpoint.safetensors``) or a recipe's (the model
+    it ends with, ``NAME.safetensors`` for the ``name`` of its ``recipe.yaml``).
+    """
     if name_or_path is None or str(name_or_path) in ("", "default"):
         name_or_path = DEFAULT_MODEL
     if str(name_or_path) in SHIPPED_MODELS:
@@ -29,13 +33,31 @@ def resolve_model_path(name_or_path: str | Path | None) -> Path:
         return path
     path = Path(name_or_path)
     if path.is_dir():
-        path = path / "checkpoint.safetensors"
+        path = _run_folder_model(path)
     if not path.is_file():
         known = ", ".join(SHIPPED_MODELS)
         raise InputError(
             f"model {name_or_path}: no such shipped model ({known}), run folder or file"
         )
     return path
+
+
+def _run_folder_model(folder: Path) -> Path:
+    if (folder / "checkpoint.safetensors").is_file() or not (folder / "recipe.yaml").is_file():
+        return folder / "checkpoint.safetensors"
+    import yaml
+
+    try:
+        name = yaml.safe_load((folder / "recipe.yaml").read_text(encoding="utf-8"))["name"]
+    except (OSError, yaml.YAMLError, TypeError, KeyError):
+        raise InputError(f"{folder / 'recipe.yaml'}: not a readable recipe") from None
+    model = folder / f"{name}.safetensors"
+    if not model.is_file():
+        raise InputError(
+            f"{folder}: the recipe's model {model.name} is not written yet (run "
+            f"`cinecam train --recipe {folder / 'recipe.yaml'} --out {folder} --resume`)"
+        )
+    return model
 
 
 def read_card(weights: Path, info: dict) -> dict:
