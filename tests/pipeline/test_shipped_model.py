@@ -110,10 +110,10 @@ def test_quick_start_prompt_starts_on_a_long_shot(pipe):
 
 
 def test_quick_start_prompt_ends_on_a_close_up(pipe):
-    """Stage 6 (``--end-weight 24 --start-weight 8``) weighs each shot's held end alike however
-    long it holds; stage 5 ended this prompt past the close-up, on an extreme close-up, in most
-    samples (13 of these 32 in the band; stages 6 and 6a: 26, stage 7: 23, counted by hand;
-    ``benchmarks/bench_end_pose.py`` has the counts at the defaults)."""
+    """The README's prompt ends on a close-up (distance in the close-up band of
+    ``SCALES``, character heights) in at least 20 of 32 samples at 8 steps; the shipped
+    ``cinecam-60`` gives 23, the other 9 nearer (an extreme close-up). The end weight
+    (docs/MODEL.md, "Training losses and weights") is what keeps a model from ending past it."""
     from cinecam.data.synthetic.properties import SCALES
 
     prompt = (
@@ -198,8 +198,10 @@ def test_velocity_words_set_the_motion_length_and_the_padding_holds(pipe):
 
 
 def test_cinecam_300_orbits_the_way_the_words_say():
-    """Stage 5 of cinecam-300 took an orbit's direction from the starting noise (the same seed
-    turned the same way whatever the text); stages 6 to 8 (high-noise timesteps) read the words."""
+    """The same seeds turn an orbit the way its direction sentence names, not the way the starting
+    noise leans: at least 9 of 16 each way and 22 of the 32 together (the shipped ``cinecam-300``:
+    12 and 14). A model trained without high-noise timesteps reads the turn off the noise
+    (docs/MODEL.md, "Training losses and weights", high-noise share)."""
     from cinecam.eval.attributes import turn_direction
 
     long = CameraPipeline.from_pretrained("cinecam-300")
@@ -213,8 +215,6 @@ def test_cinecam_300_orbits_the_way_the_words_say():
         )
         local = np.stack([t.local for t in trajs])
         got[way] = list(turn_direction(local, ["orbit"] * 16))
-    # stage 8 (shipped): 13 and 14 of 16; stage 7: 14 and 11; stage 6: 15 and 14; stage 5 (which
-    # went the way the noise said; runs/cinecam-300-stage5.safetensors): 4 and 12
     right = got["clockwise"].count("clockwise"), got["counter-clockwise"].count("counter_clockwise")
     assert min(right) >= 9 and sum(right) >= 22, got
 
@@ -247,11 +247,11 @@ def _peak_accel_over_speed(local: np.ndarray) -> float:
 def test_cinecam_300_static_prompt_between_two_keyframes_moves_without_a_jump(
     still_prompt_between_keyframes,
 ):
-    """The network marks the hold from frame 0, and the seam filter, told the move ended there,
-    left the jump at its first patch seam (frame 10) in the output: a peak acceleration 22 to
-    28 times the mean speed in 4 of these 8 samples. The hold is dropped when the end keyframe
+    """Where the network marks the hold from frame 0, the hold is dropped when the end keyframe
     leaves no room to fade onto it, or when the hold starts far short of it (``held_from``), so
-    the whole move is filtered (0.3 to 5.6)."""
+    the seam filter covers the whole move and no patch seam (frames 9|10, ...) is left as a jump:
+    every sample's peak acceleration is under 12 times its mean speed (both per frame;
+    the shipped ``cinecam-300``: 0.21 to 1.67), and both keyframes are met."""
     for t in still_prompt_between_keyframes:
         assert _peak_accel_over_speed(t.local) < 12
         np.testing.assert_allclose(t.local[[0, -1]], [STILL_START, STILL_END], atol=1e-6)
@@ -260,11 +260,11 @@ def test_cinecam_300_static_prompt_between_two_keyframes_moves_without_a_jump(
 def test_cinecam_300_still_shot_between_two_keyframes_eases_out_holds_and_eases_in(
     still_prompt_between_keyframes,
 ):
-    """Where the network holds from (nearly) frame 0, its frames are padding and it left the
-    start keyframe within a few frames. Such a shot is now held at its mid-shot pose over the
+    """A shot the network holds from (nearly) frame 0 is held at its mid-shot pose over the
     middle three fifths and eased out of and into the keyframes with the projection's cosine
-    step (``still_onto_keyframes``): 4 of these 8 samples, each with a peak acceleration a
-    quarter of its mean speed or less (0.21 to 0.24)."""
+    step (``still_onto_keyframes``): at least 3 of these 8 samples, each with a peak
+    acceleration under half its mean speed (the shipped ``cinecam-300``: 4 samples, 0.21 to
+    0.24)."""
     trajs = still_prompt_between_keyframes
     t = trajs[0].n_frames
     still = [tr for tr in trajs if np.ptp(tr.local[t // 5 : t - t // 5], axis=0).max() == 0]
@@ -275,10 +275,12 @@ def test_cinecam_300_still_shot_between_two_keyframes_eases_out_holds_and_eases_
 
 
 def test_cinecam_300_push_in_starts_on_the_named_framing():
-    """Stage 7 of cinecam-300 started push-ins too far away: a prompt names the start framing in
-    one frame and the end framing in the whole held padding. Stages 8 and 9 weigh the first
-    frames more in their loss (``--start-weight 8``, then 16; stage 10 keeps 16). Sampled as
-    users get it: the default 20 steps, 32 samples per prompt."""
+    """A push-in starts on the framing its prompt names: the first frame's distance (character
+    heights) is in the long-shot band (1.2-2) in at least 22 of 32 samples, and in the medium
+    band (0.6-1.2) in at least 26 of 32. Sampled as users get it: the default 20 steps. A prompt
+    names the start framing in one frame and the end framing in the whole held padding; the
+    start weight is what keeps the start from drifting far (docs/MODEL.md, "Training losses and
+    weights")."""
     long = CameraPipeline.from_pretrained("cinecam-300")
 
     def starts(prompt: str) -> np.ndarray:
@@ -287,18 +289,8 @@ def test_cinecam_300_push_in_starts_on_the_named_framing():
 
     far = starts("The camera pushes in from a long shot to a close-up.")
     mid = starts("The camera pushes in. The camera moves from a medium shot to a close-up.")
-    # stage 26 (shipped, stage 24 trained 5,000 steps more with the end weight): 27 of 32 on a
-    # long shot (1.2-2 h), 5 farther (median 1.78), and 32 on a medium one (0.6-1.2 h); stage 24
-    # (stage 23 trained 6,000 steps more): 28, 4 farther (median 1.74), and 31; stage 23 (stages 19 and 21
-    # averaged): 30, 2 farther (median 1.63), and 31; stage 21: 26 (6 farther) and 32; stage
-    # 19: 30 (2 farther, median 1.62) and 31; stage 18: 25 (7 farther) and 30; stage 14: 20 (12 farther) and
-    # 31; stage 13: 29 (3 farther) and 32; stage 10: 25 and 30; stage 9
-    # (runs/cinecam-300-stage9.safetensors): 24 and 30; stage 8
-    # (runs/cinecam-300-stage8.safetensors): 24 and 28; stage 7
-    # (runs/cinecam-300-stage7.safetensors): 16 and 24, a median first distance of 1.99.
-    # (stages 13 to 23: benchmarks/bench_push_in_start.py, benchmarks/results/push_in_start.json;
-    # stages 23 and 24: push_in_start-stage24.json; stages 24 and 26: push_in_start-stage26.json)
-    # Stage 14 read "a long shot" farther than stage 13, and this bound was 19 while it was
-    # shipped; stage 18 drew the long band's own phrases more often (docs/HISTORY.md, stages 18 and 19)
+    # the shipped cinecam-300: 27 of 32 on a long shot, the other 5 farther (median 1.78), and 32
+    # on a medium one (other checkpoints: experiments/results/push_in_start*.json; experiments/,
+    # at 179469c)
     assert np.sum((far >= 1.2) & (far <= 2.0)) >= 22, far
     assert np.sum((mid >= 0.6) & (mid <= 1.2)) >= 26, mid

@@ -10,19 +10,18 @@ batch. The conditioning is opaque here: the caller says how to stack two of them
 Guidance interval (Kynkaanniemi et al., "Applying guidance in a limited interval improves sample
 and distribution quality in diffusion models", NeurIPS 2024): w > 1 is applied only at the noise
 levels t / T inside ``interval``; elsewhere the conditional prediction is used alone (one network
-pass, as at w = 1). On cinecam the first step matters most: at t = 999 the x0 estimate is the
+pass, as at w = 1). ``interval`` = (lo, hi) with 0 <= lo < hi <= 1; :data:`FULL_INTERVAL`
+(0, 1) is plain guidance. The first step matters most: at t = T-1 the x0 estimate is the
 condition's mean, and extrapolating it past the data sets framings (distance, angle, screen
-position) that the later steps never pull back; ``benchmarks/bench_guidance_interval.py``
-measures it.
+position) that the later steps never pull back (docs/MODEL.md, "Guidance scale and interval").
 
 Guidance at the start (``start`` = (fraction, w0)): the scale also varies over the frames. The
 first ``round(fraction * T)`` frames ramp linearly from ``w0`` at frame 0 to ``w``; the rest get
 ``w``. Guidance extrapolates away from the unconditional prediction, whose framing is the data's
 average, and at the first frames that can carry the start framing past the one the words name
-(a pull-out that starts too near, a pan off its start view; docs/MODEL.md, "Guidance at the
-start"). ``w0 = 1`` there keeps the conditional start and the guided move. A fraction of 0 (the
-default, :data:`NO_START` = (0, 1)) is off; ``benchmarks/bench_guidance_interval.py``
-(settings ``W@LO,HI+FRACTION,W0``) measures it.
+(a push-in that starts too far away; docs/MODEL.md, "Guidance start ramp"). ``w0 = 1`` there
+keeps the conditional start and the guided move. A fraction of 0 (the default, :data:`NO_START`
+= (0, 1)) is off. The ramp applies only at the noise levels inside ``interval``.
 """
 
 from __future__ import annotations

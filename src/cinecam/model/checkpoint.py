@@ -202,10 +202,9 @@ def export_for_inference(src: str | Path, dst: str | Path, info: dict | None = N
 def average_checkpoints(paths, weights=None) -> Checkpoint:
     """The weight average of checkpoints of one model (a "model soup", Wortsman et al., ICML 2022).
 
-    Stages fine-tuned from one run usually lie in one basin of the loss, where the average of
-    their generation weights (the EMA weights where a file has them) can keep what each stage
-    learned, without training;
-    ``docs/MODEL.md`` ("Averaging stages") has the measurement on ``cinecam-300``.
+    Checkpoints fine-tuned from one run usually lie in one basin of the loss, where the average
+    of their generation weights (the EMA weights where a file has them) can keep what each
+    learned, without training (docs/MODEL.md, "Recipes and averaging", has the measurement).
 
     Args:
         paths: two or more checkpoint files (run checkpoints or shipped models) of the same
@@ -248,7 +247,7 @@ def average_checkpoints(paths, weights=None) -> Checkpoint:
                 f"{path}: text encoder {ckpt.text_encoder_id!r}, not {first.text_encoder_id!r}"
             )
         # the same data embedded on another CPU differs in float32 rounding (up to 4e-8 between
-        # the Intel Xeon and the AMD EPYC for cinecam-300's stages); other data by far more
+        # an Intel Xeon and an AMD EPYC); other data by far more
         same_stats = torch.allclose(
             ckpt.text_mean, first.text_mean, rtol=1e-5, atol=1e-6
         ) and torch.allclose(ckpt.text_std, first.text_std, rtol=1e-5, atol=1e-6)

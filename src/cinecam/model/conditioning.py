@@ -3,8 +3,8 @@
 ``c_s`` is the prompt, given as a *set* of sentence (clause) embeddings: the training captions
 are one sentence per property, and a user's prompt is split into clauses
 (:func:`cinecam.text.clauses.split_clauses`), each embedded on its own. Every property then has
-its own token instead of competing inside one pooled vector, which is what made a single prompt
-token easy to ignore in our first sketch. ``c_k`` is an optional start and an optional end
+its own token instead of competing inside one pooled vector (docs/MODEL.md, "Text as clause
+tokens"). ``c_k`` is an optional start and an optional end
 keyframe, each independently present.
 
 All tensors are batch-first. Dropping the whole condition (classifier-free guidance) is the

@@ -4,9 +4,9 @@ Camera motion is smooth, so the sequence is cut into patches of ``patch`` frames
 each (300 frames / 10 = 30 tokens): attention cost and sampling time fall with the square and
 the first power of the token count, and a linear read-out per patch keeps the path smooth.
 
-Conditioning (paper §4.2-4.3, with the fixes our first sketch needed):
+Conditioning (paper §4.2-4.3):
 - the diffusion step and the pooled prompt form a vector ``c`` that modulates *every* token of
-  *every* layer (adaLN-Zero, Peebles & Xie 2023) — a single prompt token was easy to ignore;
+  *every* layer (adaLN-Zero, Peebles & Xie 2023), so no layer can ignore the prompt;
 - each prompt sentence is also a token that frame tokens attend to (``c_s`` as a set);
 - keyframes ``c_k`` enter as extra input channels at frame 0 (start) and frame T-1 (end), with a
   presence channel, so holding them is a local copy rather than something to infer;
@@ -41,7 +41,7 @@ class DenoiserConfig:
         keyframes_in_null: the null condition drops the text only and keeps the keyframes, so
             classifier-free guidance strengthens the prompt *given* the keyframes rather than
             prompt and keyframes together (the lever for keyframes that conflict with the
-            prompt). ``False`` (the first shipped models) drops both.
+            prompt). ``False`` (the default) drops both.
         hold_channel: the last of the ``channels`` (then 7) is a hold flag, +1 while the camera
             moves and -1 once it has arrived (the static padding after a move, or a whole static
             shot). The network generates it with the frames; the pipeline holds the pose

@@ -2,11 +2,10 @@
 
 The denoiser reads out each patch of ``patch`` frames with its own linear map
 (:mod:`cinecam.model.denoiser`), so its clean estimate is smooth inside a patch but can step
-slightly from one patch to the next. Measured on 200 samples of the 300-frame model (patch 10;
-``python benchmarks/bench_seams.py``, ``benchmarks/results/seams.json``), 97% of its jerk sat
-on the three third-differences that straddle a seam (frames 9|10, 19|20, ...): about 190-370
-1/s^3 there against 2-5 inside a patch, where the real data has 2.2. A small step every third
-of a second is a visible hitch.
+slightly from one patch to the next: unfiltered, most of a sample's jerk (1/s^3) sits on the
+third differences that straddle a seam (frames 9|10, 19|20, ... at patch 10), a visible hitch
+every patch (docs/MODEL.md, "Seam filter", has the figures; the ``seams`` protocol of
+``cinecam evaluate`` measures it).
 
 The fix applied to the sampled sequence is a minimum-jerk correction: per feature channel
 (log distance, direction, screen position: the scale-aware features, so a close-up and a long
@@ -16,8 +15,8 @@ frames. It is a linear map of the sequence, computed once per (frames, s) as a (
 A path without jerk (a constant-velocity move) comes back unchanged, and the ends are exact,
 so keyframes are untouched. With a hold channel, only the move is corrected: the segment up to
 the frame where the hold starts, with that frame held too, so the pose the camera arrives at
-and the still padding after it are the network's own. (The world-space smoother of :mod:`cinecam.geometry.smoothing`
-solves the same problem per shot, for a moving character.)
+and the still padding after it are the network's own. (The world-space smoother of
+:mod:`cinecam.geometry.smoothing` solves the same problem per shot, for a moving character.)
 """
 
 from __future__ import annotations

@@ -231,11 +231,13 @@ def still_onto_keyframes(local, kf_local, kf_mask, window: int | None = None) ->
     with the sampler's projection step (cosine), so the camera eases out of the first keyframe,
     holds, and eases into the last.
 
-    This is what the pipeline gives a shot the network holds from (nearly) its first frame when
-    an end keyframe leaves no room for a hold (:func:`held_from`): a static prompt between two
-    different keyframes. The network's frames there are its padding, held on one pose, and it
-    leaves a contradicting start keyframe within a few frames (``bench_keyframe_jerk.py``); the
-    pose it holds is the one at mid-shot, outside both projection windows.
+    The pipeline applies it to a shot the network holds from (nearly) its first frame when an
+    end keyframe leaves no room for a hold (:func:`held_from`), e.g. a static prompt between two
+    different keyframes: the network's frames there are held padding that jumps away from a
+    contradicting start keyframe within a few frames. The pose held is the one at mid-shot,
+    outside both projection windows (docs/MODEL.md, "Keyframes: a condition, a projection and a
+    snap", has the jerk it saves; the ``keyframe_jerk`` protocol of ``cinecam evaluate`` measures
+    it).
     """
     local = np.asarray(local, dtype=np.float64)
     t = local.shape[1]

@@ -33,10 +33,9 @@ from cinecam.model.seams import check_seam_filter, default_seam_filter
 #: How keyframes enter sampling: as a condition of the network (the paper's method) or imposed
 #: on the noisy sample (inpainting, its ablation).
 KEYFRAME_MODES = ("condition", "inpaint")
-#: DPM-Solver++(2M) steps unless told otherwise: 20, where the shot-scale accuracy stops rising
-#: (10 / 20 / 50 steps on 2,000 held-out descriptions: scale start 87.6 / 89.8 / 90.1% for
-#: cinecam-60; ``benchmarks/bench_attribute_steps.py``, ``benchmarks/results/attribute_steps.json``),
-#: at about twice the time of 10.
+#: DPM-Solver++(2M) steps unless told otherwise: 20, at about twice the time of 10; on the
+#: shipped models 10, 20 and 50 steps score alike (docs/MODEL.md, "Diffusion: schedule,
+#: prediction, sampler and steps", has the figures and why 20).
 DEFAULT_STEPS = 20
 #: The guidance scale of a model whose card records none.
 DEFAULT_GUIDANCE = 2.0

@@ -7,13 +7,12 @@ into clauses on sentence punctuation, commas, new lines and the sequencers "and 
 
 A mean-pooled sentence embedding barely sees word order, so a clause that states a change
 ("The camera moves from a long shot to a close-up.") embeds almost the same whichever way round
-it goes. Over the distinct scale- and view-change sentences of the training captions, a
-nearest-centroid probe on MiniLM embeddings names the start scale of 41% and the start view of
-32% (chance 17% / 14%); cut into the change's two ends ("The camera moves from a long shot." /
-"to a close-up."), 93% and 84% (``python benchmarks/bench_clause_probe.py --data data/paper60``,
-``benchmarks/results/clause_probe.json``). :func:`split_transition` makes that cut; a model
-trained with ``text_clauses="transitions"`` (:data:`CLAUSE_MODES`) gets it applied to its
-training sentences and to every prompt.
+it goes; :func:`split_transition` cuts it into the change's two ends ("The camera moves from a
+long shot." / "to a close-up."), whose embeddings name the start and the end (docs/MODEL.md,
+"Text as clause tokens", has the probe's figures). A model trained with
+``text_clauses="transitions"`` (:data:`CLAUSE_MODES`) gets the cut applied to its training
+sentences and to every prompt, and the rules of :func:`condition_clauses` rewrite a prompt into
+the captions' own sentences (docs/MODEL.md, "The prompt front end").
 """
 
 from __future__ import annotations
@@ -37,7 +36,7 @@ _SPLIT = re.compile(
 _LEADING_AND = re.compile(r"^and\s+", flags=re.IGNORECASE)
 
 #: How a model turns a description into condition tokens: "sentences" (one token per sentence or
-#: clause; the first shipped models) or "transitions" (a clause stating a change is also cut into
+#: clause; a config's default) or "transitions" (a clause stating a change is also cut into
 #: its start and its end, :func:`split_transition`).
 CLAUSE_MODES = ("sentences", "transitions")
 
@@ -120,9 +119,9 @@ _PAN_FROM_TO = re.compile(
 # A user's "slow push in", "The camera slowly pans left", "A fast push in to a close-up": the
 # speed inside the movement clause. The captions state it in a sentence of its own ("The camera
 # moves slowly.", "A slow move."), and a mean-pooled embedding of "slow push in." is mostly
-# "push in.": `cinecam-60` read the issue's run-on prompt as slow in 44% of its samples
-# (`bench_prompt_cuts.py`, "without the velocity rule"). The velocity word leaves the clause
-# and becomes the captions' own velocity sentence. The words are the captions' own
+# "push in." (experiments/results/prompt_cuts.json, its "without the velocity rule" rows;
+# experiments/, at 179469c). The velocity word leaves the clause and becomes the captions' own
+# velocity sentence. The words are the captions' own
 # (:data:`~cinecam.data.synthetic.templates.VELOCITY_WORDS`), adverbs and adjectives.
 _VELOCITY_LABEL = {
     word.lower(): (label, kind)
@@ -292,9 +291,10 @@ def check_clause_mode(mode: str, what: str = "text clause mode") -> str:
 # move that changes a property names it in the captions only at the start ("It starts on a long
 # shot.", "It starts from the front."; `LABEL_FRAMES` in `data/synthetic/generator.py`: a pan's
 # framing, angle and view, a boom's framing and angle, an orbit's view). A bare "long shot." or
-# "front view." is the captions' phrasing of a property held all through, so `cinecam-60` read a
-# pan with "long shot." as an orbit, a boom with it as a push-in and an orbit with "front view."
-# as a pull-out (`bench_prompt_cuts.py`, "without the start rule").
+# "front view." is the captions' phrasing of a property held all through, which a model reads as
+# another movement: a pan with "long shot." as an orbit, a boom with it as a push-in, an orbit
+# with "front view." as a pull-out (experiments/results/prompt_cuts.json, its "without the start
+# rule" rows; experiments/, at 179469c).
 #: movement (its words: :data:`MOVEMENT_WORDS`) -> the properties its captions state at the start only
 _START_ONLY = {"pan": ("scale", "angle", "view"), "boom": ("scale", "angle"), "orbit": ("view",)}
 _MOVEMENT_OF = {
@@ -388,8 +388,7 @@ def start_framing(clauses: list[str]) -> list[str]:
 # way the move turns, said inside the movement clause only. Every caption of a pan or an orbit
 # states it in a sentence of its own ("It turns clockwise.", "It pans to the left."; half of them
 # in the movement sentence too), and a mean-pooled embedding of "orbits clockwise" is mostly
-# "orbits": `cinecam-300` turned that orbit the named way in 79% of 128 samples, 92% with the
-# sentence added (`prompt_cuts-direction-128.json`, "without the direction rule").
+# "orbits" (docs/MODEL.md, "The prompt front end", has what the added sentence gains).
 #: a pan or an orbit anywhere in a prompt: where :func:`name_direction` looks further
 _TURNING_MOVE = re.compile(rf"\b{_movement_words('orbit', 'pan')}\b", flags=re.IGNORECASE)
 #: (movement, direction label, its words in a movement clause); an orbit "to the left" is the
@@ -430,7 +429,7 @@ def name_direction(clauses: list[str]) -> list[str]:
     templates read ("It turns clockwise.") gets that sentence appended: "It turns clockwise.",
     "It turns counter-clockwise.", "It pans to the left.", "It pans to the right." (the first
     of each direction's caption phrases). Every caption of a directed move already has its
-    direction sentence, so no caption sequence changes (``bench_clause_rules.py``).
+    direction sentence, so no caption sequence changes (docs/MODEL.md, "The prompt front end").
 
     Example:
         >>> name_direction(["The camera orbits clockwise around him."])
@@ -454,7 +453,7 @@ def name_direction(clauses: list[str]) -> list[str]:
 def cut_sentence(sentence: str, mode: str) -> list[str]:
     """One sentence's clauses for a model of clause ``mode``, without the rules that read a
     whole prompt (:func:`start_framing`, :func:`name_direction`): a caption sentence stays the
-    captions' own (benchmarks that build prompts from a description's sentences use it)."""
+    captions' own (for prompts built from a description's caption sentences)."""
     return [sentence] if check_clause_mode(mode) == "sentences" else split_transition(sentence)
 
 

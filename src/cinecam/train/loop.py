@@ -108,11 +108,13 @@ def sample_timesteps(b: int, num_train_steps: int, g, high_noise=(0.0, 0.9)) -> 
     """(b,) training timesteps: uniform, except a share drawn from the top of the schedule.
 
     ``high_noise = (share, start)``: each timestep is, with probability ``share``, uniform in
-    ``[ceil(start * T), T)`` instead of ``[0, T)``. Share 0 draws one ``randint`` only. Why: a model of long sequences reads its
-    coarse structure off x_t already at high noise (an orbit's direction is readable from x_t at
-    t / T = 0.95 on 300 frames; the noise averages out over many frames), so uniform timesteps
-    spend little gradient on the few levels where only the text can say it, and sampling from
-    pure noise then ignores the text (docs/MODEL.md).
+    ``[ceil(start * T), T)`` instead of ``[0, T)``. Share 0 draws one ``randint`` only.
+
+    Why: a model of long sequences reads its coarse structure off x_t already at high noise (an
+    orbit's direction is readable from x_t at t / T = 0.95 on 300 frames; the noise averages out
+    over many frames), so uniform timesteps spend little gradient on the few levels where only
+    the text can say it, and sampling from pure noise then ignores the text (docs/MODEL.md,
+    "Training losses and weights", high-noise share).
     """
     share, start = high_noise
     t = torch.randint(0, num_train_steps, (b,), generator=g)
@@ -138,8 +140,8 @@ def start_frame_weights(frames: int, start_weight: float) -> torch.Tensor | None
     Why: a prompt names the start framing (scale, view, angle) of one frame, frame 0, and the
     end framing of every frame of the held padding after the move. A fast 300-frame push-in
     holds its end for about 200 frames, so a uniform loss weighs the end pose some 200 times
-    more than the start, and the shipped ``cinecam-300`` started push-ins too far away
-    (docs/MODEL.md, "The start pose").
+    more than the start, and push-ins start too far away (docs/MODEL.md, "Training losses and
+    weights", start weight).
     """
     if start_weight == 0:
         return None
@@ -161,11 +163,10 @@ def end_frame_weights(
     ``frame_weights`` (T,), the start weights, if given) is scaled to mean 1.
 
     Why: a prompt names the end framing of the held padding, so a uniform loss weighs a fast
-    move's end pose (held-out 60-frame push-ins hold a median 43 frames when fast) about six
-    times more than a slow move's (7 frames; ``real_long_to_close_push_ins`` in
-    ``benchmarks/results/end_pose.json``). ``cinecam-60`` stage 5 ended "The camera pushes in to a close-up." on a
-    close-up in 81% of the fast samples and 16% of the slow ones, past it in most of the rest
-    (``benchmarks/bench_end_pose.py``; docs/MODEL.md, "The end pose").
+    move's end pose about six times more than a slow move's (held-out 60-frame push-ins hold a
+    median 43 frames when fast, 7 when slow: ``real_long_to_close_push_ins`` in
+    experiments/results/end_pose.json; experiments/, at 179469c). docs/MODEL.md, "Training
+    losses and weights", end weight, has what the weight gains.
     """
     held = (hold < 0).to(torch.float32)  # (B, T)
     k = pose_frames(hold.shape[1])
