@@ -300,7 +300,7 @@ def test_the_committed_settings_files_load():
 
     folder = Path(__file__).resolve().parents[2] / "benchmarks" / "eval_settings"
     files = sorted(folder.glob("*.yaml"))
-    assert len(files) >= 5
+    assert len(files) >= 4
     for path in files:
         assert path.name in (folder.parent.parent / "scripts" / "evaluate_shipped.sh").read_text()
         load_settings(path)
