@@ -51,6 +51,7 @@ from typing import Protocol
 
 import numpy as np
 
+from cinecam.data.motion import check_batch
 from cinecam.errors import InputError
 from cinecam.eval import metrics
 from cinecam.eval.attributes import attribute_accuracy
@@ -701,12 +702,9 @@ def score_set(
         replications: bootstrap replications.
         name: the set's name in the report.
     """
-    x = np.asarray(local, dtype=np.float64)
-    if x.ndim != 3 or x.shape[-1] != 5 or x.shape[0] < 2:
+    x = check_batch(local)
+    if x.shape[0] < 2:
         raise InputError(f"trajectories must be (N >= 2, F, 5), got {x.shape}")
-    if not np.all(np.isfinite(x)):
-        bad = int(np.argwhere(~np.isfinite(x))[0, 0])
-        raise InputError(f"trajectory {bad}: contains NaN or infinite frames")
     n = x.shape[0]
     labels = list(labels) if labels is not None else [None] * n
     if len(labels) != n:
