@@ -59,13 +59,15 @@ def test_loader_refuses_an_incomplete_folder(tmp_path):
 
     with pytest.raises(KeyboardInterrupt):
         write_dataset(out, 100, seed=0, shard_size=30, progress=interrupt)
-    assert (out / "shard-00000.npz").exists()
-    assert not list(out.glob(".*tmp*"))  # no partial temporary files left
+    assert not out.exists()  # the dataset is built beside the folder and renamed in at the end
+    assert not list(tmp_path.glob(".*"))  # no temporary folder or lock left
+    write_dataset(out, 100, seed=0, shard_size=30)
+    (out / "dataset.json").unlink()  # as a killed writer of an older version left it
     with pytest.raises(InputError, match="incomplete dataset \\(interrupted run\\?\\)"):
         load_dataset(out)
 
 
-def test_overwrite_removes_the_marker_first(tmp_path):
+def test_overwrite_keeps_the_old_dataset_until_the_new_one_is_complete(tmp_path):
     out = tmp_path / "ow"
     write_dataset(out, 20, seed=0)
     with pytest.raises(InputError, match="not empty"):
@@ -76,8 +78,7 @@ def test_overwrite_removes_the_marker_first(tmp_path):
 
     with pytest.raises(KeyboardInterrupt):
         write_dataset(out, 60, seed=1, shard_size=20, overwrite=True, progress=interrupt)
-    with pytest.raises(InputError, match="incomplete"):
-        load_dataset(out)
+    assert len(load_dataset(out)) == 20  # the old dataset, untouched
     write_dataset(out, 30, seed=1, shard_size=20, overwrite=True)
     assert len(load_dataset(out)) == 30
     assert sorted(p.name for p in out.iterdir()) == [

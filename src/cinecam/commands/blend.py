@@ -32,7 +32,7 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from cinecam.atomic import check_output_path
+    from cinecam.atomic import OutputSet, check_output_path
     from cinecam.commands.generate import (
         cli_cache,
         parse_keyframe,
@@ -60,26 +60,27 @@ def run(args: argparse.Namespace) -> int:
     files = [out] if batch else [out.with_name(f"{out.stem}-w{w:.2f}{out.suffix}") for w in weights]
     for f in files:
         check_output_path(f, args.overwrite)
-    pipe = CameraPipeline.from_pretrained(
-        args.model, text_encoder_path=args.text_encoder_path, cache=cli_cache()
-    )
-    results = blend(
-        pipe,
-        args.prompt_a,
-        args.prompt_b,
-        weights,
-        seed=args.seed,
-        start_keyframe=start,
-        end_keyframe=end,
-        sampling=sampling_from_args(args, pipe),
-        fps=args.fps,
-        character_height=args.character_height,
-    )
-    trajs = [t for _, t in results]
-    if batch:
-        write_trajectories(trajs, out)
-    else:
-        for t, f in zip(trajs, files):
-            write_trajectory(t, f)
+    with OutputSet(files, overwrite=args.overwrite):
+        pipe = CameraPipeline.from_pretrained(
+            args.model, text_encoder_path=args.text_encoder_path, cache=cli_cache()
+        )
+        results = blend(
+            pipe,
+            args.prompt_a,
+            args.prompt_b,
+            weights,
+            seed=args.seed,
+            start_keyframe=start,
+            end_keyframe=end,
+            sampling=sampling_from_args(args, pipe),
+            fps=args.fps,
+            character_height=args.character_height,
+        )
+        trajs = [t for _, t in results]
+        if batch:
+            write_trajectories(trajs, out)
+        else:
+            for t, f in zip(trajs, files):
+                write_trajectory(t, f)
     print("wrote " + ", ".join(str(f) for f in files))
     return 0

@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 import math
 
-from cinecam.atomic import check_output_path
+from cinecam.atomic import OutputSet, check_output_path
 from cinecam.commands.character import (
     add_character_args,
     check_character_args,
@@ -107,25 +107,28 @@ def run(args: argparse.Namespace) -> int:
     if args.smooth is not None and not (math.isfinite(args.smooth) and args.smooth >= 0):
         raise InputError(f"--smooth: {args.smooth} must be a number of seconds >= 0")
 
-    trajs = read_trajectories(
-        args.input,
-        fps=args.fps,
-        fov_deg=args.fov,
-        aspect=aspect,
-        character_height=args.character_height,
-    )
-    trajs = [
-        with_params(t, track=track_from_args(args, t.n_frames, t.fps, t.character_height))
-        for t in trajs
-    ]
-    reports = []
-    if args.smooth:
-        from cinecam.geometry.smoothing import SmoothingConfig, smooth_trajectory
+    with OutputSet([out], overwrite=args.overwrite):
+        trajs = read_trajectories(
+            args.input,
+            fps=args.fps,
+            fov_deg=args.fov,
+            aspect=aspect,
+            character_height=args.character_height,
+        )
+        trajs = [
+            with_params(t, track=track_from_args(args, t.n_frames, t.fps, t.character_height))
+            for t in trajs
+        ]
+        reports = []
+        if args.smooth:
+            from cinecam.geometry.smoothing import SmoothingConfig, smooth_trajectory
 
-        config = SmoothingConfig(strength_s=args.smooth, framing_tolerance=args.smooth_tolerance)
-        pairs = [smooth_trajectory(t, config) for t in trajs]
-        trajs, reports = [p[0] for p in pairs], [p[1] for p in pairs]
-    write_trajectories(trajs, out)
+            config = SmoothingConfig(
+                strength_s=args.smooth, framing_tolerance=args.smooth_tolerance
+            )
+            pairs = [smooth_trajectory(t, config) for t in trajs]
+            trajs, reports = [p[0] for p in pairs], [p[1] for p in pairs]
+        write_trajectories(trajs, out)
     frames = sum(t.n_frames for t in trajs)
     noun = "trajectory" if len(trajs) == 1 else "trajectories"
     print(f"wrote {out} ({len(trajs)} {noun}, {frames} frames)")

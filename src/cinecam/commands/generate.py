@@ -257,34 +257,37 @@ def run(args: argparse.Namespace) -> int:
 
     check_character_args(args)
     plan = output_paths(args.output, args.num_samples, args.overwrite)
-    pipe = CameraPipeline.from_pretrained(
-        args.model, text_encoder_path=args.text_encoder_path, cache=cli_cache()
-    )
-    frames = requested_frames(args, pipe.output_frames(args.fps))
-    track = track_from_args(
-        args, frames or pipe.output_frames(args.fps), args.fps, args.character_height
-    )
-    kw = dict(
-        num_samples=args.num_samples,
-        sampling=sampling_from_args(args, pipe),
-        start_keyframe=start,
-        end_keyframe=end,
-        frames=frames,
-        fps=args.fps,
-        character_height=args.character_height,
-        seed=args.seed,
-        track=track,
-        trim=args.trim,
-    )
-    if args.reference_image:
-        trajs = pipe.from_reference_images(args.reference_image, prompt=args.prompt, **kw)
-    else:
-        if not args.prompt or not args.prompt.strip():
-            raise InputError("prompt is empty: describe the shot, e.g. 'The camera pushes in.'")
-        trajs = pipe(args.prompt, **kw)
-    if args.smooth is not None:
-        trajs = smooth_all(trajs, args.smooth)
-    written = write_outputs(trajs, plan)
+    from cinecam.atomic import OutputSet
+
+    with OutputSet([f for files in plan for f in files], overwrite=args.overwrite):
+        pipe = CameraPipeline.from_pretrained(
+            args.model, text_encoder_path=args.text_encoder_path, cache=cli_cache()
+        )
+        frames = requested_frames(args, pipe.output_frames(args.fps))
+        track = track_from_args(
+            args, frames or pipe.output_frames(args.fps), args.fps, args.character_height
+        )
+        kw = dict(
+            num_samples=args.num_samples,
+            sampling=sampling_from_args(args, pipe),
+            start_keyframe=start,
+            end_keyframe=end,
+            frames=frames,
+            fps=args.fps,
+            character_height=args.character_height,
+            seed=args.seed,
+            track=track,
+            trim=args.trim,
+        )
+        if args.reference_image:
+            trajs = pipe.from_reference_images(args.reference_image, prompt=args.prompt, **kw)
+        else:
+            if not args.prompt or not args.prompt.strip():
+                raise InputError("prompt is empty: describe the shot, e.g. 'The camera pushes in.'")
+            trajs = pipe(args.prompt, **kw)
+        if args.smooth is not None:
+            trajs = smooth_all(trajs, args.smooth)
+        written = write_outputs(trajs, plan)
     if trajs and trajs[0].extra.get("clauses"):  # how the text front end read the prompt
         print("read as: " + " | ".join(trajs[0].extra["clauses"]))
     for traj in trajs[:8]:

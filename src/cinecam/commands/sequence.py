@@ -27,7 +27,7 @@ def run(args: argparse.Namespace) -> int:
 
     import torch
 
-    from cinecam.atomic import check_output_path
+    from cinecam.atomic import OutputSet, check_output_path
     from cinecam.commands.character import check_character_args, track_from_args
     from cinecam.commands.generate import cli_cache, sampling_from_args, validate_common
     from cinecam.export import exporter_for, write_trajectory
@@ -39,20 +39,21 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.output)
     exporter_for(out)
     check_output_path(out, args.overwrite)
-    pipe = CameraPipeline.from_pretrained(
-        args.model, text_encoder_path=args.text_encoder_path, cache=cli_cache()
-    )
-    shots = load_shot_list(args.shots, pipe.output_frames)
-    if args.transition:
-        shots = dataclasses.replace(shots, transition=args.transition)
-    seed = shots.seed if shots.seed is not None else args.seed
-    traj = generate_sequence(
-        pipe, shots, torch.Generator().manual_seed(int(seed)), sampling_from_args(args, pipe)
-    )
-    track = track_from_args(args, traj.n_frames, shots.fps, shots.character_height)
-    if track is not None:
-        traj = dataclasses.replace(traj, track=track)
-    write_trajectory(traj, out)
+    with OutputSet([out], overwrite=args.overwrite):
+        pipe = CameraPipeline.from_pretrained(
+            args.model, text_encoder_path=args.text_encoder_path, cache=cli_cache()
+        )
+        shots = load_shot_list(args.shots, pipe.output_frames)
+        if args.transition:
+            shots = dataclasses.replace(shots, transition=args.transition)
+        seed = shots.seed if shots.seed is not None else args.seed
+        traj = generate_sequence(
+            pipe, shots, torch.Generator().manual_seed(int(seed)), sampling_from_args(args, pipe)
+        )
+        track = track_from_args(args, traj.n_frames, shots.fps, shots.character_height)
+        if track is not None:
+            traj = dataclasses.replace(traj, track=track)
+        write_trajectory(traj, out)
     print(
         f"wrote {out}: {traj.n_frames} frames in {len(shots.shots)} segments ({shots.transition})"
     )

@@ -22,11 +22,12 @@ and the model, and the others wait for it.
 from __future__ import annotations
 
 import json
+import os
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from cinecam.atomic import atomic_path, atomic_write_bytes
+from cinecam.atomic import PathLock, atomic_path, atomic_write_bytes
 from cinecam.errors import InputError
 from cinecam.model.checkpoint import (
     average_checkpoints,
@@ -164,12 +165,28 @@ def build_model(
         cache: the :class:`~cinecam.text.cache.EmbeddingCache` (default: the user's).
         log: called with progress lines; progress: called after each step with
             (stage, step, stage's last step, loss).
+
+    A second call on the same run folder while one runs is refused in one line (a lock file
+    ``.DIR.lock`` beside the folder, taken over when its process has died).
     """
+    out = Path(out)
+    check_run_folder(recipe, out, resume)
+    if int(os.environ.get("RANK", "0")) != 0:  # under torchrun, process 0 holds the lock
+        return _build(recipe, out, data, resume, device, max_steps, workers, cache, log, progress)
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"{out}: cannot create the folder ({exc.strerror})") from None
+    with PathLock(out, "training in"):
+        check_run_folder(recipe, out, resume)  # again: another run may have started meanwhile
+        return _build(recipe, out, data, resume, device, max_steps, workers, cache, log, progress)
+
+
+def _build(recipe, out, data, resume, device, max_steps, workers, cache, log, progress):
+    """:func:`build_model` once the run folder is checked (and locked)."""
     from cinecam.text import get_encoder
 
-    out = Path(out)
     log = log or (lambda msg: None)
-    check_run_folder(recipe, out, resume)
     dev = training_device(device)
     if data is not None:
         check_dataset(Path(data), recipe)

@@ -25,9 +25,15 @@ last with ``"complete": true``. Each file is written atomically.
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import json
 import math
 import os
+import re
+import shutil
+import stat
+import tempfile
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -36,7 +42,15 @@ from pathlib import Path
 
 import numpy as np
 
-from cinecam.atomic import atomic_path, atomic_write_text
+from cinecam.atomic import (
+    NAME_EXTRA,
+    PathLock,
+    atomic_path,
+    atomic_write_text,
+    check_name_length,
+    remove_stale_temps,
+    write_error,
+)
 from cinecam.data.synthetic import movements as mv
 from cinecam.data.synthetic import properties as props
 from cinecam.data.synthetic.captions import Picker, describe
@@ -304,28 +318,68 @@ def _write_shard(args: tuple) -> list[dict]:
     return meta
 
 
-def _prepare_folder(out_dir: Path, overwrite: bool) -> None:
-    """Create or clear the output folder; an old completion marker goes first."""
+_DATASET_FILE = re.compile(r"^\.?(shard-\d+\.npz|meta\.jsonl|dataset\.json)(\.tmp-.*)?$")
+
+
+def _is_dataset_file(name: str) -> bool:
+    """A file a dataset writer makes (shards, meta.jsonl, dataset.json or their temps)."""
+    return bool(_DATASET_FILE.match(name))
+
+
+def _check_target(out_dir: Path, overwrite: bool) -> str:
+    """How the finished dataset goes into ``out_dir``, refused before any work: "rename"
+    (missing or empty folder) or "replace" (the files of a dataset there are replaced; other
+    files are kept). An unfinished dataset (no dataset.json, only dataset files: a killed or
+    interrupted run) is replaced without ``overwrite``."""
     if out_dir.exists() and not out_dir.is_dir():
         raise InputError(f"{out_dir}: exists and is not a folder")
-    if out_dir.exists():
-        entries = list(out_dir.iterdir())
-        if entries and not overwrite:
-            raise InputError(f"{out_dir}: folder is not empty (pass --overwrite to replace it)")
-        if not os.access(out_dir, os.W_OK):
-            raise InputError(f"{out_dir}: folder is not writable")
-        marker = out_dir / "dataset.json"
-        if marker.exists():
-            marker.unlink()  # from here on the folder no longer loads as complete
-        for p in entries:
-            is_ours = p.name.startswith(("shard-", ".shard-", "meta.jsonl", ".meta.jsonl"))
-            if is_ours and p.is_file():
-                p.unlink()
-    else:
+    if not out_dir.exists():
+        return "rename"
+    entries = list(out_dir.iterdir())
+    if not entries:
+        return "rename"
+    unfinished = not (out_dir / "dataset.json").exists() and all(
+        p.is_file() and _is_dataset_file(p.name) for p in entries
+    )
+    if not (overwrite or unfinished):
+        raise InputError(f"{out_dir}: folder is not empty (pass --overwrite to replace it)")
+    if not os.access(out_dir, os.W_OK):
+        raise InputError(f"{out_dir}: folder is not writable")
+    return "replace"
+
+
+def _install(tmp: Path, out_dir: Path, how: str) -> None:
+    """Move the complete dataset in ``tmp`` to ``out_dir``: one rename of the folder, or (into
+    a folder with other files) the old dataset files out and the new ones in, dataset.json
+    last, so the folder never loads as a mix."""
+    if how == "rename":
+        mode = stat.S_IMODE(out_dir.stat().st_mode) if out_dir.exists() else 0o777 & ~_umask()
+        os.chmod(tmp, mode)
         try:
-            out_dir.mkdir(parents=True)
+            os.rename(tmp, out_dir)  # onto nothing or an empty folder
         except OSError as exc:
-            raise InputError(f"{out_dir}: cannot create the folder ({exc.strerror})") from None
+            if exc.errno in (errno.ENOTEMPTY, errno.EEXIST, errno.ENOTDIR):
+                raise InputError(
+                    f"{out_dir}: files appeared there while this command ran; they were left "
+                    "as they are and nothing was written"
+                ) from None
+            raise
+        return
+    marker = out_dir / "dataset.json"
+    with contextlib.suppress(FileNotFoundError):
+        marker.unlink()  # from here on the folder no longer loads as complete
+    for p in out_dir.iterdir():
+        if p.is_file() and _is_dataset_file(p.name):
+            p.unlink()
+    for p in sorted(tmp.iterdir(), key=lambda p: p.name == "dataset.json"):
+        os.replace(p, out_dir / p.name)
+    tmp.rmdir()
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def write_dataset(
@@ -357,11 +411,44 @@ def write_dataset(
     check(isinstance(workers, int) and workers >= 1, f"workers: {workers} must be >= 1")
     check(isinstance(shard_size, int) and shard_size >= 1, f"shard size: {shard_size} must be >= 1")
     out_dir = Path(out_dir)
-    _prepare_folder(out_dir, overwrite)
+    check_name_length(out_dir, NAME_EXTRA)
+    parent = out_dir.parent if str(out_dir.parent) else Path(".")
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"{out_dir}: cannot create the folder ({exc.strerror})") from None
+    with PathLock(out_dir):
+        remove_stale_temps(out_dir)  # the temp folders of killed runs
+        how = _check_target(out_dir, overwrite)
+        try:
+            tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.tmp-", dir=parent))
+        except OSError as exc:
+            raise InputError(f"{out_dir}: cannot create the folder ({exc.strerror})") from None
+        try:
+            info = _write_into(tmp, n, seed, frames, workers, shard_size, progress)
+            _install(tmp, out_dir, how)
+        except BaseException as exc:
+            shutil.rmtree(tmp, ignore_errors=True)
+            friendly = write_error(exc, out_dir)
+            if friendly is not None:
+                raise friendly from None
+            raise
+    return info
 
+
+def _write_into(
+    tmp: Path,
+    n: int,
+    seed: int,
+    frames: int,
+    workers: int,
+    shard_size: int,
+    progress: Callable[[int], None] | None,
+) -> dict:
+    """Write the dataset's shards, meta.jsonl and dataset.json into the folder ``tmp``."""
     n_shards = math.ceil(n / shard_size)
     jobs = [
-        (str(out_dir), i, i * shard_size, min(n, (i + 1) * shard_size), seed, frames)
+        (str(tmp), i, i * shard_size, min(n, (i + 1) * shard_size), seed, frames)
         for i in range(n_shards)
     ]
     metas: list[list[dict]] = []
@@ -382,7 +469,7 @@ def write_dataset(
                     progress(done)
 
     lines = [json.dumps(m, separators=(",", ":")) for shard in metas for m in shard]
-    atomic_write_text(out_dir / "meta.jsonl", "\n".join(lines) + "\n")
+    atomic_write_text(tmp / "meta.jsonl", "\n".join(lines) + "\n")
     info = {
         "format": "cinecam-synthetic",
         "format_version": FORMAT_VERSION,
@@ -396,5 +483,5 @@ def write_dataset(
         "sentences": sum(len(m["sentences"]) for shard in metas for m in shard),
         "complete": True,
     }
-    atomic_write_text(out_dir / "dataset.json", json.dumps(info, indent=2) + "\n")
+    atomic_write_text(tmp / "dataset.json", json.dumps(info, indent=2) + "\n")
     return info
