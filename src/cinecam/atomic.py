@@ -202,6 +202,9 @@ def atomic_path(path: str | os.PathLike, suffix: str | None = None) -> Iterator[
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             tmp_path.unlink()
+        batch = _ACTIVE.get()
+        if batch is not None and batch.holds(path):
+            batch.failing = path  # named by the set's one-line error
         raise
 
 
@@ -297,8 +300,9 @@ class PathLock:
                 if not same:
                     os.close(fd)
                     continue
-            os.ftruncate(fd, 0)
-            os.pwrite(fd, (self._describe() + "\n").encode("utf-8", "replace"), 0)
+            with contextlib.suppress(OSError):  # the owner line is a courtesy (a full disk)
+                os.ftruncate(fd, 0)
+                os.pwrite(fd, (self._describe() + "\n").encode("utf-8", "replace"), 0)
             self._fd = fd
             return self
         raise self._busy("")
@@ -404,6 +408,7 @@ class OutputSet:
         self.pending: dict[str, tuple[Path, Path]] = {}
         self._locks: list[PathLock] = []
         self._token = None
+        self.failing: Path | None = None
 
     def holds(self, path: str | os.PathLike) -> bool:
         return _key(path) in self.targets
@@ -448,18 +453,25 @@ class OutputSet:
                 self._discard()
         except BaseException as err:
             self._discard()
-            friendly = write_error(err, getattr(err, "filename", None) or self._first())
+            friendly = write_error(err, self._failing(err))
             if friendly is not None:
                 raise friendly from None
             raise
         finally:
             self._unlock()
-        friendly = write_error(exc, getattr(exc, "filename", None) or self._first())
+        friendly = write_error(exc, self._failing(exc))
         if friendly is not None:
             raise friendly from None
 
-    def _first(self) -> Path:
-        return next(iter(self.targets.values()))
+    def _failing(self, exc: BaseException) -> Path:
+        """The target whose writing failed (the first, if unknown)."""
+        if self.failing is not None:
+            return self.failing
+        name = getattr(exc, "filename", None)
+        for target in self.targets.values():
+            if name and Path(name).name.startswith(f".{target.name}."):
+                return target
+        return Path(name) if name else next(iter(self.targets.values()))
 
     def _commit(self) -> None:
         done: list[tuple[Path, Path | None, bool]] = []  # (target, backup, written in place)
