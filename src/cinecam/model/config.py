@@ -50,9 +50,9 @@ TRAIN_RULES: dict[str, tuple[Callable[[object], bool], str]] = {
     "cond_drop": (lambda v: _finite(v) and 0 <= v <= 1, "a number in [0, 1]"),
     "keyframe_prob": (lambda v: _finite(v) and 0 <= v <= 1, "a number in [0, 1]"),
     "oversample": (
-        lambda v: (
-            isinstance(v, tuple)
-            and all(isinstance(r, tuple) and len(r) == 3 and _finite(r[2]) and r[2] > 0 for r in v)
+        lambda v: isinstance(v, tuple)
+        and all(
+            isinstance(r, tuple) and len(r) == 3 and _finite(r[2]) and r[2] > 0 for r in v
         ),
         "(key, value, factor > 0) rules",
     ),
