@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import warnings
 
 # Command modules, in the order ``cinecam --help`` lists them.
 COMMAND_MODULES = [
@@ -65,7 +66,11 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        result = args.func(args)
+        with warnings.catch_warnings():  # a warning is one line on stderr, like an error
+            warnings.showwarning = lambda message, *_a, **_k: print(
+                f"cinecam {args.command}: warning: {message}", file=sys.stderr
+            )
+            result = args.func(args)
         return int(result or 0)
     except InputError as exc:
         print(f"cinecam {args.command}: error: {exc}", file=sys.stderr)

@@ -147,6 +147,12 @@ def load_checkpoint(path: str | Path) -> Checkpoint:
             groups[prefix][name if prefix == "optim" else rest] = v
     if "text.mean" not in tensors or not groups["model"] and not groups["ema"]:
         raise InputError(f"{path}: checkpoint is missing its weights or text statistics")
+    bad = nonfinite_tensor(tensors)
+    if bad is not None:  # NaN bytes would reach every sample, and look like a bad trajectory
+        raise InputError(f"{path}: checkpoint tensor {bad} holds NaN or infinite values")
+    step = meta.get("step", 0)
+    if not (isinstance(step, int) and not isinstance(step, bool) and step >= 0):
+        raise InputError(f"{path}: checkpoint step must be an integer >= 0, got {step!r:.40}")
     try:
         optimizer = None
         if "optimizer" in meta and groups["optim"]:
@@ -161,7 +167,7 @@ def load_checkpoint(path: str | Path) -> Checkpoint:
             ema=groups["ema"] or None,
             optimizer=optimizer,
             rng_state=tensors.get("rng.torch"),
-            step=int(meta.get("step", 0)),
+            step=step,
             info=dict(meta.get("info", {})),
         )
     except InputError as exc:
@@ -170,7 +176,28 @@ def load_checkpoint(path: str | Path) -> Checkpoint:
         raise InputError(
             f"{path}: checkpoint metadata is malformed ({type(exc).__name__}: {exc})"
         ) from None
+    width = ckpt.config.denoiser.text_dim
+    if not ckpt.text_mean.shape == ckpt.text_std.shape == (width,):
+        raise InputError(
+            f"{path}: checkpoint text statistics are {tuple(ckpt.text_mean.shape)} / "
+            f"{tuple(ckpt.text_std.shape)}, its config's text width is {width}"
+        )
+    if not bool((ckpt.text_std > 0).all()):
+        raise InputError(f"{path}: checkpoint tensor text.std has values <= 0")
     return ckpt
+
+
+def nonfinite_tensor(tensors: dict[str, torch.Tensor]) -> str | None:
+    """The name of the first floating-point tensor of ``tensors`` with a NaN or an infinity
+    (None: all finite)."""
+    for name, v in tensors.items():
+        if (
+            isinstance(v, torch.Tensor)
+            and v.is_floating_point()
+            and not bool(torch.isfinite(v).all())
+        ):
+            return name
+    return None
 
 
 def load_weights_into(model: torch.nn.Module, weights: dict[str, torch.Tensor], path) -> None:

@@ -34,7 +34,16 @@ from cinecam.model.conditioning import Conditioning
 from cinecam.model.config import RunConfig
 from cinecam.model.denoiser import CameraDenoiser
 from cinecam.model.prompt import PromptEmbedder, pack_tokens
-from cinecam.pipeline.inputs import Shot, check_shot, clause_slots, make_generator, prompt_clauses
+from cinecam.pipeline.inputs import (
+    Shot,
+    check_shot,
+    check_text_embeddings,
+    check_track,
+    clause_slots,
+    make_generator,
+    min_fps,
+    prompt_clauses,
+)
 from cinecam.pipeline.loading import LazyEncoder, read_card, resolve_model_path
 from cinecam.pipeline.postprocess import finish_local, fit_shot
 from cinecam.pipeline.sampling import SamplingConfig
@@ -140,6 +149,11 @@ class CameraPipeline:
         return max(2, int(round(self.frames * float(fps) / self.model_fps)))
 
     @property
+    def min_fps(self) -> float:
+        """The lowest output frame rate: the one that gives a full-length shot 2 frames."""
+        return min_fps(self.frames, self.model_fps)
+
+    @property
     def device(self) -> torch.device:
         return next(self.model.parameters()).device
 
@@ -197,22 +211,34 @@ class CameraPipeline:
 
         Args:
             prompt: the shot description, or its clauses as a list.
-            num_samples: N, in [1, 1024].
+            num_samples: N, an integer (Python or numpy) in [1, 1024].
             steps, guidance: override ``sampling``'s (None: keep them).
             start_keyframe, end_keyframe: local (x, y, z, px, py) of the first / last frame.
             frames: output length (default: the model's duration at ``fps``). Shorter keeps the
                 motion and its hold when they fit, else retimes the motion to fit (recorded in
                 ``extra['retimed']``); longer is refused (chain shots with ``sequence``).
-            fps: output frames per second; character_height: metres per local unit;
-                track: the character's motion (:class:`cinecam.geometry.character.CharacterTrack`).
+            fps: output frames per second, in [:attr:`min_fps`, 1000] (a full-length shot has
+                at least 2 frames); character_height: metres per local unit;
+            track: the character's motion: a :class:`cinecam.geometry.character.CharacterTrack`
+                (one pose, or at least the shot's frames), or a track file's path (.json, .csv,
+                .bvh), read and resampled to the shot's frames at ``fps`` as ``cinecam generate
+                --character-track`` does (default scale and head joint; for others, read it with
+                :func:`cinecam.geometry.tracks.read_character_track`).
             trim: cut each sample at the end of its detected motion (``extra['trimmed']``); a
                 shot that never moves keeps its frames.
             seed, generator: the noise: ``seed=k`` draws it from
                 ``torch.Generator().manual_seed(k)`` and is recorded in the output; a
-                ``generator`` is used as it is; neither is seed 0; both is an error.
+                ``generator`` (a ``torch.Generator``) is used as it is; neither is seed 0; both
+                is an error.
             sampling: the sampling settings (default: the model card's, :attr:`sampling`).
             text_embeddings: (k, E) standardised condition tokens used instead of the prompt's
-                (a reference image, a blend); ``prompt`` is then only recorded.
+                (a reference image, a blend), k at most :attr:`clause_slots`, any float dtype
+                (numpy arrays too); ``prompt`` is then only recorded.
+
+        A prompt longer than :attr:`clause_slots` clauses keeps its first ones (the rest are
+        listed in ``extra['dropped_clauses']``; ``extra['clauses']`` is what the model reads),
+        with a :class:`cinecam.pipeline.inputs.PromptWarning`; another says when no clause has
+        a word of the captions' English camera language.
 
         Returns:
             N :class:`cinecam.data.trajectory.Trajectory`, each recording the sampling settings
@@ -220,10 +246,16 @@ class CameraPipeline:
         """
         shot = check_shot(
             prompt, num_samples, start_keyframe, end_keyframe, frames, fps, character_height,
-            self.output_frames, self.config.text_clauses,
+            self.output_frames, self.config.text_clauses, self.clause_slots, self.min_fps,
+            warn=text_embeddings is None,
         )  # fmt: skip
         sampling = self.resolve_sampling(sampling, steps, guidance)
         generator, seed = make_generator(seed, generator)
+        track = check_track(track, shot.frames, shot.fps)
+        if text_embeddings is not None:
+            text_embeddings = check_text_embeddings(
+                text_embeddings, self.config.denoiser.text_dim, self.clause_slots
+            )
         cond = self.condition(shot, text_embeddings)
         result = self.sample_local(cond, sampling, generator)
         return self.trajectories(result, shot, sampling, seed, track, trim, text_embeddings)
@@ -370,6 +402,8 @@ class CameraPipeline:
             extra = dict(extra, **sampling.to_dict(), sample_index=i)
             if text_embeddings is None:
                 extra["clauses"] = list(shot.clauses)
+                if shot.dropped:
+                    extra["dropped_clauses"] = list(shot.dropped)
             out.append(
                 Trajectory(
                     local=local,

@@ -16,8 +16,11 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
+import numbers
 from dataclasses import dataclass
 from pathlib import Path
+
+import numpy as np
 
 from cinecam.diffusion.guidance import (
     FULL_INTERVAL,
@@ -48,7 +51,8 @@ LEGACY_CARD_KEYS = {
 
 
 def _is_int(value) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool)
+    """A Python or numpy integer, not a bool."""
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool | np.bool_)
 
 
 def _number(value, name: str, unit: str = "") -> float:
@@ -102,6 +106,7 @@ class SamplingConfig:
         set_ = object.__setattr__
         if not (_is_int(self.steps) and self.steps >= 1):
             raise InputError(f"steps must be an integer >= 1, got {self.steps!r}")
+        set_(self, "steps", int(self.steps))  # a numpy integer is recorded as a JSON number
         sampler_key(self.sampler)
         set_(self, "guidance", _number(self.guidance, "guidance"))
         set_(self, "guidance_interval", check_guidance_interval(self.guidance_interval))
@@ -115,6 +120,8 @@ class SamplingConfig:
             raise InputError(
                 f"keyframe projection must be a whole number of frames >= 0 (0 = off), got {kp!r}"
             )
+        if kp is not None:
+            set_(self, "keyframe_projection", int(kp))
         if self.seam_filter is not None:
             set_(self, "seam_filter", _number(self.seam_filter, "seam filter", " frames (0 = off)"))
         if not isinstance(self.snap_keyframes, bool):

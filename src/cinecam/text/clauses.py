@@ -462,3 +462,58 @@ def condition_clauses(clauses: list[str], mode: str) -> list[str]:
     if check_clause_mode(mode) == "sentences":
         return list(clauses)
     return name_direction(start_framing([part for c in clauses for part in cut_sentence(c, mode)]))
+
+
+# -- is it camera language? ------------------------------------------------------------------
+#: Words of the captions too common in any English (or in other languages: "a", "on", "in") to
+#: say that a prompt speaks the captions' camera language.
+_COMMON_WORDS = frozenset(
+    "about above along and does doesn even for from gets goes going has his him its just keep "
+    "keeps little lots neither nor not one two three four five six seven eight nine ten zero "
+    "only see sees seen the with very come comes first time place put part takes whole mostly "
+    "roughly bit dead super style so".split()
+)
+_WORD = re.compile(r"[^\W\d_]+")
+_MOVEMENT_FORMS = re.compile(r"\b" + _movement_words(*MOVEMENT_WORDS) + r"\b", re.IGNORECASE)
+_VOCABULARY: frozenset[str] | None = None
+
+
+def caption_vocabulary() -> frozenset[str]:
+    """The words (lower case, three letters or more) of every caption template and held-out
+    phrasing (:mod:`cinecam.data.synthetic.templates`), less :data:`_COMMON_WORDS`."""
+    global _VOCABULARY
+    if _VOCABULARY is None:
+        from cinecam.data.synthetic import templates
+
+        words: set[str] = set()
+
+        def walk(value):
+            if isinstance(value, str):
+                words.update(w.lower() for w in _WORD.findall(re.sub(r"\{\w+\}", " ", value)))
+            elif isinstance(value, dict):
+                for k, v in value.items():
+                    walk(k)
+                    walk(v)
+            elif isinstance(value, (tuple, list, set, frozenset)):
+                for v in value:
+                    walk(v)
+
+        for name, value in vars(templates).items():
+            if name.isupper():
+                walk(value)
+        _VOCABULARY = frozenset(w for w in words if len(w) >= 3) - _COMMON_WORDS
+    return _VOCABULARY
+
+
+def reads_as_camera_language(clauses: list[str]) -> bool:
+    """Whether some clause holds a word of the captions' vocabulary (:func:`caption_vocabulary`)
+    or a movement word's form (:data:`MOVEMENT_WORDS`): the model was trained on English camera
+    language only, and a prompt without one of its words ("banana spaceship", another language)
+    conditions it on nothing it learnt."""
+    vocabulary = caption_vocabulary()
+    for clause in clauses:
+        if _MOVEMENT_FORMS.search(clause):
+            return True
+        if any(w.lower() in vocabulary for w in _WORD.findall(clause)):
+            return True
+    return False

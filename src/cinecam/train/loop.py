@@ -29,7 +29,13 @@ from cinecam.data.representation import N_FEATURES, Normaliser, model_features
 from cinecam.diffusion.prediction import model_predictions, training_target
 from cinecam.diffusion.schedules import NoiseSchedule
 from cinecam.errors import InputError
-from cinecam.model.checkpoint import Checkpoint, load_checkpoint, load_weights_into, save_checkpoint
+from cinecam.model.checkpoint import (
+    Checkpoint,
+    load_checkpoint,
+    load_weights_into,
+    nonfinite_tensor,
+    save_checkpoint,
+)
 from cinecam.model.config import RunConfig
 from cinecam.model.denoiser import CameraDenoiser, add_hold_channel
 from cinecam.model.prompt import standardisation
@@ -451,8 +457,17 @@ class Trainer:
         self.log(f"initialised from {path} (step {ck.step})")
 
     def save(self) -> Path | None:
+        """Write the run's checkpoint (rank 0), never one with non-finite weights: a
+        FloatingPointError leaves the last good checkpoint in place."""
         if self.rank != 0:
             return None
+        for prefix, module in (("model", self.model), ("ema", self.ema.model)):
+            bad = nonfinite_tensor(module.state_dict())
+            if bad is not None:
+                raise FloatingPointError(
+                    f"weights {prefix}.{bad} are not finite at step {self.step}; not saved, "
+                    f"last good checkpoint kept in {self.out}"
+                )
         ck = Checkpoint(
             config=self.cfg,
             normaliser=self.data.normaliser,
