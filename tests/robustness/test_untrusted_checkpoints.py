@@ -111,6 +111,10 @@ def rewrite_metadata(src: Path, dst: Path, edit) -> Path:
         (lambda m: m.update(version=99), "newer"),
         (lambda m: m.update(normaliser={"mean": "x"}), ""),
         (lambda m: m.pop("text_encoder_id"), ""),
+        (lambda m: m.update(step=-5), "step must be an integer >= 0, got -5"),
+        (lambda m: m.update(step=1.5), "step must be an integer >= 0, got 1.5"),
+        (lambda m: m.update(step="7"), "step must be an integer >= 0"),
+        (lambda m: m.update(step=True), "step must be an integer >= 0"),
     ],
 )
 def test_edited_metadata_refused(tmp_path, tiny_run, capsys, edit, expect):
@@ -132,3 +136,125 @@ def test_edited_metadata_refused(tmp_path, tiny_run, capsys, edit, expect):
     finally:
         if monkey is None:
             os.environ.pop("HF_HUB_OFFLINE", None)
+
+
+def rewrite_tensors(src: Path, dst: Path, edit) -> Path:
+    """Copy a checkpoint, applying ``edit(tensors)`` to its tensors (metadata kept)."""
+    from safetensors import safe_open
+    from safetensors.torch import load_file, save_file
+
+    with safe_open(str(src), framework="pt") as f:
+        meta = f.metadata()
+    tensors = load_file(str(src))
+    edit(tensors)
+    save_file(tensors, str(dst), metadata=meta)
+    return dst
+
+
+def _poison(name: str, value: float):
+    def edit(tensors):
+        key = next(k for k in tensors if k.startswith(name))
+        tensors[key] = tensors[key].clone()
+        tensors[key].view(-1)[0] = value
+
+    return edit
+
+
+@pytest.mark.parametrize(
+    "edit,expect",
+    [
+        (_poison("ema.", float("nan")), "ema."),
+        (_poison("model.", float("inf")), "model."),
+        (_poison("text.std", float("nan")), "text.std"),
+        (_poison("text.std", -1.0), "text.std"),
+        (lambda t: t.update({"text.mean": t["text.mean"][:100]}), "text width"),
+    ],
+)
+def test_nonfinite_or_inconsistent_tensors_refused(tmp_path, tiny_run, capsys, edit, expect):
+    path = rewrite_tensors(tiny_run / "checkpoint.safetensors", tmp_path / "m.safetensors", edit)
+    for loader in (load_checkpoint, CameraPipeline.from_pretrained):
+        with pytest.raises(InputError) as info:
+            loader(path)
+        msg = one_line(info.value)
+        assert str(path) in msg and expect in msg, msg
+    code = cli_main(["generate", "Orbit.", "-o", str(tmp_path / "o.json"), "--model", str(path)])
+    err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert code == 2 and len(err) == 1 and expect in err[0], err
+    assert not (tmp_path / "o.json").exists()
+
+
+def test_resume_refuses_a_checkpoint_with_nan_bytes(
+    tmp_path, tiny_run, tiny_dataset, embedding_cache
+):
+    import shutil
+
+    from cinecam.model.config import get_config
+    from cinecam.train.loop import Trainer, prepare_data
+
+    run = tmp_path / "run"
+    shutil.copytree(tiny_run, run)
+    ckpt = run / "checkpoint.safetensors"
+    rewrite_tensors(ckpt, tmp_path / "nan.safetensors", _poison("optim.", float("nan")))
+    (tmp_path / "nan.safetensors").replace(ckpt)
+    before = ckpt.read_bytes()
+    data = prepare_data(tiny_dataset, get_config("tiny"), cache=embedding_cache)
+    with pytest.raises(InputError, match="optim.*NaN or infinite") as info:
+        Trainer(get_config("tiny"), data, run, resume=True)
+    assert str(ckpt) in one_line(info.value)
+    assert ckpt.read_bytes() == before
+
+
+def test_trainer_never_overwrites_a_checkpoint_with_nonfinite_weights(
+    tmp_path, tiny_dataset, embedding_cache, monkeypatch
+):
+    from cinecam.model.config import get_config
+    from cinecam.train import loop
+
+    cfg = get_config("tiny").replace_train(checkpoint_every_s=0.0)
+    data = loop.prepare_data(tiny_dataset, cfg, cache=embedding_cache)
+    run = tmp_path / "run"
+    loop.Trainer(cfg, data, run).run(max_steps=2)
+    ckpt = run / loop.CHECKPOINT_NAME
+    good = ckpt.read_bytes()
+    real = loop.EMA.update
+
+    def nan_ema(self, model):  # the loss stays finite (it uses the training weights)
+        real(self, model)
+        with torch.no_grad():
+            next(iter(self.model.parameters())).fill_(float("nan"))
+
+    monkeypatch.setattr(loop.EMA, "update", nan_ema)
+    trainer = loop.Trainer(cfg, data, run, resume=True)
+    with pytest.raises(FloatingPointError) as info:
+        trainer.run(max_steps=2)
+    msg = one_line(info.value)
+    assert "ema." in msg and "not finite" in msg and "last good checkpoint kept" in msg, msg
+    assert ckpt.read_bytes() == good
+    assert load_checkpoint(ckpt).step == 2
+
+
+@pytest.mark.parametrize(
+    "extra",
+    [["--steps", "100"], ["--config", "tiny.yaml"]],
+)
+def test_train_resume_takes_no_steps_or_config_flags(tmp_path, capsys, extra):
+    """Removed by the reorganisation: a recipe holds every training setting."""
+    recipe = Path(__file__).parents[2] / "recipes" / "cinecam-60.yaml"
+    with pytest.raises(SystemExit) as info:
+        cli_main(
+            ["train", "--recipe", str(recipe), "--out", str(tmp_path / "r"), "--resume", *extra]
+        )
+    err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert info.value.code == 2 and len(err) == 1 and "unrecognized arguments" in err[0], err
+    assert not (tmp_path / "r").exists()
+
+
+def test_train_resume_refuses_another_recipe(tmp_path, capsys):
+    recipe = Path(__file__).parents[2] / "recipes" / "cinecam-60.yaml"
+    run = tmp_path / "r"
+    run.mkdir()
+    (run / "recipe.yaml").write_bytes(recipe.read_bytes() + b"\n# edited\n")
+    code = cli_main(["train", "--recipe", str(recipe), "--out", str(run), "--resume"])
+    err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert code == 2 and len(err) == 1 and "another recipe" in err[0], err
+    assert sorted(p.name for p in run.iterdir()) == ["recipe.yaml"]
