@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import torch
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
@@ -170,15 +171,15 @@ keyframes = st.one_of(
         st.lists(st.text(max_size=10), max_size=3),
         st.integers(),
     ),
-    n=st.sampled_from([0, 1, 2, -1, 10**6, 1.5, "2"]),
+    n=st.sampled_from([0, 1, 2, -1, 10**6, 1.5, "2", np.int64(2), True]),
     steps=st.sampled_from([1, 2, 0, -3, 10**6, 2.0, None]),
-    guidance=st.sampled_from([0.0, 1.0, 2.0, float("nan"), float("inf"), -1.0]),
+    guidance=st.sampled_from([0.0, 1.0, 2.0, float("nan"), float("inf"), -1.0, "2"]),
     frames=st.sampled_from([None, 2, 30, 60, 300, 301, 1, 0, -5, 10**9, 2.5]),
     start=keyframes,
     end=keyframes,
     sampler=st.sampled_from(["ddim", "dpmpp", "ddpm", "nope"]),
-    fps=st.sampled_from([30.0, 0.0, -1.0, float("nan"), 1e9]),
-    seed=st.sampled_from([0, 5, -1, 2**63, 1.5, True, None]),
+    fps=st.sampled_from([30.0, 0.0, -1.0, float("nan"), 1e9, 1e-300, "30"]),
+    seed=st.sampled_from([0, 5, -1, 2**63, 1.5, True, None, np.int64(4)]),
 )
 def test_pipeline_call(pipe, prompt, n, steps, guidance, frames, start, end, sampler, fps, seed):
     kw = dict(num_samples=n, guidance=guidance, frames=frames, fps=fps, seed=seed)
@@ -193,6 +194,60 @@ def test_pipeline_call(pipe, prompt, n, steps, guidance, frames, start, end, sam
         assert len(trajs) == n
         for t in trajs:
             assert t.n_frames == (frames or pipe.output_frames(fps)) and finite(t.local)
+            t.validate()
+
+
+def _embeddings(width: int):
+    """Text embeddings of right and wrong dtypes, widths, counts and containers."""
+    return st.one_of(
+        st.none(),
+        st.sampled_from([np.float32, np.float64, np.float16, np.int64, np.bool_]).flatmap(
+            lambda dt: st.tuples(st.integers(0, 14), st.sampled_from([width, 7, 0])).map(
+                lambda shape: np.zeros(shape, dt)
+            )
+        ),
+        st.sampled_from(["torch", "list"]).map(
+            lambda kind: torch.zeros(2, width) if kind == "torch" else [[0.0] * width]
+        ),
+        st.just(torch.full((1, width), float("nan"))),
+    )
+
+
+@settings(
+    max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    n=st.sampled_from([1, 2, np.int64(2), np.int32(1), True, np.bool_(True), 2.0, "2"]),
+    steps=st.sampled_from([1, np.int64(2), True, "2", 1.0]),
+    guidance=st.sampled_from([2.0, "2", np.float32(1.5), True, None, [2.0]]),
+    fps=st.sampled_from([30.0, "30", np.float64(12.0), 1e-300, 1e-3, 0.2, 0.19, True, 1000]),
+    seed=st.sampled_from([None, 0, np.int64(3), np.uint64(2**63), "1"]),
+    generator=st.sampled_from(["none", "torch", "numpy", "int", "text"]),
+    track=st.sampled_from([None, "x.json", 42, b"walk.bvh", "static"]),
+    data=st.data(),
+)
+def test_pipeline_call_types(pipe, n, steps, guidance, fps, seed, generator, track, data):
+    """Wrong-typed arguments: a result or a one-line InputError, never a raw exception."""
+    from cinecam.geometry import CharacterTrack
+
+    gen = {
+        "none": None,
+        "torch": torch.Generator().manual_seed(1),
+        "numpy": np.random.default_rng(0),
+        "int": 3,
+        "text": "seed",
+    }[generator]
+    if track == "static":
+        track = CharacterTrack.static(character_height=1.8)
+    emb = data.draw(_embeddings(pipe.config.denoiser.text_dim))
+    kw = dict(num_samples=n, steps=steps, guidance=guidance, fps=fps, seed=seed)
+    trajs = clean(
+        pipe, "The camera pushes in.", generator=gen, track=track, text_embeddings=emb, **kw
+    )
+    if trajs is not None:
+        assert len(trajs) == n and not isinstance(n, bool | np.bool_)
+        for t in trajs:
+            assert finite(t.local)
             t.validate()
 
 
