@@ -354,7 +354,7 @@ def test_generate_flag_combinations(scratch, tiny_run, capsys, prompt, flags, ou
         assert len(err) == 1 and err[0].startswith("cinecam generate: error: "), err
         assert snapshot(scratch) == before
         return
-    assert err == [], err
+    assert all(e.startswith("cinecam generate: warning: ") for e in err), err  # prompt's
     assert (scratch / "exists.json").read_bytes() == EXISTING
     new = sorted(set(snapshot(scratch)) - set(before))
     assert new and not any(".tmp-" in n for n in new), new

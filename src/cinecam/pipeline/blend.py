@@ -30,8 +30,9 @@ def blend(pipe, prompt_a: str, prompt_b: str, weights, seed: int = 0, **kwargs):
     for w in weights:
         if not (math.isfinite(w) and 0.0 <= w <= 1.0):
             raise InputError(f"blend weight {w} is outside [0, 1]")
-    ea = pipe.embedder.embed(pipe.prompt_clauses(prompt_a))
-    eb = pipe.embedder.embed(pipe.prompt_clauses(prompt_b))
+    slots = pipe.clause_slots  # the clauses the model reads (the rest: a raw pack error)
+    ea = pipe.embedder.embed(pipe.prompt_clauses(prompt_a)[:slots])
+    eb = pipe.embedder.embed(pipe.prompt_clauses(prompt_b)[:slots])
     out = []
     for w in weights:
         traj = pipe(
