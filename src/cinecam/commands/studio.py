@@ -2,8 +2,9 @@
 
 Type a prompt, pin start / end keyframes by shot words, numbers or a camera gizmo, generate,
 play and scrub, look through the camera, compare samples, download any export format. Binds to
-127.0.0.1 unless ``--host`` says otherwise (``--host 0.0.0.0`` serves the network: anyone who
-can reach the port can use the model).
+127.0.0.1 unless ``--host`` says otherwise. Only the studio's own page may open its websocket
+(the Origin is checked); bound beyond loopback (``--host 0.0.0.0`` serves the network) it also
+requires the random token in the URL it prints (``http://HOST:PORT/?token=...``), as Jupyter does.
 """
 
 from __future__ import annotations
@@ -15,7 +16,11 @@ def register(subparsers) -> None:
     p = subparsers.add_parser(
         "studio", help="interactive studio in the browser", description=__doc__.split("\n\n")[0]
     )
-    p.add_argument("--host", default="127.0.0.1", help="interface to bind (default 127.0.0.1)")
+    p.add_argument(
+        "--host",
+        default="127.0.0.1",
+        help="interface to bind (default 127.0.0.1; beyond loopback the URL needs a token)",
+    )
     p.add_argument("--port", type=int, default=8080, help="TCP port (default 8080; 0 = any free)")
     p.add_argument(
         "--model",
@@ -61,6 +66,8 @@ def run(args) -> int:
     config = StudioConfig(args.host, args.port, args.max_samples, sampling=sampling)
     studio = Studio(pipe, config)
     print(f"cinecam studio at {studio.url} (Ctrl+C to stop)")
+    if studio.token:
+        print("anyone with this URL (its token) can use the studio; keep it to yourself")
     try:
         studio.server.sleep_forever()
     finally:

@@ -26,6 +26,7 @@ position is the keyframe's camera, and the head's projection through it gives (p
 from __future__ import annotations
 
 import math
+import numbers
 import tempfile
 import threading
 import time
@@ -53,6 +54,12 @@ from cinecam.viz.render import CharacterModel
 #: Most samples one request may ask for.
 MAX_SAMPLES = 16
 MAX_STEPS = 200
+#: Largest seed the page offers (and the server accepts).
+MAX_SEED = 2**31 - 1
+#: Most characters of a keyframe's "x, y, z, px, py" box.
+MAX_NUMBERS_CHARS = 200
+#: Largest |coordinate| of a camera gizmo, metres.
+MAX_GIZMO_M = 1000.0
 #: Ways to set a keyframe.
 KEYFRAME_MODES = ("none", "shot words", "numbers", "gizmo")
 #: Export formats offered for download (registry keys of :mod:`cinecam.export`).
@@ -80,6 +87,60 @@ SAMPLE_COLORS = (
     (200, 50, 50),
 )
 _FLIP = np.diag([1.0, -1.0, -1.0])
+
+
+# ----- client values (pure functions) ---------------------------------------------------------
+# Every value in the page comes from the client and can be anything msgpack carries (a crafted
+# client need not respect the page's dropdowns, ranges or types): each is checked here before
+# use, with a one-line InputError.
+
+
+def _excerpt(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def client_number(value, name: str, lo: float, hi: float, whole: bool = False):
+    """``value`` as an int (``whole``) or float in [lo, hi]; InputError for anything else
+    (text, booleans, NaN, infinities, out of range)."""
+    ok = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+    if ok and not isinstance(value, numbers.Integral):
+        value = float(value)
+        ok = math.isfinite(value) and (value.is_integer() or not whole)
+    if ok:
+        ok = lo <= value <= hi
+    if not ok:
+        kind = "a whole number" if whole else "a number"
+        raise InputError(f"{name} must be {kind} in [{lo:g}, {hi:g}], got {_excerpt(value)}")
+    return int(value) if whole else float(value)
+
+
+def client_choice(value, options, name: str) -> str:
+    """``value`` if it is one of ``options`` (strings), else InputError."""
+    if not (isinstance(value, str) and value in tuple(options)):
+        raise InputError(f"{name} {_excerpt(value)} is not one of {', '.join(options)}")
+    return value
+
+
+def client_text(value, name: str, max_chars: int) -> str:
+    """``value`` if it is text of at most ``max_chars`` characters, else InputError."""
+    if not isinstance(value, str):
+        raise InputError(f"{name} must be text, got {_excerpt(value)}")
+    if len(value) > max_chars:
+        raise InputError(f"{name} is {len(value)} characters; the limit is {max_chars}")
+    return value
+
+
+def client_vector(value, size: int, name: str, bound: float) -> np.ndarray:
+    """``value`` as a finite float64 (size,) vector with every |entry| <= bound."""
+    try:
+        arr = np.asarray(value, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        raise InputError(f"{name}: expected {size} numbers, got {_excerpt(value)}") from None
+    if arr.shape != (size,) or not np.all(np.isfinite(arr)) or np.abs(arr).max() > bound:
+        raise InputError(f"{name}: expected {size} finite numbers within ±{bound:g}, got "
+                         f"{_excerpt(value)}")  # fmt: skip
+    return arr
 
 
 # ----- conversions (pure functions) ----------------------------------------------------------
@@ -132,8 +193,7 @@ def keyframe_from_words(scale: str, angle: str, view: str, screen_x: str, screen
         (screen_x, SCREEN_X, "screen x"),
         (screen_y, SCREEN_Y, "screen y"),
     ):
-        if value not in table:
-            raise InputError(f"{name} {value!r} is not one of {', '.join(table)}")
+        client_choice(value, table, name)
     d = sum(SCALES[scale]) / 2
     phi = sum(ANGLES[angle]) / 2
     xyz = spherical_to_cartesian(d, phi, VIEWS[view])
@@ -144,7 +204,8 @@ def parse_keyframe_numbers(text: str, name: str) -> np.ndarray:
     """``"x, y, z, px, py"`` -> (5,) float64, validated by :func:`cinecam.pipeline.check_keyframe`."""
     from cinecam.pipeline import check_keyframe
 
-    parts = [p for p in str(text).replace(",", " ").split() if p]
+    text = client_text(text, name, MAX_NUMBERS_CHARS)
+    parts = [p for p in text.replace(",", " ").split() if p]
     try:
         values = [float(p) for p in parts]
     except ValueError:
@@ -174,8 +235,11 @@ def keyframe_from_camera(
     """
     from cinecam.pipeline import check_keyframe
 
-    pos = np.asarray(position, np.float64).reshape(1, 3)
-    R = gltf_from_opencv(quaternion_to_matrix(xyzw_from_wxyz(np.asarray(wxyz_opencv, np.float64))))
+    pos = client_vector(position, 3, f"{name} gizmo position", MAX_GIZMO_M).reshape(1, 3)
+    wxyz = client_vector(wxyz_opencv, 4, f"{name} gizmo rotation", 1e6)
+    if not np.linalg.norm(wxyz) > 1e-6:
+        raise InputError(f"{name} gizmo rotation: the quaternion is zero")
+    R = gltf_from_opencv(quaternion_to_matrix(xyzw_from_wxyz(wxyz / np.linalg.norm(wxyz))))
     head = track.head[:1]
     _, depth = project_with_depth(head, pos, R[None], fov_deg, aspect)
     if depth[0] <= 0:
@@ -198,6 +262,8 @@ class StudioConfig:
         port: TCP port (0 = any free port; viser tries the next ones when taken).
         max_samples: cap on samples per request.
         character_height: metres.
+        token: the access token of the page and websocket; None: a random one when ``host`` is
+            beyond loopback (see :mod:`cinecam.viz.studio_access`), none on loopback.
         sampling: the sampling settings of every request (a
             :class:`cinecam.pipeline.SamplingConfig`; steps and guidance as the page sets them);
             None: the model card's.
@@ -208,6 +274,7 @@ class StudioConfig:
     max_samples: int = MAX_SAMPLES
     character_height: float = DEFAULT_CHARACTER_HEIGHT_M
     sampling: object | None = None
+    token: str | None = None
 
 
 class Studio:
@@ -220,9 +287,21 @@ class Studio:
     """
 
     def __init__(self, pipeline, config: StudioConfig = StudioConfig()):
-        import viser
+        from cinecam.viz.studio_access import (
+            AccessGuard,
+            needs_token,
+            new_token,
+            start_guarded_viser,
+        )
 
         self.config = config
+        #: the access token the URL carries (None on loopback)
+        self.token = config.token or (new_token() if needs_token(config.host) else None)
+        self.guard = AccessGuard(config.host, self.token)
+        # serve first: a viser without the hook point refuses here, before the model loads
+        self.server = start_guarded_viser(
+            config.host, config.port, self.guard, label="cinecam studio", verbose=False
+        )
         self._executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="cinecam-gen")
         from cinecam.pipeline import CameraPipeline
 
@@ -230,9 +309,6 @@ class Studio:
         self._pipeline: Future = self._executor.submit(loader)
         self.sessions: dict[int, StudioSession] = {}
         self._lock = threading.Lock()
-        self.server = viser.ViserServer(
-            host=config.host, port=config.port, label="cinecam studio", verbose=False
-        )
         self.server.on_client_connect(self._connect)
         self.server.on_client_disconnect(self._disconnect)
 
@@ -242,8 +318,11 @@ class Studio:
 
     @property
     def url(self) -> str:
+        """The page's address (with ``?token=...`` when one is required)."""
         host = self.config.host
-        return f"http://{'127.0.0.1' if host in ('0.0.0.0', '') else host}:{self.port}"
+        host = "127.0.0.1" if host in ("0.0.0.0", "", "::") else host
+        host = f"[{host}]" if ":" in host else host
+        return f"http://{host}:{self.port}/" + (f"?token={self.token}" if self.token else "")
 
     def pipeline(self):
         """The loaded pipeline (blocks until it is loaded; re-raises a loading error)."""
@@ -303,9 +382,9 @@ class _KeyframeControls:
             scale=0.2, color=color,
         )  # fmt: skip
         self._place_gizmo()
-        self.mode.on_update(lambda _: self._mode_changed())
+        self.mode.on_update(session.safe(self._mode_changed))
         for handle in (self.scale, self.angle, self.view, self.sx, self.sy):
-            handle.on_update(lambda _: self._place_gizmo())
+            handle.on_update(session.safe(self._place_gizmo))
 
     def _words(self) -> np.ndarray:
         return keyframe_from_words(
@@ -319,13 +398,17 @@ class _KeyframeControls:
         self.gizmo.position = poses.position[0]
         self.gizmo.wxyz = viser_camera_wxyz(poses.quaternion[0])
 
+    def _mode(self) -> str:
+        return client_choice(self.mode.value, KEYFRAME_MODES, f"{self.which} keyframe mode")
+
     def _mode_changed(self) -> None:
         self.gizmo.visible = self.mode.value == "gizmo"
+        self._mode()
 
     def value(self) -> np.ndarray | None:
         """The keyframe (5,) or None; raises :class:`InputError` naming this keyframe."""
         name = f"{self.which} keyframe"
-        mode = self.mode.value
+        mode = self._mode()
         if mode == "none":
             return None
         if mode == "shot words":
@@ -408,11 +491,11 @@ class StudioSession:
         with gui.add_folder("Download", expand_by_default=False):
             self.format = gui.add_dropdown("Format", DOWNLOAD_FORMATS, initial_value=".json")
             self.download = gui.add_button("Download sample")
-        self.generate.on_click(lambda _: self._on_generate())
-        self.frame.on_update(lambda _: self._show_frame())
-        self.look.on_update(lambda _: self._look_changed())
-        self.pick.on_update(lambda _: self._draw_samples())
-        self.download.on_click(lambda _: self._on_download())
+        self.generate.on_click(self.safe(self._on_generate))
+        self.frame.on_update(self.safe(self._show_frame))
+        self.look.on_update(self.safe(self._look_changed))
+        self.pick.on_update(self.safe(self._pick_changed))
+        self.download.on_click(self.safe(self._on_download))
         if not self.studio._pipeline.done():
             self.studio._pipeline.add_done_callback(lambda f: self._loaded(f))
 
@@ -430,6 +513,20 @@ class StudioSession:
             self.status.content = "Ready."
 
     # -- messages ----------------------------------------------------------------------------
+    def safe(self, fn: Callable[[], None]) -> Callable[[object], None]:
+        """A viser callback running ``fn()``: a bad client value (InputError) or a failure
+        becomes a message in the page, never a traceback in the server's log."""
+
+        def callback(_event) -> None:
+            try:
+                fn()
+            except InputError as exc:
+                self.message(str(exc), error=True)
+            except Exception as exc:  # keep serving; show the failure in the page
+                self.message(f"internal error: {type(exc).__name__}: {exc}", error=True)
+
+        return callback
+
     def message(self, text: str, error: bool = False) -> None:
         """Show ``text`` in the status line, and as a notification when it is an error."""
         text = " ".join(str(text).split())
@@ -441,28 +538,19 @@ class StudioSession:
 
     # -- generation --------------------------------------------------------------------------
     def _request(self) -> dict:
-        prompt = self.prompt.value.strip()
+        """The request the page's controls describe, every value checked (InputError)."""
+        from cinecam.pipeline import MAX_PROMPT_CHARS
+
+        prompt = client_text(self.prompt.value, "prompt", MAX_PROMPT_CHARS).strip()
         if not prompt:
             raise InputError("prompt is empty: describe the shot, e.g. 'The camera pushes in.'")
         cap = self.studio.config.max_samples
-        n = self.samples.value
-        if not (float(n).is_integer() and 1 <= n <= cap):
-            raise InputError(f"samples must be a whole number in [1, {cap}], got {n}")
-        steps = self.steps.value
-        if not (float(steps).is_integer() and 1 <= steps <= MAX_STEPS):
-            raise InputError(f"steps must be a whole number in [1, {MAX_STEPS}], got {steps}")
-        seed = self.seed.value
-        if not (float(seed).is_integer() and seed >= 0):
-            raise InputError(f"seed must be a whole number >= 0, got {seed}")
-        guidance = float(self.guidance.value)
-        if not (math.isfinite(guidance) and 0.0 <= guidance <= 10.0):
-            raise InputError(f"guidance must be in [0, 10], got {guidance}")
         return dict(
             prompt=prompt,
-            num_samples=int(n),
-            steps=int(steps),
-            seed=int(seed),
-            guidance=guidance,
+            num_samples=client_number(self.samples.value, "samples", 1, cap, whole=True),
+            steps=client_number(self.steps.value, "steps", 1, MAX_STEPS, whole=True),
+            seed=client_number(self.seed.value, "seed", 0, MAX_SEED, whole=True),
+            guidance=client_number(self.guidance.value, "guidance", 0.0, 10.0),
             start_keyframe=self.start.value(),
             end_keyframe=self.end.value(),
         )
@@ -520,20 +608,36 @@ class StudioSession:
             self.frame.value = 0
             self.frame.disabled = False
             self._draw_samples()
-            if not self.look.value:
+            if not self._flag(self.look):
                 self._frame_view()
 
+    def _picked(self) -> int:
+        """The picked sample's index; InputError when the pick is not a listed sample."""
+        options = tuple(str(i + 1) for i in range(max(len(self.trajectories), 1)))
+        return int(client_choice(self.pick.value, options, "sample")) - 1
+
     def selected(self) -> int:
+        """The picked sample's index (the first when the pick is not a listed sample)."""
         try:
-            return min(max(int(self.pick.value) - 1, 0), len(self.trajectories) - 1)
-        except ValueError:
+            return self._picked()
+        except InputError:
             return 0
+
+    def _pick_changed(self) -> None:
+        self._draw_samples()
+        self._picked()
+
+    def _flag(self, checkbox) -> bool:
+        return checkbox.value is True
+
+    def _frame_index(self, n_frames: int) -> int:
+        return int(client_number(self.frame.value, "frame", 0, n_frames - 1))
 
     def _draw_samples(self) -> None:
         if not self.trajectories:
             return
         scene, pick = self.client.scene, self.selected()
-        visible = not self.look.value
+        visible = not self._flag(self.look)
         for b, poses in enumerate(self._poses):
             color = SAMPLE_COLORS[b % len(SAMPLE_COLORS)]
             pts = poses.position.astype(np.float32)  # (N, 3)
@@ -567,9 +671,9 @@ class StudioSession:
             return
         b = self.selected()
         traj, poses = self.trajectories[b], self._poses[b]
-        i = int(min(max(self.frame.value, 0), traj.n_frames - 1))
+        i = self._frame_index(traj.n_frames)
         wxyz = viser_camera_wxyz(poses.quaternion[i])
-        look = bool(self.look.value)
+        look = self._flag(self.look)
         self.client.scene.add_camera_frustum(
             "/camera", math.radians(traj.fov_deg), traj.aspect, scale=0.25,
             color=(230, 30, 40), wxyz=wxyz, position=poses.position[i], visible=not look,
@@ -581,18 +685,19 @@ class StudioSession:
                 self.client.camera.wxyz = wxyz
 
     def _look_changed(self) -> None:
+        look = self._flag(self.look)
         for line in self._lines.values():
-            line.visible = not self.look.value
+            line.visible = not look
         for kf in (self.start, self.end):
-            kf.gizmo.visible = kf.mode.value == "gizmo" and not self.look.value
-        if not self.look.value and self.trajectories:
+            kf.gizmo.visible = kf.mode.value == "gizmo" and not look
+        if not look and self.trajectories:
             self._frame_view()
         self._show_frame()
 
     def _play_loop(self) -> None:
         last = time.monotonic()
         while not self._closed.wait(1.0 / 30.0):
-            if not (self.play.value and self.trajectories):
+            if not (self._flag(self.play) and self.trajectories):
                 last = time.monotonic()
                 continue
             traj = self.trajectories[self.selected()]
@@ -600,8 +705,12 @@ class StudioSession:
             step = int((now - last) * traj.fps)
             if step >= 1:
                 last += step / traj.fps
-                self.frame.value = (int(self.frame.value) + step) % traj.n_frames
-                self._show_frame()
+                try:
+                    self.frame.value = (self._frame_index(traj.n_frames) + step) % traj.n_frames
+                    self._show_frame()
+                except InputError as exc:  # a crafted frame value: start over, say why
+                    self.frame.value = 0
+                    self.message(str(exc), error=True)
 
     # -- download ----------------------------------------------------------------------------
     def _on_download(self) -> None:
@@ -610,17 +719,15 @@ class StudioSession:
         if not self.trajectories:
             self.message("nothing to download yet: generate a shot first", error=True)
             return
-        b = self.selected()
-        fmt = self.format.value
+        b = self._picked()
+        # a name made only of known parts: the format picks the file's suffix in a temporary
+        # folder, so a crafted value (``../..``) must never reach the path
+        fmt = client_choice(self.format.value, DOWNLOAD_FORMATS, "download format")
         name = f"cinecam_sample{b + 1}{fmt if fmt.startswith('.') else '.' + fmt}"
-        try:
-            with tempfile.TemporaryDirectory() as tmp:
-                path = Path(tmp) / name
-                write_trajectory(self.trajectories[b], path)
-                data = path.read_bytes()
-        except InputError as exc:
-            self.message(str(exc), error=True)
-            return
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / name
+            write_trajectory(self.trajectories[b], path)
+            data = path.read_bytes()
         self.client.send_file_download(name, data, save_immediately=True)
         self.message(f"Sent {name} ({len(data)} bytes).")
 
