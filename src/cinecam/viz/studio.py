@@ -111,7 +111,8 @@ def client_number(value, name: str, lo: float, hi: float, whole: bool = False):
         ok = lo <= value <= hi
     if not ok:
         kind = "a whole number" if whole else "a number"
-        raise InputError(f"{name} must be {kind} in [{lo:g}, {hi:g}], got {_excerpt(value)}")
+        lo_s, hi_s = (f"{int(v)}" if float(v).is_integer() else f"{v:g}" for v in (lo, hi))
+        raise InputError(f"{name} must be {kind} in [{lo_s}, {hi_s}], got {_excerpt(value)}")
     return int(value) if whole else float(value)
 
 
@@ -624,8 +625,8 @@ class StudioSession:
             return 0
 
     def _pick_changed(self) -> None:
-        self._draw_samples()
         self._picked()
+        self._draw_samples()
 
     def _flag(self, checkbox) -> bool:
         return checkbox.value is True
