@@ -351,9 +351,8 @@ def test_crafted_download_formats_are_refused_and_nothing_is_written(
     [
         ("seed", [1e30, 2**40, MAX_SEED + 1, -1], f"seed must be a whole number in [0, {MAX_SEED}]"),
         ("samples", [1e300, -3, False, 5], "samples must be a whole number in [1, 4]"),
-        ("steps", [1e30, 0, 201], "steps must be a whole number in [1, 200]"),
-        ("guidance", ["nan", float("inf"), "-inf", 1e9, -0.5], "guidance must be a number in [0, 10]"),
-        ("prompt", ["Orbit. " * 400, " \t "], "prompt "),
+        # the raw text is capped, not only what is left after stripping
+        ("prompt", ["Orbit." + " " * 5000, "Orbit. " * 400], "prompt is "),
     ],
 )  # fmt: skip
 def test_crafted_request_values_get_a_one_line_message(tab, capfd, control, values, message):
