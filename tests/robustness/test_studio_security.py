@@ -388,6 +388,7 @@ def test_crafted_keyframe_and_playback_values_get_a_one_line_message(tab, capfd)
     # the session still works: a fair frame shows, a fair request generates
     tab.put(s.frame, 1)
     tab.put(s.pick, "1")
-    assert s.status.content.startswith("**Error:** sample"), s.status.content  # no new error
+    content = s.status.content  # no new error: the last one, or none (playback may redraw)
+    assert not content.startswith("**Error:**") or content.startswith("**Error:** sample '99'"), content
     assert tab.outcome(s.seed, 3, then=s.generate).startswith("Generated"), s.status.content
     assert "Traceback" not in "".join(capfd.readouterr())
