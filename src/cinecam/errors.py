@@ -22,11 +22,20 @@ NPZ_READ_ERRORS = (
 )
 
 
+#: Longest message an InputError keeps (the rest is cut, with a count).
+MAX_MESSAGE_CHARS = 1000
+
+
 class InputError(ValueError):
     """Bad user input: the message is one line and is shown as is (exit code 2)."""
 
     def __init__(self, message: str):
-        super().__init__(" ".join(str(message).split()))
+        line = " ".join(str(message).split())
+        if len(line) > MAX_MESSAGE_CHARS:  # never quote a huge value whole
+            line = (
+                f"{line[:MAX_MESSAGE_CHARS]}... ({len(line) - MAX_MESSAGE_CHARS:,} more characters)"
+            )
+        super().__init__(line)
 
 
 def check(condition: bool, message: str) -> None:

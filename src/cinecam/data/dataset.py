@@ -12,7 +12,6 @@ each sequence's indices into them, and :func:`augment_prompt` draws the training
 
 from __future__ import annotations
 
-import json
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -22,6 +21,13 @@ from typing import TypeVar
 import numpy as np
 
 from cinecam.errors import NPZ_READ_ERRORS, InputError, check
+from cinecam.structured_files import (
+    MAX_CONFIG_BYTES,
+    check_npz_members,
+    excerpt,
+    parse_json,
+    read_text,
+)
 
 T = TypeVar("T")
 _FORMAT = "cinecam-synthetic"
@@ -72,28 +78,49 @@ def _read_info(folder: Path) -> dict:
         if any(folder.glob("shard-*.npz")) or (folder / "meta.jsonl").exists():
             raise InputError(f"{folder}: incomplete dataset (interrupted run?)")
         raise InputError(f"{folder}: not a cinecam dataset (no dataset.json)")
-    try:
-        info = json.loads(marker.read_text(encoding="utf-8"))
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise InputError(f"{marker}: not valid JSON ({exc})") from None
+    info = parse_json(read_text(marker, "dataset index", MAX_CONFIG_BYTES), str(marker))
     check(isinstance(info, dict), f"{marker}: expected a JSON object")
     if info.get("complete") is not True:
         raise InputError(f"{folder}: incomplete dataset (interrupted run?)")
     check(info.get("format") == _FORMAT, f"{marker}: format is not {_FORMAT!r}")
     check(
         info.get("format_version") in _SUPPORTED_VERSIONS,
-        f"{marker}: format_version {info.get('format_version')!r} is not supported",
+        f"{marker}: format_version {excerpt(info.get('format_version'))} is not supported",
     )
     for key in ("frames", "count", "shards", "fps"):
         check(key in info, f"{marker}: missing field {key!r}")
+    for key in ("frames", "count"):
+        check(
+            _is_count(info[key]) and info[key] >= 1,
+            f"{marker}: {key} {excerpt(info[key])} must be a positive integer",
+        )
+    fps = info["fps"]
     check(
-        isinstance(info["frames"], int) and info["frames"] >= 1,
-        f"{marker}: frames {info['frames']!r} must be a positive integer",
+        isinstance(fps, int | float) and not isinstance(fps, bool) and 0 < fps < 1e6,
+        f"{marker}: fps {excerpt(fps)} must be a positive number",
     )
+    check(isinstance(info["shards"], list), f"{marker}: shards must be a list")
     return info
 
 
+def _is_count(value) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool) and value >= 0
+
+
 def _read_shard(path: Path, frames: int, expected: int) -> tuple[np.ndarray, np.ndarray]:
+    if not path.is_file():
+        raise InputError(f"{path}: shard file is missing")
+    # the headers first: a member of another shape is refused before a byte is inflated
+    shapes = check_npz_members(path)
+    for name, dtype, want in (
+        ("local", np.float32, (expected, frames, 5)),
+        ("length", np.int32, (expected,)),
+    ):
+        got, got_dtype = shapes.get(name, (want, np.dtype(dtype)))
+        check(
+            got == want and got_dtype == dtype,
+            f"{path}: {name} must be {np.dtype(dtype)} {want}, got {got_dtype} {excerpt(got)}",
+        )
     try:
         with np.load(path, allow_pickle=False) as z:
             check("local" in z and "length" in z, f"{path}: missing array 'local' or 'length'")
@@ -120,14 +147,17 @@ def _read_meta(path: Path, count: int) -> list[dict]:
     if not path.exists():
         raise InputError(f"{path}: meta file is missing")
     meta = []
-    with open(path, encoding="utf-8") as f:
-        for lineno, line in enumerate(f, 1):
+    with open(path, "rb") as f:
+        for lineno, raw in enumerate(f, 1):
+            try:
+                line = raw.decode("utf-8")
+            except UnicodeDecodeError as exc:
+                raise InputError(
+                    f"{path}: line {lineno}: not a text file (byte 0x{raw[exc.start]:02x} is not UTF-8)"
+                ) from None
             if not line.strip():
                 continue
-            try:
-                item = json.loads(line)
-            except json.JSONDecodeError as exc:
-                raise InputError(f"{path}: line {lineno}: not valid JSON ({exc.msg})") from None
+            item = parse_json(line, f"{path}: line {lineno}")
             check(isinstance(item, dict), f"{path}: line {lineno}: expected a JSON object")
             for key in _META_KEYS:
                 check(key in item, f"{path}: line {lineno}: missing field {key!r}")
@@ -148,11 +178,16 @@ def load_dataset(folder: str | os.PathLike) -> CameraDataset:
     frames = info["frames"]
     locals_, lengths = [], []
     for entry in info["shards"]:
+        name = entry.get("file") if isinstance(entry, dict) else None
         check(
-            isinstance(entry, dict) and "file" in entry and "count" in entry,
-            f"{folder / 'dataset.json'}: bad shard entry {entry!r}",
+            isinstance(name, str)
+            and name == Path(name).name
+            and not name.startswith(".")
+            and _is_count(entry.get("count")),
+            f"{folder / 'dataset.json'}: bad shard entry {excerpt(entry)} (expected a file "
+            "name in the folder and a count)",
         )
-        local, length = _read_shard(folder / entry["file"], frames, int(entry["count"]))
+        local, length = _read_shard(folder / name, frames, entry["count"])
         locals_.append(local)
         lengths.append(length)
     total = sum(len(x) for x in lengths)

@@ -51,7 +51,6 @@ line naming the file and the field or frame (frames are numbered from 0).
 
 from __future__ import annotations
 
-import io
 import json
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
@@ -75,6 +74,13 @@ from cinecam.geometry.conventions import (
     DEFAULT_FOV_DEG,
     DEFAULT_FPS,
     tan_half_fovs,
+)
+from cinecam.structured_files import (
+    MAX_DATA_BYTES,
+    check_npz_members,
+    excerpt,
+    parse_json,
+    read_text,
 )
 
 FORMAT = "cinecam.trajectory"
@@ -292,14 +298,7 @@ def _format_single_json(doc: dict) -> str:
 
 
 def _load_json(path: Path) -> list[Trajectory]:
-    try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except UnicodeDecodeError:
-        raise InputError(f"{path}: not a text file (expected cinecam JSON)") from None
-    except json.JSONDecodeError as exc:
-        raise InputError(
-            f"{path}: not valid JSON (line {exc.lineno} column {exc.colno}: {exc.msg})"
-        ) from None
+    doc = parse_json(read_text(path, "trajectory file", MAX_DATA_BYTES), str(path))
     if not isinstance(doc, dict):
         raise InputError(f"{path}: expected a JSON object at the top level")
     fmt = doc.get("format")
@@ -311,13 +310,15 @@ def _load_json(path: Path) -> list[Trajectory]:
         if not isinstance(items, list) or not items:
             raise InputError(f"{path}: field 'trajectories' must be a non-empty list")
         return [_from_doc(d, f"{path}: trajectory {b}") for b, d in enumerate(items)]
-    raise InputError(f"{path}: field 'format' is {fmt!r}, expected '{FORMAT}' or '{BATCH_FORMAT}'")
+    raise InputError(
+        f"{path}: field 'format' is {excerpt(fmt)}, expected '{FORMAT}' or '{BATCH_FORMAT}'"
+    )
 
 
 def _check_version(doc: dict, where: str) -> None:
     version = doc.get("version")
     if not _is_int(version):
-        raise InputError(f"{where}: field 'version' must be an integer, got {version!r}")
+        raise InputError(f"{where}: field 'version' must be an integer, got {excerpt(version)}")
     if version > VERSION:
         raise InputError(
             f"{where}: version {version} is newer than this cinecam reads ({VERSION}); upgrade"
@@ -328,7 +329,7 @@ def _number_list(value, n: int, where: str, name: str) -> list[float]:
     ok = isinstance(value, list) and len(value) == n
     ok = ok and all(isinstance(v, int | float) and not isinstance(v, bool) for v in value)
     if not ok:
-        got = f"{len(value)} values" if isinstance(value, list) else repr(value)
+        got = f"{len(value)} values" if isinstance(value, list) else excerpt(value)
         raise InputError(f"{where}: '{name}' must be a list of {n} numbers, got {got}")
     return [float(v) for v in value]
 
@@ -344,7 +345,7 @@ def _read_params(doc: dict, where: str) -> dict:
     for name, default in defaults.items():
         value = doc.get(name, default)
         if isinstance(value, bool) or not isinstance(value, int | float):
-            raise InputError(f"{where}: field '{name}' must be a number, got {value!r}")
+            raise InputError(f"{where}: field '{name}' must be a number, got {excerpt(value)}")
         params[name] = float(value)
     prov = doc.get("provenance", {})
     if not isinstance(prov, dict):
@@ -361,7 +362,9 @@ def _from_doc(doc, where: str) -> Trajectory:
     if not isinstance(doc, dict):
         raise InputError(f"{where}: expected a JSON object")
     if doc.get("format") != FORMAT:
-        raise InputError(f"{where}: field 'format' is {doc.get('format')!r}, expected '{FORMAT}'")
+        raise InputError(
+            f"{where}: field 'format' is {excerpt(doc.get('format'))}, expected '{FORMAT}'"
+        )
     _check_version(doc, where)
     params = _read_params(doc, where)
     frames = doc.get("frames")
@@ -377,7 +380,7 @@ def _from_doc(doc, where: str) -> Trajectory:
             head.append(_number_list(f.get("head"), 3, fw, "head"))
             psi = f.get("heading")
             if isinstance(psi, bool) or not isinstance(psi, int | float):
-                raise InputError(f"{fw}: 'heading' must be a number (radians), got {psi!r}")
+                raise InputError(f"{fw}: 'heading' must be a number (radians), got {excerpt(psi)}")
             heading.append(float(psi))
         if "position" in f or "quaternion" in f:
             position.append(_number_list(f.get("position"), 3, fw, "position"))
@@ -388,7 +391,9 @@ def _from_doc(doc, where: str) -> Trajectory:
             raise InputError(f"{where}: '{name}' is given for {len(values)} of {n} frames")
     n_frames = doc.get("n_frames", n)
     if n_frames != n:
-        raise InputError(f"{where}: field 'n_frames' is {n_frames!r} but there are {n} frames")
+        raise InputError(
+            f"{where}: field 'n_frames' is {excerpt(n_frames)} but there are {n} frames"
+        )
     track = _compact_track(np.array(head), np.array(heading), where) if head else None
     traj = Trajectory(np.array(local), track=track, **params).validate(where)
     if position:
@@ -468,6 +473,9 @@ def _save_npz(trajectories: list[Trajectory], path: Path) -> None:
 
 
 def _load_npz(path: Path) -> list[Trajectory]:
+    # shapes and sizes from the headers first: nothing is inflated before they are checked
+    shapes = check_npz_members(path, MAX_DATA_BYTES, {"meta": (), "offsets": (None,)})
+    _check_npz_shapes(path, shapes)
     try:
         with np.load(path, allow_pickle=False) as z:
             data = {k: z[k] for k in z.files}
@@ -476,10 +484,9 @@ def _load_npz(path: Path) -> list[Trajectory]:
     missing = [k for k in (*_NPZ_ARRAYS, "offsets", "meta") if k not in data]
     if missing:
         raise InputError(f"{path}: not a cinecam NPZ file (missing array '{missing[0]}')")
-    try:
-        doc = json.load(io.StringIO(str(data["meta"])))
-    except json.JSONDecodeError:
-        raise InputError(f"{path}: array 'meta' is not valid JSON") from None
+    if data["meta"].dtype.kind != "U":
+        raise InputError(f"{path}: array 'meta' is not text")
+    doc = parse_json(str(data["meta"]), f"{path}: array 'meta'")
     if not isinstance(doc, dict) or doc.get("format") != BATCH_FORMAT:
         raise InputError(f"{path}: array 'meta' is not a '{BATCH_FORMAT}' header")
     _check_version(doc, str(path))
@@ -516,6 +523,18 @@ def _load_npz(path: Path) -> list[Trajectory]:
         _check_world(traj, data["position"][rows], data["quaternion"][rows], where)
         out.append(traj)
     return out
+
+
+def _check_npz_shapes(path: Path, shapes: dict) -> None:
+    """The arrays' shapes, from their headers, agree with each other (before any is read)."""
+    missing = [k for k in (*_NPZ_ARRAYS, "offsets", "meta") if k not in shapes]
+    if missing:
+        raise InputError(f"{path}: not a cinecam NPZ file (missing array '{missing[0]}')")
+    total = (shapes["local"][0] or (None,))[0]
+    for name, width in _NPZ_ARRAYS.items():
+        shape = (total,) if width is None else (total, width)
+        if shapes[name][0] != shape or shapes[name][1].kind not in "fiu":
+            raise InputError(f"{path}: array '{name}' must be numeric with shape {shape}")
 
 
 def with_params(traj: Trajectory, **overrides) -> Trajectory:

@@ -17,6 +17,7 @@ import numpy as np
 from cinecam.atomic import atomic_write_text
 from cinecam.errors import InputError
 from cinecam.geometry.character import check_local
+from cinecam.structured_files import MAX_DATA_BYTES, excerpt, read_text
 
 _SEPARATORS = re.compile(r"[,\s]+")
 
@@ -38,10 +39,7 @@ def read_paper_text(path) -> np.ndarray:
     path = Path(path)
     if not path.is_file():
         raise InputError(f"{name}: no such file")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise InputError(f"{name}: not a text file (expected 5 numbers per line)") from None
+    text = read_text(path, "text trajectory (5 numbers per line)", MAX_DATA_BYTES)
     rows, line_numbers = [], []
     for k, raw in enumerate(text.splitlines(), start=1):
         line = raw.strip()
@@ -54,7 +52,7 @@ def read_paper_text(path) -> np.ndarray:
             rows.append([float(t) for t in tokens])
         except ValueError:
             bad = next(t for t in tokens if not _is_float(t))
-            raise InputError(f"{name} line {k}: {bad!r} is not a number") from None
+            raise InputError(f"{name} line {k}: {excerpt(bad)} is not a number") from None
         line_numbers.append(k)
     if not rows:
         raise InputError(f"{name}: no frames (the file is empty; expected 5 numbers per line)")

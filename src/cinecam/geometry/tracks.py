@@ -40,7 +40,6 @@ Every error is an :class:`InputError` of one line naming the file and the line, 
 from __future__ import annotations
 
 import csv
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -50,6 +49,7 @@ import numpy as np
 from cinecam.errors import InputError
 from cinecam.geometry.character import CharacterTrack
 from cinecam.geometry.rotations import rot_x, rot_y
+from cinecam.structured_files import MAX_DATA_BYTES, MAX_DEPTH, excerpt, parse_json, read_text
 
 #: Metres per BVH length unit unless told otherwise (most BVH exporters write centimetres).
 BVH_DEFAULT_SCALE = 0.01
@@ -58,6 +58,9 @@ TRACK_EXTENSIONS = (".json", ".csv", ".bvh")
 CSV_COLUMNS = ("head_x", "head_y", "head_z", "heading_deg")
 #: Slack (seconds) when checking that a track covers the shot.
 TIME_EPS_S = 1e-9
+#: Most BVH joints, channels per joint, and frame values (frames x channels) read.
+MAX_BVH_JOINTS = 2000
+MAX_BVH_VALUES = 50_000_000
 
 
 def heading_quaternion(heading) -> np.ndarray:
@@ -129,27 +132,19 @@ def _check_times(times: np.ndarray, where: str) -> np.ndarray:
 def _read_text(path: Path) -> str:
     if not path.is_file():
         raise InputError(f"{path}: no such track file")
-    try:
-        return path.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise InputError(f"{path}: not a text file") from None
+    return read_text(path, "track file", MAX_DATA_BYTES)
 
 
 def _number(value, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float):
-        raise InputError(f"{where} must be a number, got {value!r}")
+        raise InputError(f"{where} must be a number, got {excerpt(value)}")
     return float(value)
 
 
 def read_track_json(path, scale: float = 1.0) -> TrackSamples:
     """Read a JSON track (module docstring); positions are multiplied by ``scale`` (m / unit)."""
     path = Path(path)
-    try:
-        doc = json.loads(_read_text(path))
-    except json.JSONDecodeError as exc:
-        raise InputError(
-            f"{path}: not valid JSON (line {exc.lineno} column {exc.colno}: {exc.msg})"
-        ) from None
+    doc = parse_json(_read_text(path), str(path))
     frames = doc.get("frames") if isinstance(doc, dict) else None
     if not isinstance(frames, list) or not frames:
         raise InputError(f"{path}: expected an object with a non-empty list 'frames'")
@@ -197,7 +192,7 @@ def read_track_csv(path, scale: float = 1.0) -> TrackSamples:
             values.append([float(r[c]) for c in columns])
         except ValueError:
             bad = next(r[c] for c in columns if not _is_float(r[c]))
-            raise InputError(f"{path} line {k}: {bad.strip()!r} is not a number") from None
+            raise InputError(f"{path} line {k}: {excerpt(bad.strip())} is not a number") from None
     if not values:
         raise InputError(f"{path}: no samples after the header")
     data = _finite(np.array(values), f"{path}")  # (M, 4 or 5)
@@ -262,13 +257,19 @@ class _BvhTokens:
         for _ in range(n):
             tok, line = self.next()
             if not _is_float(tok):
-                raise InputError(f"{self.path} line {line}: {tok!r} is not a number")
+                raise InputError(f"{self.path} line {line}: {excerpt(tok)} is not a number")
             out.append(float(tok))
         return np.array(out)
 
 
-def _parse_joint(tokens: _BvhTokens, joints: list[_Joint], parent: int, n_channels: int) -> int:
-    name, _ = tokens.next()
+def _parse_joint(
+    tokens: _BvhTokens, joints: list[_Joint], parent: int, n_channels: int, depth: int = 1
+) -> int:
+    name, line = tokens.next()
+    if depth > MAX_DEPTH:
+        raise InputError(f"{tokens.path} line {line}: joints nest more than {MAX_DEPTH} deep")
+    if len(joints) >= MAX_BVH_JOINTS:
+        raise InputError(f"{tokens.path} line {line}: more than {MAX_BVH_JOINTS} joints")
     tokens.next("{")
     tokens.next("OFFSET")
     joint = _Joint(name, parent, tokens.numbers(3), [], n_channels)
@@ -277,20 +278,21 @@ def _parse_joint(tokens: _BvhTokens, joints: list[_Joint], parent: int, n_channe
     tok, line = tokens.next()
     if tok.upper() == "CHANNELS":
         count_tok, line = tokens.next()
-        if not count_tok.isdigit():
+        if count_tok not in ("0", "1", "2", "3", "4", "5", "6"):
             raise InputError(
-                f"{tokens.path} line {line}: CHANNELS count {count_tok!r} is not a number"
+                f"{tokens.path} line {line}: CHANNELS count {excerpt(count_tok)} is not a "
+                "number from 0 to 6"
             )
         for _ in range(int(count_tok)):
             ch, line = tokens.next()
             if ch.lower() not in _CHANNELS:
-                raise InputError(f"{tokens.path} line {line}: unknown channel {ch!r}")
+                raise InputError(f"{tokens.path} line {line}: unknown channel {excerpt(ch)}")
             joint.channels.append(ch.lower())
         n_channels += len(joint.channels)
         tok, line = tokens.next()
     while tok.upper() != "}":
         if tok.upper() == "JOINT":
-            n_channels = _parse_joint(tokens, joints, index, n_channels)
+            n_channels = _parse_joint(tokens, joints, index, n_channels, depth + 1)
         elif tok.upper() == "END":
             tokens.next("Site")
             tokens.next("{")
@@ -299,7 +301,7 @@ def _parse_joint(tokens: _BvhTokens, joints: list[_Joint], parent: int, n_channe
             tokens.next("}")
         else:
             raise InputError(
-                f"{tokens.path} line {line}: expected JOINT, End Site or '}}', got {tok!r}"
+                f"{tokens.path} line {line}: expected JOINT, End Site or '}}', got {excerpt(tok)}"
             )
         tok, line = tokens.next()
     return n_channels
@@ -323,6 +325,11 @@ def _parse_motion(lines: list[str], start: int, n_channels: int, path: Path):
     rows = body[2:]
     if n_frames < 1 or len(rows) != n_frames:
         raise InputError(f"{path}: 'Frames: {n_frames}' but the file has {len(rows)} frame lines")
+    if n_frames * max(n_channels, 1) > MAX_BVH_VALUES:
+        raise InputError(
+            f"{path}: {n_frames} frames x {n_channels} channels is more than the "
+            f"{MAX_BVH_VALUES:,} values cinecam reads"
+        )
     values = np.empty((n_frames, n_channels))
     for f, (k, line) in enumerate(rows):
         tokens = line.split()
@@ -332,7 +339,7 @@ def _parse_motion(lines: list[str], start: int, n_channels: int, path: Path):
             values[f] = [float(t) for t in tokens]
         except ValueError:
             bad = next(t for t in tokens if not _is_float(t))
-            raise InputError(f"{path} line {k}: {bad!r} is not a number") from None
+            raise InputError(f"{path} line {k}: {excerpt(bad)} is not a number") from None
     return _finite(values, f"{path}: MOTION"), frame_time
 
 
@@ -379,10 +386,16 @@ def read_track_bvh(
         )
     values, frame_time = _parse_motion(lines, motion, n_channels, path)
 
+    # Only the head's chain of ancestors matters (the root gives the heading): memory is
+    # O(frames x chain length), whatever the number of other joints.
+    head_index = _find_head(joints, head_joint, path)
+    chain = [head_index]
+    while joints[chain[-1]].parent >= 0:
+        chain.append(joints[chain[-1]].parent)
     n = len(values)
-    rot = np.empty((len(joints), n, 3, 3))  # global rotations, (J, F, 3, 3)
-    pos = np.empty((len(joints), n, 3))  # global positions, (J, F, 3), file units
-    for j, joint in enumerate(joints):
+    rot = pos = root_rot = None  # global rotation (F, 3, 3) and position (F, 3), file units
+    for j in reversed(chain):
+        joint = joints[j]
         t_local = np.broadcast_to(joint.offset, (n, 3)).copy()  # (F, 3)
         r_local = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()  # (F, 3, 3)
         for c, channel in enumerate(joint.channels):
@@ -391,13 +404,13 @@ def read_track_bvh(
                 t_local[:, "xyz".index(channel[0])] += v
             else:
                 r_local = r_local @ _ROTATIONS[channel](np.radians(v))
-        if joint.parent < 0:
-            rot[j], pos[j] = r_local, t_local
+        if rot is None:
+            rot, pos, root_rot = r_local, t_local, r_local
         else:
-            rot[j] = rot[joint.parent] @ r_local
-            pos[j] = pos[joint.parent] + np.einsum("fij,fj->fi", rot[joint.parent], t_local)
-    head = pos[_find_head(joints, head_joint, path)] * scale  # (F, 3) metres
-    forward = rot[0][:, :, 2]  # root's rotated +Z, (F, 3)
+            pos = pos + np.einsum("fij,fj->fi", rot, t_local)
+            rot = rot @ r_local
+    head = pos * scale  # (F, 3) metres
+    forward = root_rot[:, :, 2]  # root's rotated +Z, (F, 3)
     if np.any(np.hypot(forward[:, 0], forward[:, 2]) < 1e-9):
         raise InputError(f"{path}: the root faces straight up or down; its heading is undefined")
     heading = np.arctan2(forward[:, 0], forward[:, 2])
