@@ -66,8 +66,9 @@ def _size_text(n: int) -> str:
     return f"{n / 2**20:.1f} MiB" if n >= 2**20 else f"{n} bytes"
 
 
-def read_text(path: str | Path, what: str, max_bytes: int = MAX_CONFIG_BYTES) -> str:
-    """The UTF-8 text of ``path``, refused before reading when it is over ``max_bytes``.
+def read_text(path: str | Path, what: str, max_bytes: int | None = None) -> str:
+    """The UTF-8 text of ``path``, refused before reading when it is over ``max_bytes``
+    (default :data:`MAX_CONFIG_BYTES`).
 
     Raises:
         InputError: missing file ("``path``: ``what`` not found"), too large, or not UTF-8
@@ -76,6 +77,7 @@ def read_text(path: str | Path, what: str, max_bytes: int = MAX_CONFIG_BYTES) ->
     p = Path(path)
     if not p.is_file():
         raise InputError(f"{path}: {what} not found")
+    max_bytes = MAX_CONFIG_BYTES if max_bytes is None else max_bytes
     size = p.stat().st_size
     if size > max_bytes:
         raise InputError(
@@ -280,7 +282,7 @@ def parse_yaml(text: str, where: str):
             loader.dispose()
 
 
-def read_json_or_yaml(path: str | Path, what: str, max_bytes: int = MAX_CONFIG_BYTES):
+def read_json_or_yaml(path: str | Path, what: str, max_bytes: int | None = None):
     """Decode a JSON (by ``.json`` extension) or YAML file with the limits above; one-line
     errors name the file."""
     text = read_text(path, what, max_bytes)
