@@ -1,7 +1,8 @@
 """Property-based fuzzing of every file reader: generated bad files never crash a reader.
 
 Each reader gets (a) valid files mutated by truncation, deletion and insertion of nasty tokens
-(NaN, inf, 1e309, quotes, brackets, NUL, non-UTF-8 bytes), (b) random bytes under its extension,
+(NaN, inf, 1e309, quotes, brackets, NUL, non-UTF-8 bytes, thousands of nesting levels,
+5,001-digit integers, YAML aliases), (b) random bytes under its extension,
 and (c) files that are something else under its extension (a PNG named .json, JSON named .npz,
 text named .safetensors). The property: the reader returns a valid result or raises
 :class:`InputError` whose message is one non-empty line; any other exception fails the test.
@@ -41,7 +42,10 @@ NASTY = [
     "NaN", "nan", "Infinity", "-inf", "1e309", "-1e309", "1e-320", "null", "true", "[]", "{}",
     '"', "'", ",", ":", "\n", "-", "0", "-0", "99999999999999999999", "\x00", "é", "#", "\t",
     "{", "}", "[", "]", "- ", "frames", "local", "shots", "!!python/object:os.system",
+    "[" * 3000, '{"a": ' * 3000, "- " * 500, "9" * 5001, "-" + "1" * 4400, "&a [*a]", "*a",
+    "\udcff", "\udc80\udcfe", "CHANNELS \u00b2", "\u0663",
 ]  # fmt: skip
+# (lone surrogates are written with "surrogateescape": they become the bytes 0x80-0xFF)
 PNG = b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR\x00\x00\x00\x01\x00\x00\x00\x01\x08\x02\x00\x00\x00"
 
 
@@ -165,7 +169,7 @@ def test_valid_samples_read(samples):
 @FUZZ
 @given(ops=edits)
 def test_mutated_text_files(samples, name, ops):
-    run_reader(name, mutate(samples[name].decode(), ops).encode("utf-8", "surrogatepass"))
+    run_reader(name, mutate(samples[name].decode(), ops).encode("utf-8", "surrogateescape"))
 
 
 @pytest.mark.parametrize("name", list(READERS))
