@@ -100,7 +100,7 @@ def read_text(path: str | Path, what: str, max_bytes: int | None = None) -> str:
     except UnicodeDecodeError as exc:
         line = data.count(b"\n", 0, exc.start) + 1
         raise InputError(
-            f"{path} line {line}: not a text file (byte 0x{data[exc.start]:02x} is not "
+            f"{path} line {line}: not a text file (byte 0x{data[exc.start]:02x} is not valid "
             f"UTF-8; expected a {what})"
         ) from None
 
