@@ -162,6 +162,19 @@ def test_prompt_with_nothing_readable_refused(pipe, tmp_path, capsys, prompt):
         assert not out.exists()
 
 
+
+def test_prompt_byte_that_is_not_utf8_is_one_line(pipe, tmp_path, capsys):
+    """A shell passes byte 0xFF as a lone surrogate (PEP 383); the encoder cannot take it."""
+    prompt = "The camera pushes in \udcff."  # what argv holds for b"... \xff."
+    with pytest.raises(InputError, match="byte 0xff") as info:
+        pipe(prompt, steps=1)
+    one_line(info.value)
+    out = tmp_path / "o.json"
+    code = cli_main(["generate", prompt, "--model", str(pipe.source), "-o", str(out)])
+    err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert code == 2 and len(err) == 1 and "not UTF-8" in err[0], err
+    assert not out.exists()
+
 UNREAD = [
     "banana spaceship",
     "La cámara se acerca lentamente al personaje.",

@@ -108,6 +108,13 @@ def prompt_clauses(prompt: str | list[str], mode: str) -> list[str]:
     clauses = [c.strip() for c in clauses if c and c.strip()]
     if not clauses:
         raise InputError("prompt is empty: describe the shot, e.g. 'The camera pushes in.'")
+    for c in clauses:  # a byte that is not UTF-8 reaches argv as a lone surrogate (PEP 383)
+        bad = next((ch for ch in c if "\ud800" <= ch <= "\udfff"), None)
+        if bad is not None:
+            byte = f"byte 0x{ord(bad) - 0xDC00:02x}" if ord(bad) >= 0xDC80 else "a lone surrogate"
+            raise InputError(
+                f"prompt is not UTF-8 text ({byte} at {ascii(c[:40])}): type it again as text"
+            )
     if not any(ch.isalnum() for c in clauses for ch in c):  # zero-width spaces, emoji, dashes
         shown = ascii(" ".join(clauses))
         shown = shown if len(shown) <= 40 else shown[:37] + "..."

@@ -45,12 +45,12 @@ def resolve_model_path(name_or_path: str | Path | None) -> Path:
 def _run_folder_model(folder: Path) -> Path:
     if (folder / "checkpoint.safetensors").is_file() or not (folder / "recipe.yaml").is_file():
         return folder / "checkpoint.safetensors"
-    import yaml
+    from cinecam.structured_files import read_json_or_yaml
 
-    try:
-        name = yaml.safe_load((folder / "recipe.yaml").read_text(encoding="utf-8"))["name"]
-    except (OSError, yaml.YAMLError, TypeError, KeyError):
-        raise InputError(f"{folder / 'recipe.yaml'}: not a readable recipe") from None
+    doc = read_json_or_yaml(folder / "recipe.yaml", "recipe")
+    name = doc.get("name") if isinstance(doc, dict) else None
+    if not isinstance(name, str) or not name:
+        raise InputError(f"{folder / 'recipe.yaml'}: a recipe has a name")
     model = folder / f"{name}.safetensors"
     if not model.is_file():
         raise InputError(
