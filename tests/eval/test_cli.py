@@ -43,6 +43,32 @@ def _one_line_error(capsys, code, *needles):
         assert needle in err, err
 
 
+
+def test_a_report_that_cannot_be_written_leaves_no_other(tmp_path, data, tiny_classifier, capsys,
+                                                        monkeypatch):
+    """Two --out reports are written all-or-nothing: a full disk at the second leaves neither."""
+    import errno
+
+    import cinecam.eval.report as report
+
+    real = report.atomic_write_text
+
+    def full_for_json(path, text, *args, **kwargs):
+        if str(path).endswith(".json"):
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(path, text, *args, **kwargs)
+
+    monkeypatch.setattr(report, "atomic_write_text", full_for_json)
+    npz = tmp_path / "set.npz"
+    np.savez(npz, local=data.local)
+    out = tmp_path / "out"
+    out.mkdir()
+    argv = ["evaluate", "--trajectories", str(npz), "--out", str(out / "r.md"), "--out",
+            str(out / "r.json"), "--classifier", str(tiny_classifier), "--settings",
+            str(_settings(tmp_path, "reference_size: 40\n")), "--replications", "1"]  # fmt: skip
+    _one_line_error(capsys, main(argv), "No space left on device")
+    assert sorted(p.name for p in out.iterdir()) == []
+
 def test_evaluate_a_plain_npz_with_labels(tmp_path, data, tiny_classifier, capsys):
     npz = tmp_path / "set.npz"
     np.savez(npz, local=data.local)

@@ -152,7 +152,6 @@ def _score_trajectories(args, settings) -> int:
 
     from cinecam.eval.classifier import load_classifier
     from cinecam.eval.protocols import score_set
-    from cinecam.eval.report import write_report
     from cinecam.eval.sets import read_trajectory_set
 
     outs = _report_paths(args)
@@ -169,8 +168,8 @@ def _score_trajectories(args, settings) -> int:
         replications=args.replications,
         name=str(args.trajectories),
     )
+    _write_reports(results, outs)
     for out in outs:
-        write_report(results, out)
         print(f"wrote {out} ({len(tset.local)} trajectories, {tset.local.shape[1]} frames)")
     return 0
 
@@ -181,7 +180,6 @@ def _run_protocols(args, settings, names: list[str]) -> int:
     from cinecam.eval.classifier import load_classifier
     from cinecam.eval.generator import pipeline_generate_fn
     from cinecam.eval.protocols import run_protocol
-    from cinecam.eval.report import write_report
 
     outs = _report_paths(args)
     sizes = settings.protocol_sizes(args.quick)
@@ -209,10 +207,20 @@ def _run_protocols(args, settings, names: list[str]) -> int:
         )
         results[-1]["sampling"] = generate_fn.sampling.to_dict()
         print(f"{name}: done", flush=True)
+    _write_reports(results, outs)
     for out in outs:
-        write_report(results, out)
         print(f"wrote {out} ({len(results)} protocols)")
     return 0
+
+
+def _write_reports(results, outs) -> None:
+    """Every ``--out`` report or none (:class:`cinecam.atomic.OutputSet`); reports are replaced."""
+    from cinecam.atomic import OutputSet
+    from cinecam.eval.report import write_report
+
+    with OutputSet(outs, overwrite=True):
+        for out in outs:
+            write_report(results, out)
 
 
 def _training_command(args) -> str:
