@@ -344,3 +344,26 @@ def test_files_over_the_size_limit_are_refused_before_reading(tmp_path, monkeypa
     path.write_text("fps: 30\n" + "# padding\n" * 1000)
     monkeypatch.setattr(sf, "MAX_CONFIG_BYTES", 1000)
     refused(load_shot_list, path, 300, match="more than the 1000 bytes")
+
+
+def test_evaluate_sets_and_labels_go_through_the_limits(tmp_path):
+    """`cinecam evaluate --trajectories` on a plain NPZ whose header claims 200 GB, and
+    `--labels` files with byte 0xFF, deep nesting or a 5,001-digit integer."""
+    from cinecam.eval.sets import read_labels, read_trajectory_set
+
+    claims = tmp_path / "claims.npz"
+    with zipfile.ZipFile(claims, "w") as z:
+        z.writestr("local.npy", npy_header((10**9, 5, 5)) + bytes(64))
+    peak, err = peak_bytes(read_trajectory_set, claims)
+    assert isinstance(err, InputError) and claims.name in str(err), repr(err)[:300]
+    assert peak < 20 * MB, peak
+    for name, body, says in (
+        ("ff.jsonl", b'{"movement": "pan"}\n{"movement": "\xff"}\n', "0xff"),
+        ("deep.jsonl", b"[" * 100_000 + b"]" * 100_000 + b"\n", "nested more than"),
+        ("long.jsonl", b'{"n": ' + b"7" * 5001 + b"}\n", "digits"),
+    ):
+        labels = tmp_path / name
+        labels.write_bytes(body)
+        with pytest.raises(InputError, match=says) as info:
+            read_labels(labels, 2)
+        assert "\n" not in str(info.value) and len(str(info.value)) < 300

@@ -13,7 +13,6 @@ trajectory's ``extra["labels"]``. All trajectories of a set must have the same f
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -34,6 +33,9 @@ class TrajectorySet:
 
 
 def _plain_npz(path: Path) -> TrajectorySet:
+    from cinecam.structured_files import check_npz_members
+
+    check_npz_members(path)  # sizes from the headers, before anything is inflated
     try:
         with np.load(path, allow_pickle=False) as z:
             if "local" not in z.files:
@@ -93,14 +95,14 @@ def read_labels(path: str | os.PathLike, n: int) -> list[dict | None]:
     path = Path(path)
     if not path.is_file():
         raise InputError(f"{path}: no such file")
+    from cinecam.structured_files import MAX_DATA_BYTES, parse_json, read_text
+
     out: list[dict | None] = []
-    for i, line in enumerate(path.read_text().splitlines(), start=1):
+    text = read_text(path, "label file (JSON lines)", MAX_DATA_BYTES)
+    for i, line in enumerate(text.splitlines(), start=1):
         if not line.strip():
             continue
-        try:
-            row = json.loads(line)
-        except json.JSONDecodeError:
-            raise InputError(f"{path} line {i}: not valid JSON") from None
+        row = parse_json(line, f"{path} line {i}")  # depth and integer-size limits
         if row is not None and not isinstance(row, dict):
             raise InputError(f"{path} line {i}: expected a JSON object or null")
         out.append(row)
