@@ -43,9 +43,9 @@ def _one_line_error(capsys, code, *needles):
         assert needle in err, err
 
 
-
-def test_a_report_that_cannot_be_written_leaves_no_other(tmp_path, data, tiny_classifier, capsys,
-                                                        monkeypatch):
+def test_a_report_that_cannot_be_written_leaves_no_other(
+    tmp_path, data, tiny_classifier, capsys, monkeypatch
+):
     """Two --out reports are written all-or-nothing: a full disk at the second leaves neither."""
     import errno
 
@@ -68,6 +68,7 @@ def test_a_report_that_cannot_be_written_leaves_no_other(tmp_path, data, tiny_cl
             str(_settings(tmp_path, "reference_size: 40\n")), "--replications", "1"]  # fmt: skip
     _one_line_error(capsys, main(argv), "No space left on device")
     assert sorted(p.name for p in out.iterdir()) == []
+
 
 def test_evaluate_a_plain_npz_with_labels(tmp_path, data, tiny_classifier, capsys):
     npz = tmp_path / "set.npz"

@@ -464,3 +464,34 @@ def test_sigkilled_data_generate_reruns_cleanly(tmp_path, embedding_cache):
     assert done.returncode == 0, done.stderr
     assert len(load_dataset(tmp_path / "d")) == 50
     assert hidden(tmp_path) == []  # the killed run's temp folder and lock are gone
+
+
+def test_view_locks_its_output_and_leaves_nothing_on_failure(work, gen, capsys, monkeypatch):
+    """The single-file commands (view, plot, preview) write through an output set too: a second run on the same file
+    is refused while the first writes it, and a failed write leaves no file and no temp."""
+    import cinecam.viz.html_viewer as html_viewer
+
+    shot = work / "shot.json"
+    assert run_cli(gen(shot), capsys)[0] == 0
+    page = work / "page.html"
+    real = html_viewer.viewer_html
+    inner = {}
+
+    def viewer_html(*a, **kw):
+        if not inner:
+            inner["code"], inner["err"] = run_cli(["view", str(shot), "--html", str(page)], capsys)
+        return real(*a, **kw)
+
+    monkeypatch.setattr(html_viewer, "viewer_html", viewer_html)
+    assert run_cli(["view", str(shot), "--html", str(page)], capsys)[0] == 0
+    assert inner["code"] == 2 and "another cinecam run (pid " in inner["err"][0], inner
+    assert page.is_file() and hidden(work) == []
+
+    def full(*a, **kw):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(html_viewer, "viewer_html", lambda *a, **kw: "x" * 10)
+    monkeypatch.setattr("cinecam.atomic.os.fsync", full)
+    code, err = run_cli(["view", str(shot), "--html", str(work / "other.html")], capsys)
+    assert code == 2 and len(err) == 1 and "No space left on device" in err[0], err
+    assert not (work / "other.html").exists() and hidden(work) == []

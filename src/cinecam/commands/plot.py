@@ -43,7 +43,7 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from cinecam.atomic import check_output_path
+    from cinecam.atomic import OutputSet, check_output_path
     from cinecam.viz.plot import save_plot
 
     check_output_path(args.output)
@@ -52,6 +52,7 @@ def run(args) -> int:
     if not 20 <= args.dpi <= 600:
         raise InputError(f"--dpi must be in [20, 600], got {args.dpi}")
     traj = read_one(args.input, args.sample)
-    path = save_plot(traj, args.output, every=args.every, dpi=args.dpi)
+    with OutputSet([args.output], overwrite=True):  # locked; moved in at the end, or nothing
+        path = save_plot(traj, args.output, every=args.every, dpi=args.dpi)
     print(f"wrote {path} ({traj.n_frames} frames)")
     return 0

@@ -29,7 +29,7 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from cinecam.atomic import check_output_path
+    from cinecam.atomic import OutputSet, check_output_path
     from cinecam.viz.preview import DEFAULT_SIZE, PREVIEW_SUFFIXES, parse_size, write_preview
 
     path = check_output_path(args.output)
@@ -39,6 +39,7 @@ def run(args) -> int:
     if args.fps is not None and not (0 < args.fps <= 240):
         raise InputError(f"--fps must be in (0, 240], got {args.fps}")
     traj = read_one(args.input, args.sample)
-    write_preview(traj, path, size=size, fps=args.fps)
+    with OutputSet([path], overwrite=True):  # locked; moved in at the end, or nothing
+        write_preview(traj, path, size=size, fps=args.fps)
     print(f"wrote {path} ({size[0]}x{size[1]})")
     return 0

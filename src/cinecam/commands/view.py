@@ -20,12 +20,13 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from cinecam.atomic import check_output_path
+    from cinecam.atomic import OutputSet, check_output_path
     from cinecam.export import read_trajectories
     from cinecam.viz.html_viewer import write_viewer
 
     check_output_path(args.html)
     trajs = read_trajectories(args.input)
-    path = write_viewer(trajs, args.html, title=args.title)
+    with OutputSet([args.html], overwrite=True):  # locked; moved in at the end, or nothing
+        path = write_viewer(trajs, args.html, title=args.title)
     print(f"wrote {path} ({len(trajs)} shot(s)); open it in a browser, no network needed")
     return 0
