@@ -12,7 +12,6 @@ serving: a new tab connects and generates after the storm.
 from __future__ import annotations
 
 import threading
-import time
 
 import pytest
 
@@ -20,22 +19,17 @@ viser = pytest.importorskip("viser")
 msgpack = pytest.importorskip("msgspec.msgpack")
 websockets_sync = pytest.importorskip("websockets.sync.client")
 
+from viser_client import CAMERA  # noqa: E402
+from viser_client import wait_for as _wait  # noqa: E402
+
 from cinecam.viz.studio import Studio, StudioConfig  # noqa: E402
 
 TIMEOUT_S = 120.0
 CAP = 4  # the test server's samples-per-request cap
-CAMERA = dict(
-    type="ViewerCameraMessage",
-    wxyz=(1.0, 0.0, 0.0, 0.0),
-    position=(0.0, 1.0, 3.0),
-    fov=0.8,
-    near=0.01,
-    far=100.0,
-    image_height=480,
-    image_width=640,
-    look_at=(0.0, 1.0, 0.0),
-    up_direction=(0.0, 1.0, 0.0),
-)
+
+
+def wait_for(predicate, timeout: float = TIMEOUT_S, what: str = "") -> None:
+    _wait(predicate, timeout, what, poll_s=0.05)
 
 
 @pytest.fixture(scope="module")
@@ -80,15 +74,6 @@ class Tab:
 
     def close(self) -> None:
         self.ws.close()
-
-
-def wait_for(predicate, timeout: float = TIMEOUT_S, what: str = "") -> None:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return
-        time.sleep(0.05)
-    raise AssertionError(f"timed out waiting for {what}")
 
 
 def open_tab(studio: Studio):

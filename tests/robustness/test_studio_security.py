@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import http.client
 import threading
-import time
 import types
 
 import pytest
@@ -25,32 +24,13 @@ msgpack = pytest.importorskip("msgspec.msgpack")
 websockets_sync = pytest.importorskip("websockets.sync.client")
 ws_exceptions = pytest.importorskip("websockets.exceptions")
 
+from viser_client import CAMERA, wait_for  # noqa: E402
+
 from cinecam.errors import InputError  # noqa: E402
 from cinecam.viz.studio import MAX_SEED, Studio, StudioConfig  # noqa: E402
 from cinecam.viz.studio_access import AccessGuard, needs_token, origin_allowed  # noqa: E402
 
-CAMERA = dict(
-    type="ViewerCameraMessage",
-    wxyz=(1.0, 0.0, 0.0, 0.0),
-    position=(0.0, 1.0, 3.0),
-    fov=0.8,
-    near=0.01,
-    far=100.0,
-    image_height=480,
-    image_width=640,
-    look_at=(0.0, 1.0, 0.0),
-    up_direction=(0.0, 1.0, 0.0),
-)
 SUBPROTOCOLS = [f"viser-v{viser.__version__}"]
-
-
-def wait_for(predicate, timeout: float = 60.0, what: str = "") -> None:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return
-        time.sleep(0.02)
-    raise AssertionError(f"timed out waiting for {what}")
 
 
 def never_loads():
