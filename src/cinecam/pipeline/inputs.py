@@ -13,6 +13,7 @@ import numpy as np
 import torch
 
 from cinecam.errors import InputError
+from cinecam.structured_files import excerpt
 
 MAX_PROMPT_CHARS = 2000
 #: Clause tokens a prompt may fill at generation. The denoiser has no per-slot weights, and
@@ -53,8 +54,7 @@ def _given(value) -> str:
     name = type(value).__name__
     if not isinstance(value, (str, bytes, numbers.Number, list, tuple)):
         return f"a {type(value).__module__}.{name}"  # an object's repr says little (an address)
-    text = repr(value)
-    text = text if len(text) <= 40 else text[:37] + "..."
+    text = excerpt(value, 40)
     return text if isinstance(value, (int, float)) else f"{text} ({name})"
 
 

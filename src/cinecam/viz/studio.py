@@ -49,6 +49,7 @@ from cinecam.geometry.conventions import (
     spherical_to_cartesian,
 )
 from cinecam.geometry.rotations import matrix_to_quaternion, quaternion_to_matrix
+from cinecam.structured_files import excerpt
 from cinecam.viz.render import CharacterModel
 
 #: Most samples one request may ask for.
@@ -96,8 +97,7 @@ _FLIP = np.diag([1.0, -1.0, -1.0])
 
 
 def _excerpt(value) -> str:
-    text = repr(value)
-    return text if len(text) <= 40 else text[:37] + "..."
+    return excerpt(value, 40)  # cheap for a value of any size
 
 
 def client_number(value, name: str, lo: float, hi: float, whole: bool = False):
