@@ -216,13 +216,13 @@ def load_weights_into(model: torch.nn.Module, weights: dict[str, torch.Tensor], 
 
 
 def export_for_inference(src: str | Path, dst: str | Path, info: dict | None = None) -> Path:
-    """Write a generation-only copy: EMA weights as ``model``, no optimiser or RNG state."""
+    """Write a generation-only copy: EMA weights as ``model``, no optimiser or RNG state;
+    ``info`` (e.g. a model card) replaces the source's info in its header (None: keep it)."""
     ckpt = load_checkpoint(src)
     ckpt.model = ckpt.ema or ckpt.model
-    ckpt.ema = None
-    ckpt.optimizer = None
-    ckpt.rng_state = None
-    ckpt.info = {**ckpt.info, **(info or {})}
+    ckpt.ema = ckpt.optimizer = ckpt.rng_state = None
+    if info is not None:
+        ckpt.info = info
     return save_checkpoint(ckpt, dst)
 
 

@@ -31,7 +31,7 @@ from cinecam.atomic import PathLock, atomic_path, atomic_write_bytes
 from cinecam.errors import InputError
 from cinecam.model.checkpoint import (
     average_checkpoints,
-    load_checkpoint,
+    export_for_inference,
     read_metadata,
     save_checkpoint,
 )
@@ -272,13 +272,9 @@ def write_model(recipe: Recipe, out: Path, seconds: dict[str, float], device, en
     header) and then DIR/<name>.json (the card), each atomically."""
     import torch
 
-    ck = load_checkpoint(out / recipe.final.name / CHECKPOINT_NAME)
-    ck.model = ck.ema or ck.model
-    ck.ema = ck.optimizer = ck.rng_state = None
     card = model_card(recipe, out, seconds, str(device), torch.get_num_threads(), encoder_id)
-    ck.info = card
     path = out / f"{recipe.name}.safetensors"
     with atomic_path(out / f"{recipe.name}.json") as card_tmp:
         card_tmp.write_text(json.dumps(card, indent=2) + "\n")
-        save_checkpoint(ck, path)
+        export_for_inference(out / recipe.final.name / CHECKPOINT_NAME, path, info=card)
     return path
