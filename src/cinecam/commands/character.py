@@ -5,11 +5,12 @@ from __future__ import annotations
 import argparse
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from cinecam.errors import InputError
-from cinecam.geometry.character import CharacterTrack
-from cinecam.geometry.conventions import DEFAULT_CHARACTER_HEIGHT_M
-from cinecam.geometry.tracks import TRACK_EXTENSIONS, read_character_track
+
+if TYPE_CHECKING:  # the geometry (numpy) is imported by the functions that use it
+    from cinecam.geometry.character import CharacterTrack
 
 
 def parse_position(text: str, flag: str = "--character-position") -> tuple[float, float, float]:
@@ -65,6 +66,8 @@ def add_character_args(parser: argparse.ArgumentParser) -> None:
 
 def check_character_args(args: argparse.Namespace) -> None:
     """Check the character flags without reading any file; raises :class:`InputError`."""
+    from cinecam.geometry.tracks import TRACK_EXTENSIONS
+
     track = getattr(args, "character_track", None)
     if track is not None and (
         getattr(args, "character_position", None) is not None
@@ -112,6 +115,10 @@ def track_from_args(
     Returns:
         A one-pose track (static) or an ``n_frames``-pose track (file), or None.
     """
+    from cinecam.geometry.character import CharacterTrack
+    from cinecam.geometry.conventions import DEFAULT_CHARACTER_HEIGHT_M
+    from cinecam.geometry.tracks import read_character_track
+
     check_character_args(args)
     if getattr(args, "character_track", None) is not None:
         return read_character_track(

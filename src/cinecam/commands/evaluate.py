@@ -27,16 +27,23 @@ import time
 from cinecam.errors import InputError
 
 
-def register(subparsers) -> None:
+def _epilog() -> str:
+    """The help's epilog: the protocols (imported only when the help is shown: they need torch)."""
     from cinecam.eval.protocols import PROTOCOLS
 
+    return (
+        "protocols: " + ", ".join(PROTOCOLS) + ", all. Research settings (sample sizes, "
+        "sampling overrides, classifier training): --settings FILE, see cinecam.eval.settings."
+    )
+
+
+def register(subparsers) -> None:
     p = subparsers.add_parser(
         "evaluate",
         help="score a model or trajectories with the paper's metrics; train the classifier",
         description="FID, R Prec, Div, MM, KF dist, attribute accuracy, jerk, seams, velocity "
         "and filmmaker-prompt checks, with 95% intervals, in the paper's table layout.",
-        epilog="protocols: " + ", ".join(PROTOCOLS) + ", all. Research settings (sample sizes, "
-        "sampling overrides, classifier training): --settings FILE, see cinecam.eval.settings.",
+        epilog=_epilog,  # a callable: cinecam.cli's parser calls it when the help is shown
     )
     p.add_argument(
         "protocols",

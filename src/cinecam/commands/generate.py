@@ -1,4 +1,15 @@
-"""``cinecam generate``: camera trajectories from a shot description."""
+"""``cinecam generate``: camera trajectories from a shot description.
+
+Keyframes pin the first / last frame: ``--start-keyframe x,y,z,px,py`` (local numbers,
+character heights and screen units) with the lens optionally pinned too (``,fov,roll``: 7
+numbers, degrees), ``--start-framing close_up,low,front,left`` (shot words, as the studio's
+pickers: scale, angle, view, screen x, optional screen y, optional ``fov=30`` / ``roll=10``) or
+a ``--keyframes`` file. Everything that can be checked without the model is checked before
+torch is imported; a bad value is one line and exit 2.
+
+Samples are numbered from 1 wherever a user reads them: the summary lines (``sample 1: ...``)
+and the files of single-shot formats (``shot-001.json``, ``shot-002.json``, ...).
+"""
 
 from __future__ import annotations
 
@@ -64,11 +75,14 @@ def register(sub) -> None:
         action="store_true",
         help="cut each sample where its motion ends (drop the detected static padding)",
     )
+    add_keyframe_args(p, "of the first frame", "of the last frame")
     p.add_argument(
-        "--start-keyframe", help="x,y,z,px,py of the first frame (local, character heights)"
+        "--keyframes",
+        metavar="FILE",
+        help='JSON/YAML file {"start": [x,y,z,px,py(,fov,roll)], "end": [...]}; a keyframe may '
+        'also be named: {"x": .., "y": .., "z": .., "px": .., "py": .., "fov_deg": .., '
+        '"roll_deg": ..}',
     )
-    p.add_argument("--end-keyframe", help="x,y,z,px,py of the last frame")
-    p.add_argument("--keyframes", help='JSON/YAML file {"start": [x,y,z,px,py], "end": [...]}')
     p.add_argument("--reference-image", nargs="+", help="frames of a reference clip (clip models)")
     p.add_argument(
         "--smooth",
@@ -78,6 +92,24 @@ def register(sub) -> None:
     )
     add_model_args(p)
     p.set_defaults(func=run)
+
+
+def add_keyframe_args(p: argparse.ArgumentParser, start_what: str, end_what: str) -> None:
+    """``--start-keyframe`` / ``--start-framing`` (one or the other) and the same for the end."""
+    for end, what in (("start", start_what), ("end", end_what)):
+        g = p.add_mutually_exclusive_group()
+        g.add_argument(
+            f"--{end}-keyframe",
+            metavar="X,Y,Z,PX,PY[,FOV,ROLL]",
+            help=f"local frame {what}: position in character heights, head on screen in [-1, 1]; "
+            "optionally the vertical field of view and the roll, degrees (5 or 7 numbers)",
+        )
+        g.add_argument(
+            f"--{end}-framing",
+            metavar="WORDS",
+            help=f"the frame {what} in shot words: scale,angle,view,screen-x[,screen-y]"
+            "[,fov=DEG][,roll=DEG], e.g. close_up,low,front,left",
+        )
 
 
 def cli_cache():
@@ -90,22 +122,85 @@ def cli_cache():
         return None
 
 
-def parse_keyframe(text: str, name: str):
+#: What a keyframe is, for messages.
+KEYFRAME_FORM = "5 numbers x,y,z,px,py or 7 x,y,z,px,py,fov,roll"
+#: A named keyframe's keys: the five local numbers, then the lens (optional, degrees).
+KEYFRAME_KEYS = ("x", "y", "z", "px", "py")
+LENS_KEYS = ("fov_deg", "roll_deg")
+
+
+def keyframe_numbers(text: str, name: str) -> list[float]:
+    """``"x,y,z,px,py[,fov,roll]"`` (commas and/or spaces) -> its numbers, unchecked.
+
+    Raises:
+        InputError: a part is not a number.
+    """
     from cinecam.errors import InputError
-    from cinecam.pipeline import check_keyframe
 
     parts = [s for s in str(text).replace(" ", ",").split(",") if s]
     try:
-        values = [float(s) for s in parts]
+        return [float(s) for s in parts]
     except ValueError:
-        raise InputError(f"{name}: expected 5 numbers x,y,z,px,py, got {text!r}") from None
-    return check_keyframe(values, name)
+        raise InputError(f"{name}: expected {KEYFRAME_FORM}, got {text!r}") from None
+
+
+def parse_keyframe(text: str, name: str):
+    """A ``--start-keyframe`` value -> float64 (5,) or (7,), checked by
+    :func:`cinecam.pipeline.inputs.check_keyframe`."""
+    from cinecam.pipeline.inputs import check_keyframe
+
+    return check_keyframe(keyframe_numbers(text, name), name)
+
+
+def parse_framing(text: str, name: str):
+    """A ``--start-framing`` value (shot words) -> float64 (5,) or (7,) by
+    :func:`cinecam.pipeline.inputs.framing_keyframe`; its errors are prefixed with ``name``."""
+    from cinecam.errors import InputError
+    from cinecam.pipeline.inputs import framing_keyframe
+
+    try:
+        return framing_keyframe(text)
+    except InputError as exc:
+        raise InputError(f"{name}: {exc}") from None
+
+
+def keyframes_from_args(args) -> tuple:
+    """(start, end) keyframes from ``--start-keyframe`` / ``--start-framing`` / ``--keyframes``
+    and the same for the end (None where none is given); a frame given twice (a flag and the
+    file) is an error."""
+    from cinecam.errors import InputError
+
+    out = {}
+    for end in ("start", "end"):
+        numbers, words = (
+            getattr(args, f"{end}_keyframe", None),
+            getattr(args, f"{end}_framing", None),
+        )
+        if numbers is not None:
+            out[end] = parse_keyframe(numbers, f"--{end}-keyframe")
+        elif words is not None:
+            out[end] = parse_framing(words, f"--{end}-framing")
+    if getattr(args, "keyframes", None):
+        for end, kf in read_keyframes_file(args.keyframes).items():
+            if end in out:
+                raise InputError(
+                    f"--keyframes {args.keyframes} gives the {end} keyframe and so does "
+                    f"--{end}-keyframe/--{end}-framing: give it once"
+                )
+            out[end] = kf
+    return out.get("start"), out.get("end")
 
 
 def read_keyframes_file(path: str) -> dict:
-    """{"start": [...], "end": [...]} from JSON or YAML; one-line errors name the file."""
+    """{"start": (5,) or (7,), "end": ...} from a JSON or YAML file; one-line errors name it.
+
+    Each keyframe is a list of 5 numbers (x, y, z, px, py) or 7 (with fov, roll in degrees), or
+    a mapping with the keys x, y, z, px, py and optionally fov_deg and roll_deg (a missing one of
+    the two is the default lens: :data:`cinecam.geometry.conventions.DEFAULT_FOV_DEG`, roll 0),
+    checked by :func:`cinecam.pipeline.inputs.check_keyframe`.
+    """
     from cinecam.errors import InputError
-    from cinecam.pipeline import check_keyframe
+    from cinecam.pipeline.inputs import check_keyframe
     from cinecam.structured_files import read_json_or_yaml
 
     data = read_json_or_yaml(path, "keyframes file")
@@ -118,23 +213,41 @@ def read_keyframes_file(path: str) -> dict:
             extra = f" (did you mean {hint[0]!r}?)" if hint else ""
             raise InputError(f"{path}: unknown key {key!r}{extra}; expected 'start' and/or 'end'")
         if isinstance(value, dict):
-            try:
-                value = [value[k] for k in ("x", "y", "z", "px", "py")]
-            except KeyError as exc:
-                raise InputError(f"{path}: {key} keyframe lacks {exc.args[0]!r}") from None
+            value = _named_keyframe(value, f"{path}: {key} keyframe")
         try:
-            out[key] = check_keyframe([float(v) for v in value], f"{path}: {key} keyframe")
-        except (TypeError, ValueError) as exc:
-            if isinstance(exc, InputError):
-                raise
-            raise InputError(f"{path}: {key} keyframe must be 5 numbers x,y,z,px,py") from None
+            numbers = [float(v) for v in value]
+        except (TypeError, ValueError):
+            raise InputError(f"{path}: {key} keyframe must be {KEYFRAME_FORM}") from None
+        out[key] = check_keyframe(numbers, f"{path}: {key} keyframe")
     if not out:
         raise InputError(f"{path}: no 'start' or 'end' keyframe")
     return out
 
 
+def _named_keyframe(value: dict, where: str) -> list:
+    """A named keyframe's values in order: the five local numbers, and the lens (fov_deg,
+    roll_deg) when either is given (the other: the default lens)."""
+    from cinecam.errors import InputError
+    from cinecam.geometry.conventions import DEFAULT_FOV_DEG
+
+    known = (*KEYFRAME_KEYS, *LENS_KEYS)
+    for k in value:
+        if k not in known:
+            hint = difflib.get_close_matches(str(k), known, n=1)
+            extra = f" (did you mean {hint[0]!r}?)" if hint else ""
+            raise InputError(f"{where}: unknown key {k!r}{extra}; expected {', '.join(known)}")
+    missing = [k for k in KEYFRAME_KEYS if k not in value]
+    if missing:
+        raise InputError(f"{where} lacks {missing[0]!r}")
+    out = [value[k] for k in KEYFRAME_KEYS]
+    if any(k in value for k in LENS_KEYS):
+        out += [value.get("fov_deg", DEFAULT_FOV_DEG), value.get("roll_deg", 0.0)]
+    return out
+
+
 def output_paths(outputs: list[str], n: int, overwrite: bool) -> list[list[Path]]:
-    """Per output argument, the files to write: one, or one per sample for single-shot formats."""
+    """Per output argument, the files to write: one, or one per sample for single-shot formats
+    (``NAME-001.ext`` for sample 1, ...)."""
     from cinecam.atomic import check_output_path
     from cinecam.export import BATCH_EXPORTERS, exporter_for
 
@@ -145,7 +258,7 @@ def output_paths(outputs: list[str], n: int, overwrite: bool) -> list[list[Path]
         if n == 1 or path.suffix.lower() in BATCH_EXPORTERS:
             files = [path]
         else:
-            files = [path.with_name(f"{path.stem}-{i:03d}{path.suffix}") for i in range(n)]
+            files = [path.with_name(f"{path.stem}-{i:03d}{path.suffix}") for i in range(1, n + 1)]
         for f in files:
             check_output_path(f, overwrite)
         plan.append(files)
@@ -169,6 +282,8 @@ def write_outputs(trajs: list, plan: list[list[Path]]) -> list[Path]:
 
 
 def validate_common(args) -> None:
+    """The checks of :func:`add_model_args`' flags that need no model (nor torch, unless a
+    ``--sampling-config`` file is given)."""
     from cinecam.errors import InputError
 
     if args.steps is not None and args.steps <= 0:
@@ -216,7 +331,12 @@ def smooth_all(trajs: list, seconds: float, tolerance: float = SMOOTH_TOLERANCE)
     return out
 
 
-def requested_frames(args, model_frames: int) -> int | None:
+def requested_frames(args, model_frames: int | None) -> int | None:
+    """Frames of ``--frames`` / ``--seconds`` at ``--fps`` (None: the model's full length).
+
+    With ``model_frames`` None only the checks that need no model run (positive, at least 2
+    frames); with it, a shot longer than the model's is refused too.
+    """
     from cinecam.errors import InputError
 
     if args.frames is not None:
@@ -225,12 +345,12 @@ def requested_frames(args, model_frames: int) -> int | None:
         if not math.isfinite(args.seconds) or args.seconds <= 0:
             raise InputError(f"--seconds must be positive, got {args.seconds}")
         frames = args.seconds * args.fps
-        frames = int(round(frames)) if frames < 1e9 else model_frames + 1  # 1e308 s: too long
+        frames = int(round(frames)) if frames < 1e9 else 10**9  # 1e308 s: too long for any model
     else:
         return None
     if frames < 2:
         raise InputError(f"shot length must be at least 2 frames, got {frames}")
-    if frames > model_frames:
+    if model_frames is not None and frames > model_frames:
         raise InputError(
             f"shot length {frames} frames is more than the model supports ({model_frames}); "
             "use `cinecam sequence` to chain shots"
@@ -238,26 +358,60 @@ def requested_frames(args, model_frames: int) -> int | None:
     return frames
 
 
-def run(args: argparse.Namespace) -> int:
+def check_args(args: argparse.Namespace) -> tuple:
+    """Every check of ``generate``'s flags that needs no model, before torch is imported
+    (keyframes last: :mod:`cinecam.pipeline.inputs` checks them). Returns (start, end)
+    keyframes, each None or float64 (5,) / (7,)."""
+    from cinecam.commands.character import check_character_args
     from cinecam.errors import InputError
-    from cinecam.pipeline import CameraPipeline
 
     validate_common(args)
     if args.num_samples <= 0 or args.num_samples > 1024:
         raise InputError(f"--num-samples must be in [1, 1024], got {args.num_samples}")
     if args.prompt is None and not args.reference_image:
         raise InputError("give a prompt (or --reference-image for clip models)")
-    start = parse_keyframe(args.start_keyframe, "--start-keyframe") if args.start_keyframe else None
-    end = parse_keyframe(args.end_keyframe, "--end-keyframe") if args.end_keyframe else None
-    if args.keyframes:
-        kfs = read_keyframes_file(args.keyframes)
-        start = kfs.get("start", start)
-        end = kfs.get("end", end)
-    from cinecam.commands.character import check_character_args, track_from_args
-
+    if not args.reference_image and not args.prompt.strip():
+        raise InputError("prompt is empty: describe the shot, e.g. 'The camera pushes in.'")
+    requested_frames(args, None)
+    if args.smooth is not None and not (math.isfinite(args.smooth) and args.smooth >= 0):
+        raise InputError(f"--smooth must be a number of seconds >= 0, got {args.smooth}")
     check_character_args(args)
+    return keyframes_from_args(args)
+
+
+def motion_summary(traj) -> str:
+    """How the sample moves, as the summary line says it.
+
+    ``traj.motion_length`` counts the frames of motion RELATIVE TO THE CHARACTER (the local
+    frames'); with a character that walks, a camera locked to it has none but travels with it,
+    so the line then says so and gives the camera's path length in world metres.
+    """
+    import numpy as np
+
+    track = traj.track
+    walks = (
+        track is not None
+        and not track.is_static
+        and float(np.ptp(track.head, axis=0).max()) > 0.01  # head moves more than 1 cm
+    )
+    if not walks:
+        return f"motion {traj.motion_length} frames"
+    position = traj.world().position  # (F, 3) metres
+    metres = float(np.linalg.norm(np.diff(position, axis=0), axis=-1).sum())
+    if traj.motion_length == 0:
+        return f"camera moves with the character for the whole shot ({metres:.2f} m in the world)"
+    return (
+        f"motion {traj.motion_length} frames relative to the character, {metres:.2f} m in the world"
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    start, end = check_args(args)
     plan = output_paths(args.output, args.num_samples, args.overwrite)
     from cinecam.atomic import OutputSet
+    from cinecam.commands.character import track_from_args
+    from cinecam.commands.progress import Progress
+    from cinecam.pipeline import CameraPipeline
 
     with OutputSet([f for files in plan for f in files], overwrite=args.overwrite):
         pipe = CameraPipeline.from_pretrained(
@@ -267,36 +421,37 @@ def run(args: argparse.Namespace) -> int:
         track = track_from_args(
             args, frames or pipe.output_frames(args.fps), args.fps, args.character_height
         )
-        kw = dict(
-            num_samples=args.num_samples,
-            sampling=sampling_from_args(args, pipe),
-            start_keyframe=start,
-            end_keyframe=end,
-            frames=frames,
-            fps=args.fps,
-            character_height=args.character_height,
-            seed=args.seed,
-            track=track,
-            trim=args.trim,
-        )
-        if args.reference_image:
-            trajs = pipe.from_reference_images(args.reference_image, prompt=args.prompt, **kw)
-        else:
-            if not args.prompt or not args.prompt.strip():
-                raise InputError("prompt is empty: describe the shot, e.g. 'The camera pushes in.'")
-            trajs = pipe(args.prompt, **kw)
+        sampling = sampling_from_args(args, pipe)
+        with Progress("sampling", total=sampling.steps) as bar:
+            kw = dict(
+                num_samples=args.num_samples,
+                sampling=sampling,
+                start_keyframe=start,
+                end_keyframe=end,
+                frames=frames,
+                fps=args.fps,
+                character_height=args.character_height,
+                seed=args.seed,
+                track=track,
+                trim=args.trim,
+                progress=bar.steps,
+            )
+            if args.reference_image:
+                trajs = pipe.from_reference_images(args.reference_image, prompt=args.prompt, **kw)
+            else:
+                trajs = pipe(args.prompt, **kw)
         if args.smooth is not None:
             trajs = smooth_all(trajs, args.smooth)
         written = write_outputs(trajs, plan)
     if trajs and trajs[0].extra.get("clauses"):  # how the text front end read the prompt
         print("read as: " + " | ".join(trajs[0].extra["clauses"]))
-    for traj in trajs[:8]:
+    for number, traj in enumerate(trajs[:8], start=1):  # samples are numbered from 1
         retimed = traj.extra.get("retimed")
         note = f" (motion retimed from {retimed['from_frames']} frames)" if retimed else ""
         if traj.extra.get("trimmed"):
             note += f" (static padding trimmed from {traj.extra['trimmed']['from_frames']} frames)"
-        print(
-            f"sample {traj.extra['sample_index']}: {traj.n_frames} frames, motion {traj.motion_length} frames{note}"
-        )
+        print(f"sample {number}: {traj.n_frames} frames, {motion_summary(traj)}{note}")
+    if len(trajs) > 8:
+        print(f"... and {len(trajs) - 8} more samples")
     print("wrote " + ", ".join(str(w) for w in written))
     return 0

@@ -37,10 +37,11 @@ def add_sampling_args(p: argparse.ArgumentParser) -> None:
 
 
 def check_sampling_file(args: argparse.Namespace) -> None:
-    """Refuse a bad ``--sampling-config`` file before a model is loaded."""
-    from cinecam.pipeline import SamplingConfig
-
+    """Refuse a bad ``--sampling-config`` file before a model is loaded (without a file,
+    nothing is imported)."""
     if getattr(args, "sampling_config", None):
+        from cinecam.pipeline import SamplingConfig
+
         SamplingConfig.from_file(args.sampling_config)
 
 

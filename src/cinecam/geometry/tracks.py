@@ -31,8 +31,11 @@ is its parent's times ``T(offset + position channels) @ R``. BVH axes are taken 
 
 Resampling: samples with times (JSON ``fps``, CSV ``time_s``, BVH ``Frame Time``) are linearly
 interpolated at the trajectory's frame times ``n / fps`` (the heading unwrapped first, so it
-never spins the long way round). A track that ends before the shot's last frame is an error;
-nothing is extrapolated. Per-frame tracks must have at least as many samples as the shot.
+never spins the long way round). A track may end up to half a frame of the shot
+(:data:`COVER_TOLERANCE_FRAMES`) before the shot's last frame time: a file of exactly the shot's
+length whose times are rounded (a BVH ``Frame Time: 0.0333333``) covers it, and the frames past
+its last sample take that sample (times are clamped; nothing is extrapolated). A track that ends
+earlier than that is an error. Per-frame tracks must have at least as many samples as the shot.
 
 Every error is an :class:`InputError` of one line naming the file and the line, frame or field.
 """
@@ -56,8 +59,12 @@ BVH_DEFAULT_SCALE = 0.01
 #: Track file extensions :func:`load_track` reads.
 TRACK_EXTENSIONS = (".json", ".csv", ".bvh")
 CSV_COLUMNS = ("head_x", "head_y", "head_z", "heading_deg")
-#: Slack (seconds) when checking that a track covers the shot.
+#: Slack (seconds) when checking that a track starts at the shot's start.
 TIME_EPS_S = 1e-9
+#: How far, in frames of the shot, a timed track may end before the shot's last frame time and
+#: still cover it (its last sample is held over that gap): rounded frame times of a file of the
+#: shot's length land well within it; a track a frame or more short is refused.
+COVER_TOLERANCE_FRAMES = 0.5
 #: Most BVH joints, channels per joint, and frame values (frames x channels) read.
 MAX_BVH_JOINTS = 2000
 MAX_BVH_VALUES = 50_000_000
@@ -93,8 +100,12 @@ class TrackSamples:
     def to_frames(self, n_frames: int, fps: float) -> CharacterTrack:
         """The track at a trajectory's ``n_frames`` frame times ``n / fps`` (seconds).
 
+        Times past the track's last sample, by at most :data:`COVER_TOLERANCE_FRAMES` of a
+        frame, are clamped to it.
+
         Raises:
-            InputError: the track is shorter than the shot.
+            InputError: the track starts after 0 s, or ends more than half a frame before the
+                shot's last frame time (or, per-frame, has fewer samples than the shot).
         """
         if self.times_s is None:
             if len(self.head) < n_frames:
@@ -106,11 +117,12 @@ class TrackSamples:
         start, end = float(self.times_s[0]), float(self.times_s[-1])
         if start > TIME_EPS_S:
             raise InputError(f"{self.source}: track starts at {start:g} s, the shot at 0 s")
-        if t[-1] > end + TIME_EPS_S:
+        if t[-1] > end + COVER_TOLERANCE_FRAMES / float(fps) + TIME_EPS_S:
             raise InputError(
                 f"{self.source}: track lasts {end:g} s but the shot needs {t[-1]:g} s "
                 f"({n_frames} frames at {fps:g} fps)"
             )
+        t = np.minimum(t, end)  # within half a frame of the end: the last sample, held
         head = np.stack([np.interp(t, self.times_s, self.head[:, k]) for k in range(3)], -1)
         heading = np.interp(t, self.times_s, np.unwrap(self.heading))
         return CharacterTrack(head, heading)

@@ -25,7 +25,8 @@ def blend_tokens(a: torch.Tensor, b: torch.Tensor, w: float) -> torch.Tensor:
 def blend(pipe, prompt_a: str, prompt_b: str, weights, seed: int = 0, **kwargs):
     """One trajectory per blend weight, all from the noise of ``seed``; returns
     [(w, Trajectory)]. ``kwargs`` as :meth:`CameraPipeline.__call__`'s (``sampling``, keyframes,
-    ...)."""
+    ``progress``, ...); a ``progress`` wrapper is handed to every weight's sampling loop, so one
+    bar of ``len(weights) x steps`` steps follows the whole blend."""
     weights = [float(w) for w in weights]
     for w in weights:
         if not (math.isfinite(w) and 0.0 <= w <= 1.0):

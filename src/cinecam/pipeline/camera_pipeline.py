@@ -206,6 +206,7 @@ class CameraPipeline:
         generator: torch.Generator | None = None,
         sampling: SamplingConfig | None = None,
         text_embeddings: torch.Tensor | None = None,
+        progress=None,
     ) -> list:
         """Generate ``num_samples`` trajectories for one prompt.
 
@@ -234,6 +235,8 @@ class CameraPipeline:
             text_embeddings: (k, E) standardised condition tokens used instead of the prompt's
                 (a reference image, a blend), k at most :attr:`clause_slots`, any float dtype
                 (numpy arrays too); ``prompt`` is then only recorded.
+            progress: wraps the sampling loop's timesteps (``progress(iterable) -> iterable``,
+                :func:`cinecam.diffusion.loop.sample`), e.g. to draw a progress bar.
 
         A prompt longer than :attr:`clause_slots` clauses keeps its first ones (the rest are
         listed in ``extra['dropped_clauses']``; ``extra['clauses']`` is what the model reads),
@@ -257,7 +260,7 @@ class CameraPipeline:
                 text_embeddings, self.config.denoiser.text_dim, self.clause_slots
             )
         cond = self.condition(shot, text_embeddings)
-        result = self.sample_local(cond, sampling, generator)
+        result = self.sample_local(cond, sampling, generator, progress=progress)
         return self.trajectories(result, shot, sampling, seed, track, trim, text_embeddings)
 
     # -- conditioning ------------------------------------------------------------------------
@@ -310,12 +313,14 @@ class CameraPipeline:
         cond: Conditioning,
         sampling: SamplingConfig | None = None,
         generator: torch.Generator | None = None,
+        progress=None,
     ) -> GenerationResult:
         """Sample one sequence per row of ``cond`` and finish it: local frames (B, T, 5) at the
         model's length (:func:`cinecam.pipeline.postprocess.finish_local`).
 
         ``sampling`` (default :attr:`sampling`; see :class:`SamplingConfig`) says how; the
-        noise comes from ``generator`` (default: seed 0).
+        noise comes from ``generator`` (default: seed 0); ``progress`` wraps the sampling
+        loop's timesteps (:func:`cinecam.diffusion.loop.sample`).
         """
         sampling = self.resolve_sampling(sampling)
         generator = generator or torch.Generator().manual_seed(0)
@@ -363,6 +368,7 @@ class CameraPipeline:
             known_x0=None if known_x0 is None else known_x0.to(dev),
             known_mask=None if known_mask is None else known_mask.to(dev),
             schedule=self.schedule,
+            progress=progress,
             device=dev,
         )
         # 4. seams, exact keyframes, the hold
