@@ -114,6 +114,42 @@ def test_json_track_per_frame_and_with_fps(tmp_path):
         read_character_track(path, 8, fps=20)
 
 
+def walking_bvh(frames: int, frame_time: str) -> str:
+    """A BVH of ``frames`` frames whose root walks +X at 1 m/s (file units: cm), the frame time
+    written as ``frame_time`` (e.g. "0.0333333", as exporters round 1/30 s)."""
+    step = 100.0 * float(frame_time)
+    rows = [f"{step * i:.6f} 100 0 0 0 0 0 0 0 0 0 0" for i in range(frames)]
+    head, _ = BVH.split("MOTION")
+    return head + f"MOTION\nFrames: {frames}\nFrame Time: {frame_time}\n" + "\n".join(rows) + "\n"
+
+
+def test_bvh_of_the_shots_length_with_rounded_frame_time_covers_it(tmp_path):
+    """300 frames at 'Frame Time: 0.0333333' last 9.9666567 s; the 300-frame shot at 30 fps
+    needs 9.9666667 s: within half a frame, the last sample is held (issue 46)."""
+    path = tmp_path / "walk.bvh"
+    path.write_text(walking_bvh(300, "0.0333333"))
+    track = read_character_track(path, 300, fps=30)
+    samples = read_track_bvh(path)
+    np.testing.assert_allclose(track.head[-1], samples.head[-1])
+    np.testing.assert_allclose(track.head[:, 0], np.arange(300) / 30, atol=1e-5)  # 1 m/s
+    # one frame more than the file holds is more than half a frame short: one line
+    with pytest.raises(InputError, match=r"walk.bvh: track lasts 9.96666 s but the shot needs 10 s"):
+        read_character_track(path, 301, fps=30)
+
+
+@pytest.mark.parametrize("short_by, covers", [(0.0, True), (0.49, True), (0.51, False), (1.0, False)])
+def test_timed_track_covers_within_half_a_frame(tmp_path, short_by, covers):
+    path = tmp_path / "t.csv"
+    end = (10 - short_by) / 20  # the shot: 11 frames at 20 fps, last at 0.5 s
+    path.write_text(f"time_s,head_x,head_y,head_z,heading_deg\n0,0,1.6,0,0\n{end!r},{end!r},1.6,0,0\n")
+    if covers:
+        track = read_character_track(path, 11, fps=20)
+        assert track.head[-1, 0] == pytest.approx(end) and track.head[-2, 0] == pytest.approx(0.45)
+    else:
+        with pytest.raises(InputError, match="track lasts .* but the shot needs 0.5 s"):
+            read_character_track(path, 11, fps=20)
+
+
 def test_heading_unwrapped_before_interpolation(tmp_path):
     path = tmp_path / "t.csv"
     path.write_text("time_s,head_x,head_y,head_z,heading_deg\n0,0,1.6,0,170\n1,0,1.6,0,-170\n")

@@ -7,7 +7,7 @@ from pathlib import Path
 
 
 def register(sub) -> None:
-    from cinecam.commands.generate import add_model_args
+    from cinecam.commands.generate import add_keyframe_args, add_model_args
 
     p = sub.add_parser("blend", help="blend two prompts (latent interpolation, paper §4.3)")
     p.add_argument("prompt_a")
@@ -25,24 +25,24 @@ def register(sub) -> None:
         required=True,
         help="output file; single-shot formats get one file per weight (name-w0.20.json)",
     )
-    p.add_argument("--start-keyframe", help="x,y,z,px,py held by every blend")
-    p.add_argument("--end-keyframe", help="x,y,z,px,py held by every blend")
+    add_keyframe_args(p, "of every blend's first frame", "of every blend's last frame")
     add_model_args(p)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    import math
+
     from cinecam.atomic import OutputSet, check_output_path
     from cinecam.commands.generate import (
         cli_cache,
-        parse_keyframe,
+        keyframes_from_args,
         sampling_from_args,
         validate_common,
     )
     from cinecam.errors import InputError
-    from cinecam.export import BATCH_EXPORTERS, exporter_for, write_trajectories, write_trajectory
-    from cinecam.pipeline import CameraPipeline, blend
 
+    # every check that needs no model comes before torch is imported
     validate_common(args)
     try:
         weights = [float(w) for w in args.weights.split(",") if w.strip()]
@@ -52,8 +52,17 @@ def run(args: argparse.Namespace) -> int:
         ) from None
     if not weights:
         raise InputError("--weights: no weights given")
-    start = parse_keyframe(args.start_keyframe, "--start-keyframe") if args.start_keyframe else None
-    end = parse_keyframe(args.end_keyframe, "--end-keyframe") if args.end_keyframe else None
+    for w in weights:
+        if not (math.isfinite(w) and 0.0 <= w <= 1.0):
+            raise InputError(f"blend weight {w} is outside [0, 1]")
+    for name, prompt in (("first", args.prompt_a), ("second", args.prompt_b)):
+        if not prompt.strip():
+            raise InputError(f"the {name} prompt is empty: describe the shot")
+    start, end = keyframes_from_args(args)
+    from cinecam.commands.progress import Progress
+    from cinecam.export import BATCH_EXPORTERS, exporter_for, write_trajectories, write_trajectory
+    from cinecam.pipeline import CameraPipeline, blend
+
     out = Path(args.output)
     exporter_for(out)
     batch = out.suffix.lower() in BATCH_EXPORTERS
@@ -64,18 +73,21 @@ def run(args: argparse.Namespace) -> int:
         pipe = CameraPipeline.from_pretrained(
             args.model, text_encoder_path=args.text_encoder_path, cache=cli_cache()
         )
-        results = blend(
-            pipe,
-            args.prompt_a,
-            args.prompt_b,
-            weights,
-            seed=args.seed,
-            start_keyframe=start,
-            end_keyframe=end,
-            sampling=sampling_from_args(args, pipe),
-            fps=args.fps,
-            character_height=args.character_height,
-        )
+        sampling = sampling_from_args(args, pipe)
+        with Progress("blending", total=len(weights) * sampling.steps) as bar:
+            results = blend(
+                pipe,
+                args.prompt_a,
+                args.prompt_b,
+                weights,
+                seed=args.seed,
+                start_keyframe=start,
+                end_keyframe=end,
+                sampling=sampling,
+                fps=args.fps,
+                character_height=args.character_height,
+                progress=bar.steps,
+            )
         trajs = [t for _, t in results]
         if batch:
             write_trajectories(trajs, out)

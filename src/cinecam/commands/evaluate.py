@@ -181,9 +181,27 @@ def _score_trajectories(args, settings) -> int:
     return 0
 
 
+class _CountingGenerateFn:
+    """``generate_fn`` (a :class:`cinecam.eval.protocols.GenerateFn`) advancing ``bar`` by the
+    sequences each call generates; its other attributes (frames, name, sampling) are
+    ``generate_fn``'s."""
+
+    def __init__(self, generate_fn, bar):
+        self._fn, self.bar = generate_fn, bar
+
+    def __call__(self, prompts, *args, **kwargs):
+        out = self._fn(prompts, *args, **kwargs)
+        self.bar.update(len(prompts))
+        return out
+
+    def __getattr__(self, name):
+        return getattr(self._fn, name)
+
+
 def _run_protocols(args, settings, names: list[str]) -> int:
     import numpy as np
 
+    from cinecam.commands.progress import Progress
     from cinecam.eval.classifier import load_classifier
     from cinecam.eval.generator import pipeline_generate_fn
     from cinecam.eval.protocols import run_protocol
@@ -199,19 +217,22 @@ def _run_protocols(args, settings, names: list[str]) -> int:
     rng = np.random.default_rng(args.seed)
     results = []
     for name in names:
-        results.append(
-            run_protocol(
-                name,
-                generate_fn,
-                real,
-                classifier,
-                rng,
-                quick=args.quick,
-                replications=args.replications,
-                sizes=sizes,
-                method=generate_fn.name,
+        # one bar per protocol, counting generated sequences (protocols do not say how many
+        # they will ask for)
+        with Progress(f"evaluate {name}", unit="seq") as bar:
+            results.append(
+                run_protocol(
+                    name,
+                    _CountingGenerateFn(generate_fn, bar),
+                    real,
+                    classifier,
+                    rng,
+                    quick=args.quick,
+                    replications=args.replications,
+                    sizes=sizes,
+                    method=generate_fn.name,
+                )
             )
-        )
         results[-1]["sampling"] = generate_fn.sampling.to_dict()
         print(f"{name}: done", flush=True)
     _write_reports(results, outs)
