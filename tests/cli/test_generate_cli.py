@@ -104,7 +104,9 @@ def test_motion_summary_of_a_camera_locked_to_a_walking_character():
         local=local, fps=30.0, character_height=1.8, track=CharacterTrack(head, np.zeros(n)),
         motion_length=20,
     )  # fmt: skip
-    assert motion_summary(moving) == "motion 20 frames relative to the character, 3.00 m in the world"
+    assert (
+        motion_summary(moving) == "motion 20 frames relative to the character, 3.00 m in the world"
+    )
     still = Trajectory(local=local, fps=30.0, character_height=1.8, motion_length=0)
     assert motion_summary(still) == "motion 0 frames"
 

@@ -53,7 +53,9 @@ def test_other_options_and_dash_texts_still_read_as_before(capsys):
 
 def test_a_negative_weight_reaches_the_weights_check(tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    code, err, _ = run_cli(["blend", "Orbit.", "Pan.", "-o", "b.json", "--weights", "-0.5,1"], capsys)
+    code, err, _ = run_cli(
+        ["blend", "Orbit.", "Pan.", "-o", "b.json", "--weights", "-0.5,1"], capsys
+    )
     assert code == 2 and len(err) == 1 and "blend weight -0.5 is outside [0, 1]" in err[0], err
     assert list(tmp_path.iterdir()) == []
 
@@ -72,7 +74,12 @@ def _parsers(parser: argparse.ArgumentParser, name: str = "cinecam"):
 def test_no_help_text_shows_rst_markup():
     parsers = list(_parsers(build_parser()))
     names = {n for n, _ in parsers}
-    assert {"cinecam generate", "cinecam plot", "cinecam data generate", "cinecam evaluate"} <= names
+    assert {
+        "cinecam generate",
+        "cinecam plot",
+        "cinecam data generate",
+        "cinecam evaluate",
+    } <= names
     for name, parser in parsers:
         text = parser.format_help()
         assert "`" not in text, (name, text[text.index("`") - 60 : text.index("`") + 60])
@@ -159,7 +166,9 @@ def test_start_framing_reads_as_the_pipelines_framing_keyframe():
     )  # fmt: skip
     start, end = keyframes_from_args(args)
     np.testing.assert_array_equal(start, framing_keyframe("close_up,low,front,left"))
-    np.testing.assert_array_equal(end, framing_keyframe("long_shot,high,right,center,fov=30,roll=10"))
+    np.testing.assert_array_equal(
+        end, framing_keyframe("long_shot,high,right,center,fov=30,roll=10")
+    )
     assert start.shape == (5,) and end.shape == (7,) and end[5:].tolist() == [30, 10]
 
 
