@@ -23,7 +23,11 @@ from cinecam.data.trajectory import Trajectory, load_trajectories
 PNG = b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR\x00\x00\x00\x01\x00\x00\x00\x01\x08\x02\x00\x00\x00"
 EXISTING = b"do not touch\n"
 #: a `cinecam train` command line that is valid up to the flags each row adds
-TRAIN = ["train", "--recipe", str(Path(__file__).resolve().parents[2] / "recipes" / "cinecam-60.yaml")]
+TRAIN = [
+    "train",
+    "--recipe",
+    str(Path(__file__).resolve().parents[2] / "recipes" / "cinecam-60.yaml"),
+]
 
 
 @pytest.fixture
@@ -51,6 +55,13 @@ def scratch(tmp_path, monkeypatch, embedding_cache):
         "seed: abc\nshots:\n  - prompt: Orbit.\n    frames: 20\n"
     )
     (tmp_path / "shots-trunc.yaml").write_text("shots:\n  - prompt: [Orbit.\n")
+    # a walk of 1.9 s: more than half a frame short of a 2 s shot at 30 fps (1.96667 s)
+    rows = "\n".join(f"{10 * i / 3:.4f} 100 0 0 0 0" for i in range(58))
+    (tmp_path / "short.bvh").write_text(
+        "HIERARCHY\nROOT Head\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition "
+        "Zrotation Xrotation Yrotation\n  End Site\n  {\n    OFFSET 0 10 0\n  }\n}\n"
+        f"MOTION\nFrames: 58\nFrame Time: 0.0333333\n{rows}\n"
+    )
     for name, text in SAMPLING_FILES.items():
         (tmp_path / name).write_text(text)
     return tmp_path
@@ -146,6 +157,30 @@ BAD_GENERATE = [
     (["Orbit.", "-o", "out.json", "--keyframes", "kf-typo.yaml"], "did you mean 'start'"),
     (["Orbit.", "-o", "out.json", "--keyframes", "kf-short.yaml"], "5 numbers"),
     (["Orbit.", "-o", "out.json", "--keyframes", "kf-trunc.json"], "not valid"),
+    # keyframes: a first number below 0 is a value; 6 numbers (5 or 7 are keyframes); a lens
+    # outside its limits; numbers and words for one frame; words the framings do not know
+    (["Orbit.", "-o", "out.json", "--start-keyframe", "-1,0,1,0,0,0"], "numbers"),
+    (["Orbit.", "-o", "out.json", "--end-keyframe", "0,0,1.5,0,0,30"], "numbers"),
+    (["Orbit.", "-o", "out.json", "--start-keyframe", "-0.3,0,1,0,0,200,0"], "--start-keyframe"),
+    (["Orbit.", "-o", "out.json", "--end-keyframe", "0,0,1.5,0,0,40,-95"], "--end-keyframe"),
+    (
+        [
+            "Orbit.",
+            "-o",
+            "out.json",
+            "--start-keyframe",
+            "0,0,1,0,0",
+            "--start-framing",
+            "close_up,low,front,left",
+        ],
+        "not allowed with",
+    ),
+    (["Orbit.", "-o", "out.json", "--end-framing", "close,low,front,left"], "--end-framing: "),
+    (
+        ["Orbit.", "-o", "out.json", "--seconds", "2", "--character-track", "short.bvh"],
+        "short.bvh: track lasts 1.9 s",
+    ),
+    (["Orbit.", "-o", "out.json", "--smooth", "-1"], "--smooth"),
     (["Orbit.", "-o", "exists.json"], "--overwrite"),
     (["Orbit.", "-o", "/etc/hostname/x.json"], "hostname"),
     (["Orbit.", "-o", "no/such/folder/x.json"], "does not exist"),
@@ -237,6 +272,11 @@ def test_sequence_refuses_existing_output(scratch, tiny_run, capsys):
         (["blend", "Orbit.", "", "-o", "b.json"], "empty"),
         (["blend", "Orbit.", "Push in.", "-o", "b.json", "--weights", "x,y"], "--weights"),
         (["blend", "Orbit.", "Push in.", "-o", "b.json", "--weights", "nan"], "weight"),
+        (["blend", "Orbit.", "Push in.", "-o", "b.json", "--weights", "-0.5,1"], "outside [0, 1]"),
+        (
+            ["blend", "Orbit.", "Push in.", "-o", "b.json", "--start-keyframe", "-1,0,1,0"],
+            "numbers",
+        ),
         (["blend", "Orbit.", "Push in.", "-o", "exists.json"], "--overwrite"),
         (
             ["blend", "Orbit.", "Push in.", "-o", "b.json", "--sampling-config", "sc-mode.yaml"],
@@ -275,7 +315,9 @@ def test_train_and_data_refuse(scratch, capsys, argv, expect):
 def test_train_refuses_an_oversample_rule_that_matches_nothing(scratch, tiny_dataset, capsys):
     head = "name: m\nconfig: tiny\ndata: {sequences: 300, seed: 0}\nstages:\n  - name: a\n"
     (scratch / "over.yaml").write_text(head + "    oversample: [movement=orbitt:3]\n")
-    (scratch / "path.yaml").write_text(head + "    path_weight: 5\n    path_only: movement=orbitt\n")
+    (scratch / "path.yaml").write_text(
+        head + "    path_weight: 5\n    path_only: movement=orbitt\n"
+    )
     argv = ["train", "--data", str(tiny_dataset), "--out", "r"]
     msg = assert_refused([*argv, "--recipe", "over.yaml"], scratch, capsys)
     assert "oversample movement=orbitt: no training sequence has it" in msg
@@ -336,8 +378,9 @@ prompts = st.one_of(
         lambda d: st.fixed_dictionaries({k: flag_values[k] for k in d})
     ),
     out=st.sampled_from(["out.json", "out.npz", "out.txt", "out.csv", "exists.json", "out.pdf"]),
+    joined=st.booleans(),
 )
-def test_generate_flag_combinations(scratch, tiny_run, capsys, prompt, flags, out):
+def test_generate_flag_combinations(scratch, tiny_run, capsys, prompt, flags, out, joined):
     """Any combination: exit 0 with a complete, loadable output, or exit 2 with one line and
     the folder untouched."""
     for f in scratch.glob("out*"):
@@ -345,8 +388,8 @@ def test_generate_flag_combinations(scratch, tiny_run, capsys, prompt, flags, ou
     argv = ["generate", prompt, "-o", out, "--model", str(tiny_run)]
     if "--steps" not in flags:
         argv += ["--steps", "2"]
-    for k, v in flags.items():
-        argv.append(f"{k}={v}")  # values such as "-1" must not read as flags
+    for k, v in flags.items():  # values such as "-1" or "-1,0,1,0,0" must not read as flags
+        argv += [f"{k}={v}"] if joined else [k, v]
     before = snapshot(scratch)
     code, err = run_cli(argv, capsys)
     assert code in (0, 2), (argv, code, err)
