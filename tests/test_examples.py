@@ -33,3 +33,33 @@ def test_every_examples_path_the_readme_names_exists():
     assert {"examples/keyframes.yaml", "examples/shots.yaml"} <= named
     missing = sorted(p for p in named if not (REPO / p).is_file())
     assert not missing, f"README names files that examples/ lacks: {missing}"
+
+
+def readme_commands() -> list[list[str]]:
+    """Every ``cinecam ...`` command of the README's bash blocks, as argv (continuations joined,
+    ``&&`` chains split, comments dropped)."""
+    import shlex
+
+    readme = (REPO / "README.md").read_text()
+    commands = []
+    for block in re.findall(r"```bash\n(.*?)```", readme, re.S):
+        for line in block.replace("\\\n", " ").splitlines():
+            for part in line.split("&&"):
+                argv = shlex.split(part, comments=True)
+                if argv[:1] == ["cinecam"]:
+                    commands.append(argv[1:])
+    return commands
+
+
+def test_every_readme_command_parses():
+    """The README's command lines are valid for the parser (flags, values such as a keyframe
+    whose first number is negative, framings given in words)."""
+    from cinecam.cli import build_parser
+
+    commands = readme_commands()
+    assert any(c[0] == "generate" and "--start-keyframe" in c for c in commands)
+    for argv in commands:
+        try:
+            build_parser().parse_args(argv)
+        except SystemExit as exc:
+            raise AssertionError(f"README command does not parse: cinecam {' '.join(argv)}") from exc

@@ -162,12 +162,12 @@ def test_start_framing_reads_as_the_pipelines_framing_keyframe():
 
     args = build_parser().parse_args(
         [*GENERATE, "--start-framing", "close_up,low,front,left", "--end-framing",
-         "long_shot,high,right,center,fov=30,roll=10"]
+         "long,high,right,center,fov=30,roll=10"]
     )  # fmt: skip
     start, end = keyframes_from_args(args)
     np.testing.assert_array_equal(start, framing_keyframe("close_up,low,front,left"))
     np.testing.assert_array_equal(
-        end, framing_keyframe("long_shot,high,right,center,fov=30,roll=10")
+        end, framing_keyframe("long,high,right,center,fov=30,roll=10")
     )
     assert start.shape == (5,) and end.shape == (7,) and end[5:].tolist() == [30, 10]
 

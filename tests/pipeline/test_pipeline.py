@@ -183,7 +183,7 @@ def test_trim_padding_cuts_after_the_motion(pipe, tmp_path, monkeypatch, embeddi
     assert cli_main([*argv, "--model", pipe.source, "--seed", "4", "--num-samples", "4"]) == 0
     shot = load_trajectories(out)[0]
     printed = capsys.readouterr().out
-    assert f"sample 0: {shot.n_frames} frames" in printed
+    assert f"sample 1: {shot.n_frames} frames" in printed  # samples are numbered from 1
     assert shot.n_frames == trimmed[0].n_frames
     # the file and the summary say how the front end read the prompt: the model's clauses
     assert shot.extra["clauses"] == pipe.prompt_clauses("The camera pushes in fast.")

@@ -131,8 +131,6 @@ def _report_paths(args):
 
 
 def run(args: argparse.Namespace) -> int:
-    from cinecam.eval.settings import load_settings
-
     if args.protocols and args.model is None:
         raise InputError("protocols apply to --model only")
     if args.labels is not None and args.trajectories is None:
@@ -141,6 +139,8 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--replications must be >= 1, got {args.replications}")
     if args.threads is not None and args.threads < 1:
         raise InputError(f"--threads must be >= 1, got {args.threads}")
+    from cinecam.eval.settings import load_settings
+
     names = _protocol_names(args.protocols) if args.model is not None else []
     settings = load_settings(args.settings)
     if args.threads is not None:

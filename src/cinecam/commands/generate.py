@@ -147,9 +147,10 @@ def keyframe_numbers(text: str, name: str) -> list[float]:
 def parse_keyframe(text: str, name: str):
     """A ``--start-keyframe`` value -> float64 (5,) or (7,), checked by
     :func:`cinecam.pipeline.inputs.check_keyframe`."""
+    numbers = keyframe_numbers(text, name)  # before the import: it needs torch
     from cinecam.pipeline.inputs import check_keyframe
 
-    return check_keyframe(keyframe_numbers(text, name), name)
+    return check_keyframe(numbers, name)
 
 
 def parse_framing(text: str, name: str):

@@ -38,16 +38,17 @@ def register(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     import os
 
+    from cinecam.errors import InputError
+
+    if args.threads is not None and args.threads < 1:  # before torch is imported
+        raise InputError(f"--threads must be >= 1, got {args.threads}")
     import torch
     from tqdm import tqdm
 
-    from cinecam.errors import InputError
     from cinecam.train.build import build_model
     from cinecam.train.loop import close_distributed
     from cinecam.train.recipe import load_recipe
 
-    if args.threads is not None and args.threads < 1:
-        raise InputError(f"--threads must be >= 1, got {args.threads}")
     recipe = load_recipe(args.recipe)
     if args.threads:
         torch.set_num_threads(args.threads)
