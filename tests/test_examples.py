@@ -62,4 +62,6 @@ def test_every_readme_command_parses():
         try:
             build_parser().parse_args(argv)
         except SystemExit as exc:
-            raise AssertionError(f"README command does not parse: cinecam {' '.join(argv)}") from exc
+            raise AssertionError(
+                f"README command does not parse: cinecam {' '.join(argv)}"
+            ) from exc

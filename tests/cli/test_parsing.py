@@ -166,9 +166,7 @@ def test_start_framing_reads_as_the_pipelines_framing_keyframe():
     )  # fmt: skip
     start, end = keyframes_from_args(args)
     np.testing.assert_array_equal(start, framing_keyframe("close_up,low,front,left"))
-    np.testing.assert_array_equal(
-        end, framing_keyframe("long,high,right,center,fov=30,roll=10")
-    )
+    np.testing.assert_array_equal(end, framing_keyframe("long,high,right,center,fov=30,roll=10"))
     assert start.shape == (5,) and end.shape == (7,) and end[5:].tolist() == [30, 10]
 
 
