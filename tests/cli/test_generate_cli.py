@@ -128,6 +128,21 @@ def test_generate_and_blend_draw_a_bar_on_a_terminal_only(folder, tiny_run, caps
     blend = ["blend", "The camera pans.", "The camera orbits.", "--weights", "0,1", "-o", "c.json"]
     assert cli_main([*blend, *model]) == 0
     assert re.search(r"blending: +\d+%.*\| *\d/6 ", terminal.getvalue()), terminal.getvalue()
+    terminal.truncate(0)
+    (folder / "shots.yaml").write_text(
+        "shots:\n  - prompt: Orbit.\n    frames: 20\n  - prompt: Pan.\n    frames: 20\n"
+    )
+    assert cli_main(["sequence", "shots.yaml", "-o", "s.json", *model]) == 0
+    assert re.search(r"sequence: +\d+%.*\| *\d/6 ", terminal.getvalue()), terminal.getvalue()
+
+
+def test_evaluate_draws_a_bar_per_protocol(folder, tiny_run, monkeypatch):
+    (folder / "eval.yaml").write_text("reference_size: 16\nsampling: {steps: 2}\n")
+    terminal = _Terminal()
+    monkeypatch.setattr("sys.stderr", terminal)
+    argv = ["evaluate", "keyframe_jerk", "--model", str(tiny_run), "--quick"]
+    assert cli_main([*argv, "--replications", "1", "--settings", "eval.yaml", "--out", "r.md"]) == 0
+    assert re.search(r"evaluate keyframe_jerk: .*\d+seq", terminal.getvalue()), terminal.getvalue()
 
 
 def test_the_pipeline_hands_its_sampling_loop_to_progress(tiny_run):

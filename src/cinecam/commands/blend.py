@@ -25,7 +25,7 @@ def register(sub) -> None:
         required=True,
         help="output file; single-shot formats get one file per weight (name-w0.20.json)",
     )
-    add_keyframe_args(p, "of every blend's first frame", "of every blend's last frame")
+    add_keyframe_args(p, "every blend's first frame", "every blend's last frame")
     add_model_args(p)
     p.set_defaults(func=run)
 

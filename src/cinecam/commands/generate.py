@@ -75,7 +75,7 @@ def register(sub) -> None:
         action="store_true",
         help="cut each sample where its motion ends (drop the detected static padding)",
     )
-    add_keyframe_args(p, "of the first frame", "of the last frame")
+    add_keyframe_args(p, "the first frame", "the last frame")
     p.add_argument(
         "--keyframes",
         metavar="FILE",
@@ -101,14 +101,15 @@ def add_keyframe_args(p: argparse.ArgumentParser, start_what: str, end_what: str
         g.add_argument(
             f"--{end}-keyframe",
             metavar="X,Y,Z,PX,PY[,FOV,ROLL]",
-            help=f"local frame {what}: position in character heights, head on screen in [-1, 1]; "
-            "optionally the vertical field of view and the roll, degrees (5 or 7 numbers)",
+            help=f"{what} as 5 or 7 numbers: the camera in the character's local frame "
+            "(character heights), the head on screen ([-1, 1]), optionally the vertical field "
+            "of view and the roll (degrees)",
         )
         g.add_argument(
             f"--{end}-framing",
             metavar="WORDS",
-            help=f"the frame {what} in shot words: scale,angle,view,screen-x[,screen-y]"
-            "[,fov=DEG][,roll=DEG], e.g. close_up,low,front,left",
+            help=f"{what} in shot words, comma-separated: scale, angle, view, screen x, "
+            "optionally screen y, fov=DEG, roll=DEG; e.g. close_up,low,front,left",
         )
 
 
