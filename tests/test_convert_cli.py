@@ -77,7 +77,7 @@ BAD_FILES = [
     ("1 2 3 0.1 0.2\n1 2 x 0.1 0.2\n", "line 2: 'x' is not a number"),
     ("1 2 3 nan 0.2\n", "line 1: px is not finite"),
     ("1 inf 3 0.1 0.2\n", "line 1: y is not finite"),
-    ("1 2 3 0.1 0.2\n\n1 2 3 0.1 1.5\n", r"line 3: py 1.5 is outside \[-1, 1\]"),
+    ("1 2 3 0.1 0.2\n\n1 2 3 0.1 4.5\n", r"line 3: py 4.5 is outside \[-4, 4\]"),
     ("0 0 0 0 0\n", "line 1: camera distance 0"),
     ("", "no frames"),
     ("# only a comment\n\n", "no frames"),

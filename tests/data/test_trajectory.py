@@ -63,7 +63,7 @@ def test_json_contents(traj, tmp_path):
     path = tmp_path / "t.json"
     traj.save(path)
     doc = json.loads(path.read_text())
-    assert doc["format"] == "cinecam.trajectory" and doc["version"] == 1
+    assert doc["format"] == "cinecam.trajectory" and doc["version"] == 2
     assert doc["conventions"] == CONVENTION_SUMMARY and doc["fov_deg"] == 40.0
     assert doc["provenance"] == {
         "prompt": traj.prompt,
@@ -132,7 +132,7 @@ def test_npz_loads_without_pickle(traj, tmp_path):
 @pytest.mark.parametrize(
     "local,match",
     [
-        ([[0, 0, 1, 0, 0]] * 12 + [[0, 0, 1, 1.7, 0]], r"frame 12: px 1.7 is outside \[-1, 1\]"),
+        ([[0, 0, 1, 0, 0]] * 12 + [[0, 0, 1, 4.7, 0]], r"frame 12: px 4.7 is outside \[-4, 4\]"),
         ([[0, 0, 1, 0, 0], [np.nan, 0, 1, 0, 0]], "frame 1: x is not finite"),
         ([[0, 0, 0, 0, 0]], "frame 0: camera distance 0"),
         (np.zeros((2, 3)), "shape"),
@@ -178,10 +178,10 @@ def _doc(tmp_path, traj):
     "edit,match",
     [
         (lambda d: d.update(format="other"), "field 'format' is 'other'"),
-        (lambda d: d.update(version=2), "version 2 is newer"),
+        (lambda d: d.update(version=3), "version 3 is newer"),
         (lambda d: d.update(fps="fast"), "field 'fps' must be a number"),
         (lambda d: d["frames"][3].update(local=[1, 2, 3]), "frame 3: 'local' must be a list of 5"),
-        (lambda d: d["frames"][2]["local"].__setitem__(4, 1.5), r"frame 2: py 1.5 is outside"),
+        (lambda d: d["frames"][2]["local"].__setitem__(4, 4.5), r"frame 2: py 4.5 is outside"),
         (lambda d: d["frames"][4]["position"].__setitem__(0, 9.0), "frame 4: 'position' disagrees"),
         (lambda d: d["frames"][4]["quaternion"].reverse(), "frame 4: 'quaternion' disagrees"),
         (lambda d: d.update(frames=[]), "'frames' must be a non-empty list"),
@@ -226,3 +226,71 @@ def test_extra_must_be_json(tmp_path, suffix):
     with pytest.raises(InputError, match="not JSON-serialisable"):
         save_trajectories([t, t], tmp_path / f"x{suffix}")
     assert list(tmp_path.iterdir()) == []
+
+
+# ----- the lens: a field of view and a roll per frame (format version 2) ----------------------
+
+
+def _lensed(traj: Trajectory) -> Trajectory:
+    n = traj.n_frames
+    lens = np.stack([np.linspace(20.0, 70.0, n), 25.0 * np.sin(np.linspace(0, 3, n))], -1)
+    return Trajectory(traj.local, fps=traj.fps, aspect=traj.aspect, track=traj.track, lens=lens,
+                      character_height=traj.character_height)  # fmt: skip
+
+
+@pytest.mark.parametrize("suffix", [".json", ".npz"])
+def test_lens_round_trip_and_world(traj, tmp_path, suffix):
+    t = _lensed(traj)
+    assert t.fov_deg == 20.0 and t.lens_animated and not traj.lens_animated
+    path = tmp_path / f"t{suffix}"
+    t.save(path)
+    back = Trajectory.load(path)
+    assert np.array_equal(back.lens, t.lens)
+    poses = back.world()
+    assert np.allclose(poses.fov_deg, t.fovs) and np.allclose(poses.roll_deg, t.rolls)
+    # the head lands where the local frame says, in each frame's own field of view and roll
+    assert np.abs(poses.screen() - t.local[:, 3:5]).max() < 1e-9
+    from cinecam.geometry.character import lens_from_world
+
+    assert np.abs(lens_from_world(poses) - t.lens).max() < 1e-9
+
+
+def test_version_1_file_still_reads(tmp_path):
+    path = tmp_path / "v1.json"
+    path.write_text(
+        json.dumps(
+            {"format": "cinecam.trajectory", "version": 1, "fov_deg": 30.0,
+             "frames": [{"local": [0, 0, 1, 0, 0]}, {"local": [0, 0, 1.2, 0.1, 0]}]}
+        )
+    )  # fmt: skip
+    t = Trajectory.load(path)
+    assert t.lens is None and t.fovs.tolist() == [30.0, 30.0] and t.rolls.tolist() == [0.0, 0.0]
+
+
+@pytest.mark.parametrize(
+    "lens, match",
+    [
+        ([[45.0, 0.0]] * 44 + [[120.0, 0.0]], r"frame 44: fov 120 degrees is outside \(5, 120\)"),
+        ([[4.0, 0.0]] * 45, r"frame 0: fov 4 degrees is outside \(5, 120\)"),
+        ([[45.0, 0.0]] * 3 + [[45.0, -90.0]] * 42, r"frame 3: roll -90 degrees is outside"),
+        ([[45.0, 0.0]] * 44, r"lens has 44 frames but the shot has 45"),
+        ([[45.0, np.nan]] * 45, r"frame 0: roll_deg is not finite"),
+    ],
+)
+def test_bad_lens_is_one_line_and_writes_nothing(traj, tmp_path, lens, match):
+    t = Trajectory(traj.local, lens=np.array(lens))
+    path = tmp_path / "t.json"
+    with pytest.raises(InputError, match=match) as err:
+        t.save(path)
+    assert "\n" not in str(err.value) and not path.exists()
+
+
+def test_file_with_bad_per_frame_fov_is_refused(tmp_path):
+    path = tmp_path / "t.json"
+    frames = [
+        {"local": [0, 0, 1, 0, 0], "fov_deg": 45.0},
+        {"local": [0, 0, 1, 0, 0], "fov_deg": 150},
+    ]
+    path.write_text(json.dumps({"format": "cinecam.trajectory", "version": 2, "frames": frames}))
+    with pytest.raises(InputError, match=r"t.json: frame 1: fov 150 degrees is outside"):
+        Trajectory.load(path)

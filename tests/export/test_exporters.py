@@ -305,7 +305,7 @@ def test_many_trajectories_need_a_batch_format(tmp_path):
 
 
 def test_invalid_trajectory_writes_nothing(tmp_path):
-    bad = Trajectory(np.array([[0.0, 0.0, 1.0, 1.5, 0.0]]))  # px outside [-1, 1]
+    bad = Trajectory(np.array([[0.0, 0.0, 1.0, 4.5, 0.0]]))  # px outside [-4, 4]
     for name in sorted(READERS):
         with pytest.raises(InputError, match="px"):
             write_trajectory(bad, tmp_path / name)

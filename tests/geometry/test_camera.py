@@ -144,3 +144,59 @@ def test_points_behind_the_camera_have_negative_depth():
     assert depth[0] < 0 and np.all(np.isfinite(screen))
     screen, depth = project_with_depth(np.array([[1.0, 0.0, 0.0]]), cam, R)  # depth exactly 0
     assert depth[0] == 0 and np.all(np.isfinite(screen))
+
+
+# ----- per-frame field of view and roll -------------------------------------------------------
+
+
+def test_roll_sign_top_of_the_camera_goes_left():
+    """roll > 0 turns the camera counter-clockwise seen from behind: its up vector leans to
+    its left (world -X for a camera looking down -Z), and a world-horizontal line through the
+    image centre falls to the right."""
+    from cinecam.geometry.rotations import matrix_to_yaw_pitch_roll, yaw_pitch_roll_to_matrix
+
+    R = yaw_pitch_roll_to_matrix(0.0, 0.0, np.radians(20.0))
+    up = R[:, 1]
+    assert up[0] < 0 and up[1] > 0
+    cam = np.zeros((2, 3))
+    points = np.array([[1.0, 0.0, -5.0], [-1.0, 0.0, -5.0]])  # right and left of the centre
+    screen = project(points, cam, np.stack([R, R]))
+    assert screen[0, 1] > 0 > screen[1, 1]  # the right end is lower in the image (py down)
+    y, p, r = matrix_to_yaw_pitch_roll(R)
+    assert abs(np.degrees(r) - 20.0) < 1e-12
+
+
+def test_solve_with_roll_and_per_frame_fov_is_exact():
+    from cinecam.geometry.rotations import yaw_pitch_roll_to_matrix
+
+    rng = np.random.default_rng(3)
+    n = 200
+    cam = rng.normal(size=(n, 3)) * 3
+    head = rng.normal(size=(n, 3)) * 0.2
+    screen = rng.uniform(-0.6, 0.6, (n, 2))
+    fov = rng.uniform(10, 100, n)
+    roll = np.radians(rng.uniform(-60, 60, n))
+    yaw, pitch = solve_orientation(cam, head, screen, fov, roll=roll)
+    ok = framing_reachable(cam, head, screen, fov, roll=roll)
+    seen = project(head, cam, yaw_pitch_roll_to_matrix(yaw, pitch, roll), fov)
+    assert ok.mean() > 0.9
+    assert np.abs(seen - screen)[ok].max() < 1e-9
+
+
+def test_top_shot_and_worms_eye_are_exact():
+    from cinecam.geometry.character import world_from_local
+
+    local = np.array([[0.0, 1.5, 0.0, 0.0, 0.0], [0.0, -0.6, 0.0, 0.0, 0.0]])  # above, below
+    poses = world_from_local(local, fov_deg=60.0)
+    assert np.abs(poses.screen() - local[:, 3:5]).max() < 1e-12
+    from cinecam.geometry.rotations import matrix_to_yaw_pitch
+
+    _, pitch = matrix_to_yaw_pitch(poses.rotation)
+    assert np.allclose(np.degrees(pitch), [-90.0, 90.0])
+
+
+def test_bad_per_frame_fov_shape():
+    from cinecam.geometry.camera import pixel_rays
+
+    with pytest.raises(InputError, match="one number or 3"):
+        pixel_rays(np.zeros((3, 2)), np.array([40.0, 50.0]))

@@ -161,8 +161,8 @@ def test_track_lengths():
     [
         (np.zeros((3, 4)), r"shape \(N, 5\)"),
         (np.zeros((0, 5)), "no frames"),
-        ([[0, 0, 1, 0, 0], [0, 0, 1, 1.7, 0]], r"frame 1: px 1.7 is outside \[-1, 1\]"),
-        ([[0, 0, 1, 0, -1.2]], r"frame 0: py -1.2 is outside \[-1, 1\]"),
+        ([[0, 0, 1, 0, 0], [0, 0, 1, 4.7, 0]], r"frame 1: px 4.7 is outside \[-4, 4\]"),
+        ([[0, 0, 1, 0, -4.2]], r"frame 0: py -4.2 is outside \[-4, 4\]"),
         ([[0, 0, 1, 0, 0], [0, np.nan, 1, 0, 0]], "frame 1: y is not finite"),
         ([[0, 0, np.inf, 0, 0]], "frame 0: z is not finite"),
         ([[0, 0, 1, 0, 0], [0, 0, 0, 0, 0]], "frame 1: camera distance 0"),

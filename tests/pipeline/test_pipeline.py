@@ -120,7 +120,7 @@ def test_bad_inputs(pipe):
     with pytest.raises(InputError, match="empty"):
         pipe("   ")
     with pytest.raises(InputError, match="screen x"):
-        pipe("The camera orbits.", start_keyframe=[0, 0, 1, 1.7, 0])
+        pipe("The camera orbits.", start_keyframe=[0, 0, 1, 4.7, 0])
     with pytest.raises(InputError, match="finite"):
         pipe("The camera orbits.", end_keyframe=[0, float("nan"), 1, 0, 0])
     with pytest.raises(InputError, match="frames"):
@@ -584,3 +584,68 @@ def test_default_steps_are_the_packages_and_recorded(pipe):
     assert default[0].extra["steps"] == DEFAULT_STEPS == explicit[0].extra["steps"]
     assert np.array_equal(default[0].local, explicit[0].local)
     assert not np.allclose(default[0].local, fewer[0].local)
+
+
+# ----- keyframes with the lens: 7 numbers, and named framings ---------------------------------
+
+
+def test_lens_pins_are_held_or_eased_and_warned(pipe):
+    from cinecam.pipeline.inputs import PromptWarning
+
+    start = [0.0, 0.1, 1.2, 0.0, 0.0, 30.0, 0.0]
+    end = [0.0, 0.1, 0.4, 0.3, 0.0, 60.0, 12.0]
+    kw = dict(steps=3, seed=1, fps=6.0)
+    with pytest.warns(PromptWarning, match="does not generate the lens"):
+        out = pipe("The camera pushes in.", start_keyframe=start, end_keyframe=end, **kw)[0]
+    lens, m = out.lens, out.motion_length
+    assert lens[0].tolist() == [30.0, 0.0] and np.allclose(lens[m - 1 :], [60.0, 12.0])
+    assert np.all(np.diff(lens[:m, 0]) >= 0) and out.lens_animated
+    np.testing.assert_allclose(out.local[0], start[:5], atol=1e-6)  # the pose keyframe holds
+    # the head still lands at (px, py) with the frame's own field of view and roll
+    assert np.abs(out.world().screen() - out.local[:, 3:5]).max() < 1e-9
+    held = pipe("The camera pushes in.", start_keyframe=start, **kw)[0]
+    assert np.all(held.lens == [30.0, 0.0])
+    plain = pipe("The camera pushes in.", **kw)[0]
+    assert plain.lens is None and np.all(plain.fovs == 45.0)
+
+
+@pytest.mark.parametrize(
+    "kf, match",
+    [
+        (
+            [0, 0, 1, 0, 0, 45.0],
+            r"expected 5 numbers x,y,z,px,py or 7 with fov_deg,roll_deg, got 6",
+        ),
+        ([0, 0, 1, 0, 0, 150.0, 0.0], r"start keyframe: fov 150 degrees is outside \(5, 120\)"),
+        ([0, 0, 1, 0, 0, 45.0, 95.0], r"start keyframe: roll 95 degrees is outside \(-90, 90\)"),
+    ],
+)
+def test_bad_lens_keyframes(pipe, kf, match):
+    with pytest.raises(InputError, match=match) as err:
+        pipe("The camera orbits.", start_keyframe=kf)
+    assert "\n" not in str(err.value)
+
+
+def test_framing_keyframe_words():
+    from cinecam.data.synthetic.properties import SCALES, SCREEN_X
+    from cinecam.geometry.conventions import cartesian_to_spherical
+    from cinecam.pipeline import framing_keyframe
+
+    kf = framing_keyframe("close-up, low, front, left")
+    d, phi, theta = cartesian_to_spherical(kf[:3])
+    assert kf.shape == (5,) and SCALES["close_up"][0] < d < SCALES["close_up"][1]
+    assert phi > 0.6 * np.pi and abs(theta) < 1e-9 and SCREEN_X["left"][0] < kf[3] < 0
+    assert np.array_equal(framing_keyframe(["cu", "low", "front", "left"]), kf)
+    lensed = framing_keyframe("medium,eye_level,right,center,middle,fov=30,roll=-10")
+    assert lensed.shape == (7,) and lensed[5:].tolist() == [30.0, -10.0]
+    assert framing_keyframe("wide,high,fov=20")[5:].tolist() == [20.0, 0.0]
+    for bad, match in (
+        ("close_up,sideways", "unknown shot angle 'sideways'"),
+        ("huge", "unknown shot scale 'huge'"),
+        ("medium,fov=abc", "fov must be degrees"),
+        ("medium,fov=200", "fov 200 degrees is outside"),
+        ("medium,zoom=2", "unknown or repeated item"),
+        ("", "expected 1 to 5 words"),
+    ):
+        with pytest.raises(InputError, match=match):
+            framing_keyframe(bad, "--start-framing")

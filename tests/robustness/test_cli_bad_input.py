@@ -38,7 +38,7 @@ def scratch(tmp_path, monkeypatch, embedding_cache):
     (tmp_path / "json.npz").write_text('{"format": "cinecam.trajectory"}')
     (tmp_path / "bad.txt").write_text("0 0 1 0 0\n0 0 1 0\n")
     (tmp_path / "nan.txt").write_text("0 0 1 0 0\nnan 0 1 0 0\n")
-    (tmp_path / "offscreen.txt").write_text("0 0 1 0 0\n0 0 1 1.5 0\n")
+    (tmp_path / "offscreen.txt").write_text("0 0 1 0 0\n0 0 1 4.5 0\n")
     (tmp_path / "good.txt").write_text("0 0 1 0 0\n0 0 1.1 0 0\n")
     (tmp_path / "folder").mkdir()
     (tmp_path / "kf-typo.yaml").write_text("strat: [0, 0, 1, 0, 0]\n")
@@ -138,7 +138,7 @@ BAD_GENERATE = [
     (["Orbit.", "-o", "out.json", "--sampling-config", "sc-mode.yaml"], "keyframe mode"),
     (["Orbit.", "-o", "out.json", "--start-keyframe", "1,2,3"], "5 numbers"),
     (["Orbit.", "-o", "out.json", "--start-keyframe", "nan,0,1,0,0"], "finite"),
-    (["Orbit.", "-o", "out.json", "--start-keyframe", "0,0,1,1.5,0"], "outside [-1, 1]"),
+    (["Orbit.", "-o", "out.json", "--start-keyframe", "0,0,1,4.5,0"], "outside [-4, 4]"),
     (["Orbit.", "-o", "out.json", "--end-keyframe", "0,0,0,0,0"], "distance"),
     (["Orbit.", "-o", "out.json", "--end-keyframe", "a,b,c,d,e"], "5 numbers"),
     (["Orbit.", "-o", "out.json", "--keyframes", "missing.yaml"], "not found"),

@@ -33,8 +33,8 @@ def test_requested_keyframes_forms(shot):
     shot.extra["keyframes"] = [{"frame": 3, "local": [0, 0, 1.0, 0.1, 0.2]}]
     ((frame, kf),) = requested_keyframes(shot)
     assert frame == 3 and kf.tolist() == [0, 0, 1.0, 0.1, 0.2]
-    shot.extra["keyframes"] = {"start": [0, 0, 1.0, 1.5, 0.0]}
-    with pytest.raises(InputError, match="px 1.5 is outside"):
+    shot.extra["keyframes"] = {"start": [0, 0, 1.0, 4.5, 0.0]}
+    with pytest.raises(InputError, match="px 4.5 is outside"):
         requested_keyframes(shot)
     shot.extra["keyframes"] = {"middle": [0, 0, 1, 0, 0]}
     with pytest.raises(InputError, match="unknown key 'middle'"):

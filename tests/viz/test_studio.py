@@ -62,8 +62,8 @@ def test_keyframe_numbers_and_gizmo():
     assert parse_keyframe_numbers("0, 0.1, 1.5, 0.2, -0.3", "start keyframe").tolist() == [
         0, 0.1, 1.5, 0.2, -0.3
     ]  # fmt: skip
-    with pytest.raises(InputError, match="start keyframe: screen x 1.4 is outside"):
-        parse_keyframe_numbers("0 0 1.5 1.4 0", "start keyframe")
+    with pytest.raises(InputError, match="start keyframe: screen x 4.4 is outside"):
+        parse_keyframe_numbers("0 0 1.5 4.4 0", "start keyframe")
     with pytest.raises(InputError, match="expected 5 numbers"):
         parse_keyframe_numbers("0 0 a", "end keyframe")
     # a gizmo placed at a keyframe's camera gives that keyframe back
@@ -156,10 +156,10 @@ def test_studio_bad_input_shows_a_message_and_keeps_serving(studio, browser_cont
         field(page, "Set by").click()
         page.get_by_role("option", name="numbers").click()
         numbers = field(page, "x, y, z, px, py")
-        numbers.fill("0, 0, 1.5, 1.4, 0")
+        numbers.fill("0, 0, 1.5, 4.4, 0")
         page.wait_for_timeout(300)
         generate.click()
-        page.get_by_text("start keyframe: screen x 1.4 is outside [-1, 1]").first.wait_for(
+        page.get_by_text("start keyframe: screen x 4.4 is outside [-4, 4]").first.wait_for(
             timeout=10000
         )
         numbers.fill("0, 0, 1.5, 0.4, 0")

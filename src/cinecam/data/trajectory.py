@@ -1,18 +1,19 @@
 """The Trajectory type and its files (versioned JSON, NPZ for batches).
 
 A :class:`Trajectory` is N local 5-DoF frames ``(x, y, z, px, py)`` (see
-:mod:`cinecam.geometry.conventions`) plus what is needed to place them in a world: fps, the
-vertical FOV, the aspect, the character height (metres per local unit) and the character track
+:mod:`cinecam.geometry.conventions`), optionally a per-frame lens ``(fov_deg, roll_deg)``, plus
+what is needed to place them in a world: fps, the vertical FOV (of every frame when there is no
+per-frame lens), the aspect, the character height (metres per local unit) and the character track
 (head centre + heading per frame; None = a character standing still at the world origin facing
 +Z, head at 0.9 x height). Provenance (prompt, seed, model, motion_length) is optional.
 
-JSON file, one trajectory (``"format": "cinecam.trajectory", "version": 1``)::
+JSON file, one trajectory (``"format": "cinecam.trajectory", "version": 2``)::
 
     {
       "format": "cinecam.trajectory",
-      "version": 1,
+      "version": 2,
       "fps": 30.0,
-      "fov_deg": 45.0,                 vertical field of view, degrees
+      "fov_deg": 45.0,                 vertical field of view of frame 0, degrees
       "aspect": 1.7777777777777777,    width / height
       "character_height": 1.8,         metres per local unit
       "conventions": {...},            CONVENTION_SUMMARY of cinecam.geometry.conventions
@@ -24,10 +25,15 @@ JSON file, one trajectory (``"format": "cinecam.trajectory", "version": 1``)::
          "position": [x, y, z],        world camera position, metres
          "quaternion": [x, y, z, w],   rotation world_from_camera, glTF camera axes
          "head": [x, y, z],            world head centre, metres
-         "heading": psi},              character heading, radians (faces (sin psi, 0, cos psi))
+         "heading": psi,               character heading, radians (faces (sin psi, 0, cos psi))
+         "fov_deg": 45.0,              this frame's vertical field of view, degrees
+         "roll_deg": 0.0},             this frame's roll, degrees (conventions.py: sign)
         ...
       ]
     }
+
+Version 1 files (no per-frame ``fov_deg`` / ``roll_deg``) still read: every frame then has the
+top-level ``fov_deg`` and no roll.
 
 Only ``format``, ``version`` and each frame's ``local`` are required to read a file; missing
 parameters take the defaults and a missing ``head`` / ``heading`` means the default static
@@ -35,14 +41,15 @@ character. ``position`` and ``quaternion`` are derived data for other tools: whe
 must agree with the local frame (1e-4 m, 1e-4 rad), so an edited file cannot silently disagree
 with itself.
 
-JSON batch: ``{"format": "cinecam.trajectories", "version": 1, "trajectories": [<one
+JSON batch: ``{"format": "cinecam.trajectories", "version": 2, "trajectories": [<one
 trajectory object as above>, ...]}``.
 
 NPZ (one trajectory or a batch; ``numpy.load(path, allow_pickle=False)`` reads it): arrays
-``local (F, 5)``, ``position (F, 3)``, ``quaternion (F, 4)``, ``head (F, 3)``, ``heading (F,)``
-for all F frames of all trajectories end to end, ``offsets (B + 1,)`` int64 (trajectory b is
+``local (F, 5)``, ``position (F, 3)``, ``quaternion (F, 4)``, ``head (F, 3)``, ``heading (F,)``,
+``lens (F, 2)`` (fov_deg, roll_deg; absent in version 1) for all F frames of all trajectories end
+to end, ``offsets (B + 1,)`` int64 (trajectory b is
 rows ``offsets[b]:offsets[b + 1]``), and ``meta``, a 0-d string array holding JSON:
-``{"format": "cinecam.trajectories", "version": 1, "conventions": {...}, "trajectories":
+``{"format": "cinecam.trajectories", "version": 2, "conventions": {...}, "trajectories":
 [{"fps", "fov_deg", "aspect", "character_height", "n_frames", "provenance"?, "extra"?}, ...]}``.
 
 Every file is written atomically; loading validates and raises :class:`InputError` with one
@@ -73,6 +80,8 @@ from cinecam.geometry.conventions import (
     DEFAULT_CHARACTER_HEIGHT_M,
     DEFAULT_FOV_DEG,
     DEFAULT_FPS,
+    check_lens,
+    constant_lens,
     tan_half_fovs,
 )
 from cinecam.structured_files import (
@@ -85,7 +94,7 @@ from cinecam.structured_files import (
 
 FORMAT = "cinecam.trajectory"
 BATCH_FORMAT = "cinecam.trajectories"
-VERSION = 1
+VERSION = 2
 #: Tolerances for stored world poses against the ones derived from the local frames.
 POSITION_TOLERANCE_M = 1e-4
 ROTATION_TOLERANCE_RAD = 1e-4
@@ -105,6 +114,8 @@ class Trajectory:
         character_height: metres per local unit.
         track: the character's head and heading; None = static at the origin, heading 0
             (:meth:`CharacterTrack.static`).
+        lens: (N, 2) float64 (fov_deg, roll_deg) per frame, or None: every frame has
+            ``fov_deg`` and roll 0. When given, ``fov_deg`` is set to frame 0's field of view.
         prompt, seed, model: optional provenance of a generated trajectory.
         motion_length: optional number of frames of motion before the static padding.
         extra: free-form JSON-serialisable metadata.
@@ -116,6 +127,7 @@ class Trajectory:
     aspect: float = DEFAULT_ASPECT
     character_height: float = DEFAULT_CHARACTER_HEIGHT_M
     track: CharacterTrack | None = None
+    lens: np.ndarray | None = None
     prompt: str | None = None
     seed: int | None = None
     model: str | None = None
@@ -127,10 +139,40 @@ class Trajectory:
             self.local = np.asarray(self.local, np.float64)
         except (TypeError, ValueError) as exc:
             raise InputError(f"local frames are not numeric: {exc}") from None
+        if self.lens is not None:
+            try:
+                self.lens = np.asarray(self.lens, np.float64)
+            except (TypeError, ValueError) as exc:
+                raise InputError(f"lens is not numeric: {exc}") from None
+            if self.lens.ndim == 2 and self.lens.shape[1:] == (2,) and len(self.lens):
+                self.fov_deg = float(self.lens[0, 0])
 
     @property
     def n_frames(self) -> int:
         return int(self.local.shape[0]) if self.local.ndim >= 1 else 0
+
+    @property
+    def lens_frames(self) -> np.ndarray:
+        """(N, 2) float64 (fov_deg, roll_deg) of every frame (the constant lens when unset)."""
+        if self.lens is None:
+            return constant_lens(self.n_frames, float(self.fov_deg), 0.0)
+        return self.lens
+
+    @property
+    def fovs(self) -> np.ndarray:
+        """(N,) vertical field of view per frame, degrees."""
+        return self.lens_frames[:, 0]
+
+    @property
+    def rolls(self) -> np.ndarray:
+        """(N,) roll per frame, degrees."""
+        return self.lens_frames[:, 1]
+
+    @property
+    def lens_animated(self) -> bool:
+        """True when the field of view changes or the roll is not zero on some frame."""
+        lens = self.lens_frames
+        return bool(np.any(lens[:, 0] != lens[0, 0]) or np.any(lens[:, 1] != 0.0))
 
     @property
     def duration_s(self) -> float:
@@ -143,8 +185,9 @@ class Trajectory:
 
     def world(self) -> WorldPoses:
         """World camera poses (N frames): position metres, quaternion xyzw world_from_camera."""
+        lens = self.lens_frames
         return world_from_local(
-            self.local, self.character(), self.character_height, self.fov_deg, self.aspect
+            self.local, self.character(), self.character_height, lens[:, 0], self.aspect, lens[:, 1]
         )
 
     def validate(self, where: str = "") -> Trajectory:
@@ -162,6 +205,8 @@ class Trajectory:
             for name in _PARAMS:
                 positive_number(getattr(self, name), name)
             tan_half_fovs(float(self.fov_deg), float(self.aspect))
+            if self.lens is not None:
+                check_lens(self.lens, self.n_frames)
             if self.track is not None:
                 self.track.frames(self.n_frames)
             if self.prompt is not None and not isinstance(self.prompt, str):
@@ -272,6 +317,7 @@ def _to_doc(t: Trajectory) -> dict:
         doc["provenance"] = prov
     if t.extra:
         doc["extra"] = t.extra
+    lens = t.lens_frames
     doc["frames"] = [
         {
             "local": t.local[i].tolist(),
@@ -279,6 +325,8 @@ def _to_doc(t: Trajectory) -> dict:
             "quaternion": poses.quaternion[i].tolist(),
             "head": track.head[i].tolist(),
             "heading": float(track.heading[i]),
+            "fov_deg": float(lens[i, 0]),
+            "roll_deg": float(lens[i, 1]),
         }
         for i in range(t.n_frames)
     ]
@@ -370,7 +418,7 @@ def _from_doc(doc, where: str) -> Trajectory:
     frames = doc.get("frames")
     if not isinstance(frames, list) or not frames:
         raise InputError(f"{where}: field 'frames' must be a non-empty list")
-    local, position, quaternion, head, heading = [], [], [], [], []
+    local, position, quaternion, head, heading, lens = [], [], [], [], [], []
     for i, f in enumerate(frames):
         fw = f"{where}: frame {i}"
         if not isinstance(f, dict):
@@ -382,11 +430,14 @@ def _from_doc(doc, where: str) -> Trajectory:
             if isinstance(psi, bool) or not isinstance(psi, int | float):
                 raise InputError(f"{fw}: 'heading' must be a number (radians), got {excerpt(psi)}")
             heading.append(float(psi))
+        if "fov_deg" in f or "roll_deg" in f:
+            pair = [f.get("fov_deg", params["fov_deg"]), f.get("roll_deg", 0.0)]
+            lens.append(_number_list(pair, 2, fw, "fov_deg' and 'roll_deg"))
         if "position" in f or "quaternion" in f:
             position.append(_number_list(f.get("position"), 3, fw, "position"))
             quaternion.append(_number_list(f.get("quaternion"), 4, fw, "quaternion"))
     n = len(frames)
-    for name, values in (("head", head), ("position", position)):
+    for name, values in (("head", head), ("position", position), ("fov_deg", lens)):
         if values and len(values) != n:
             raise InputError(f"{where}: '{name}' is given for {len(values)} of {n} frames")
     n_frames = doc.get("n_frames", n)
@@ -395,7 +446,8 @@ def _from_doc(doc, where: str) -> Trajectory:
             f"{where}: field 'n_frames' is {excerpt(n_frames)} but there are {n} frames"
         )
     track = _compact_track(np.array(head), np.array(heading), where) if head else None
-    traj = Trajectory(np.array(local), track=track, **params).validate(where)
+    lens_arr = np.array(lens) if lens else None
+    traj = Trajectory(np.array(local), track=track, lens=lens_arr, **params).validate(where)
     if position:
         _check_world(traj, np.array(position), np.array(quaternion), where)
     return traj
@@ -437,10 +489,12 @@ def _check_world(traj: Trajectory, position, quaternion, where: str) -> None:
 # ----- NPZ ----------------------------------------------------------------------------------
 
 _NPZ_ARRAYS = {"local": 5, "position": 3, "quaternion": 4, "head": 3, "heading": None}
+#: Arrays of version 2 that a version-1 file lacks.
+_NPZ_OPTIONAL = {"lens": 2}
 
 
 def _save_npz(trajectories: list[Trajectory], path: Path) -> None:
-    metas, arrays = [], {k: [] for k in _NPZ_ARRAYS}
+    metas, arrays = [], {k: [] for k in (*_NPZ_ARRAYS, *_NPZ_OPTIONAL)}
     for t in trajectories:
         poses, track = t.world(), t.character()
         meta = {**_params(t), "n_frames": t.n_frames}
@@ -454,6 +508,7 @@ def _save_npz(trajectories: list[Trajectory], path: Path) -> None:
         arrays["quaternion"].append(poses.quaternion)
         arrays["head"].append(track.head)
         arrays["heading"].append(track.heading)
+        arrays["lens"].append(t.lens_frames)
     doc = {
         "format": BATCH_FORMAT,
         "version": VERSION,
@@ -504,7 +559,9 @@ def _load_npz(path: Path) -> list[Trajectory]:
         or np.any(np.diff(offsets) <= 0)
     ):
         raise InputError(f"{path}: array 'offsets' does not match {len(metas)} trajectories")
-    for name, width in _NPZ_ARRAYS.items():
+    for name, width in (*_NPZ_ARRAYS.items(), *_NPZ_OPTIONAL.items()):
+        if name not in data:
+            continue
         shape = (total,) if width is None else (total, width)
         if data[name].shape != shape or data[name].dtype.kind not in "fiu":
             raise InputError(f"{path}: array '{name}' must be numeric with shape {shape}")
@@ -518,7 +575,8 @@ def _load_npz(path: Path) -> list[Trajectory]:
             raise InputError(f"{where}: 'n_frames' does not match 'offsets'")
         params = _read_params(meta, where)
         track = _compact_track(data["head"][rows], data["heading"][rows], where)
-        traj = Trajectory(data["local"][rows].astype(np.float64), track=track, **params)
+        lens = data["lens"][rows].astype(np.float64) if "lens" in data else None
+        traj = Trajectory(data["local"][rows].astype(np.float64), track=track, lens=lens, **params)
         traj.validate(where)
         _check_world(traj, data["position"][rows], data["quaternion"][rows], where)
         out.append(traj)
@@ -531,12 +589,20 @@ def _check_npz_shapes(path: Path, shapes: dict) -> None:
     if missing:
         raise InputError(f"{path}: not a cinecam NPZ file (missing array '{missing[0]}')")
     total = (shapes["local"][0] or (None,))[0]
-    for name, width in _NPZ_ARRAYS.items():
+    for name, width in (*_NPZ_ARRAYS.items(), *_NPZ_OPTIONAL.items()):
+        if name not in shapes:
+            continue
         shape = (total,) if width is None else (total, width)
         if shapes[name][0] != shape or shapes[name][1].kind not in "fiu":
             raise InputError(f"{path}: array '{name}' must be numeric with shape {shape}")
 
 
 def with_params(traj: Trajectory, **overrides) -> Trajectory:
-    """A copy with the given fields replaced; ``None`` values are ignored."""
-    return replace(traj, **{k: v for k, v in overrides.items() if v is not None})
+    """A copy with the given fields replaced; ``None`` values are ignored. A ``fov_deg`` given
+    for a trajectory with a per-frame lens replaces every frame's field of view (the roll stays)."""
+    overrides = {k: v for k, v in overrides.items() if v is not None}
+    if "fov_deg" in overrides and traj.lens is not None and "lens" not in overrides:
+        lens = traj.lens.copy()
+        lens[:, 0] = float(overrides["fov_deg"])
+        overrides["lens"] = lens
+    return replace(traj, **overrides)

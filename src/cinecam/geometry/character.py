@@ -1,17 +1,21 @@
-"""The character frame: a character track, and local 5-DoF frames <-> world camera poses.
+"""The character frame: a character track, and local 5-DoF frames + lens <-> world camera poses.
 
 CONVENTIONS (see :mod:`cinecam.geometry.conventions`)
 -----------------------------------------------------
 - A local frame is ``(x, y, z, px, py)``: camera position relative to the head centre in units of
   character height h (x = the character's right, y = up, z = the character's forward) and the
-  normalised screen position of the head (px right-positive, py down-positive, in [-1, 1]).
+  normalised screen position of the head (px right-positive, py down-positive; [-1, 1] is the
+  image, and the head may lie outside it up to SCREEN_LIMIT).
+- The lens, per frame, is (fov_deg, roll_deg): the vertical field of view and the roll, both in
+  degrees (see :mod:`cinecam.geometry.conventions`); the head lands at (px, py) of the rolled
+  image of that frame's field of view.
 - World: right-handed, +Y up, metres. A character pose is a head centre (metres) and a heading
   psi (radians) facing ``forward_w = (sin psi, 0, cos psi)``; its right hand is on
   ``right_w = (-cos psi, 0, sin psi)``. The camera sits at
   ``head + h (x right_w + y up + z forward_w)`` and is oriented by the closed-form solve of
   :mod:`cinecam.geometry.camera` so that the head lands at (px, py).
 - World camera poses are position (metres) and quaternion ``[x, y, z, w]`` world_from_camera,
-  camera axes glTF (+X right, +Y up, looking down -Z), roll 0.
+  camera axes glTF (+X right, +Y up, looking down -Z), ``R_y(yaw) @ R_x(pitch) @ R_z(roll)``.
 - A camera straight above or below the head takes the character's heading as its yaw (the limit
   of a front view: the top of the image points to the character's back when looking down).
 - Frames are numbered from 0 in error messages.
@@ -31,12 +35,15 @@ from cinecam.geometry.conventions import (
     DEFAULT_CHARACTER_HEIGHT_M,
     DEFAULT_FOV_DEG,
     LOCAL_COLUMNS,
+    SCREEN_LIMIT,
+    check_lens,
     tan_half_fovs,
 )
 from cinecam.geometry.rotations import (
     matrix_to_quaternion,
+    matrix_to_yaw_pitch_roll,
     quaternion_to_matrix,
-    yaw_pitch_to_matrix,
+    yaw_pitch_roll_to_matrix,
 )
 
 #: Height of the head centre above the feet, as a fraction of the character height.
@@ -59,7 +66,7 @@ def check_local(local, label: Callable[[int], str] | None = None) -> np.ndarray:
 
     Raises:
         InputError: one line naming the first bad frame and field: wrong shape, NaN / inf,
-            px or py outside [-1, 1], or the camera at the head.
+            |px| or |py| above SCREEN_LIMIT, or the camera at the head.
     """
     label = label or _frame_label
     try:
@@ -74,11 +81,12 @@ def check_local(local, label: Callable[[int], str] | None = None) -> np.ndarray:
     if not finite.all():
         i, j = np.argwhere(~finite)[0]
         raise InputError(f"{label(int(i))}: {LOCAL_COLUMNS[j]} is not finite ({arr[i, j]})")
-    outside = np.abs(arr[:, 3:5]) > 1.0
+    outside = np.abs(arr[:, 3:5]) > SCREEN_LIMIT
     if outside.any():
         i, j = np.argwhere(outside)[0]
         raise InputError(
-            f"{label(int(i))}: {LOCAL_COLUMNS[3 + j]} {arr[i, 3 + j]:g} is outside [-1, 1]"
+            f"{label(int(i))}: {LOCAL_COLUMNS[3 + j]} {arr[i, 3 + j]:g} is outside "
+            f"[-{SCREEN_LIMIT:g}, {SCREEN_LIMIT:g}]"
         )
     dist = np.linalg.norm(arr[:, :3], axis=-1)
     close = np.flatnonzero(dist < MIN_LOCAL_DISTANCE)
@@ -198,21 +206,43 @@ class WorldPoses:
 
     Attributes:
         position: (N, 3) camera positions, metres.
-        quaternion: (N, 4) ``[x, y, z, w]`` rotations world_from_camera (glTF camera axes).
+        quaternion: (N, 4) ``[x, y, z, w]`` rotations world_from_camera (glTF camera axes),
+            roll included.
         head: (N, 3) head centre (look-at target) per frame, metres.
-        fov_deg: vertical field of view in degrees.
+        fov_deg: (N,) vertical field of view per frame, degrees (a scalar given to the
+            constructor is broadcast to every frame).
         aspect: width / height.
+        roll_deg: (N,) roll per frame, degrees, as used to build ``quaternion`` (a scalar is
+            broadcast).
     """
 
     position: np.ndarray
     quaternion: np.ndarray
     head: np.ndarray
-    fov_deg: float = DEFAULT_FOV_DEG
+    fov_deg: np.ndarray | float = DEFAULT_FOV_DEG
     aspect: float = DEFAULT_ASPECT
+    roll_deg: np.ndarray | float = 0.0
+
+    def __post_init__(self):
+        n = len(self.position)
+        for name in ("fov_deg", "roll_deg"):
+            value = np.asarray(getattr(self, name), np.float64)
+            if value.ndim == 0:
+                value = np.full(n, float(value))
+            if value.shape != (n,):
+                raise InputError(
+                    f"{name} must be one number or {n} (one per frame), got {value.shape}"
+                )
+            object.__setattr__(self, name, value)
 
     @property
     def n_frames(self) -> int:
         return len(self.position)
+
+    @property
+    def lens(self) -> np.ndarray:
+        """(N, 2) float64 (fov_deg, roll_deg) per frame."""
+        return np.stack([self.fov_deg, self.roll_deg], -1)
 
     @property
     def rotation(self) -> np.ndarray:
@@ -228,18 +258,20 @@ def world_from_local(
     local,
     track: CharacterTrack | None = None,
     character_height: float = DEFAULT_CHARACTER_HEIGHT_M,
-    fov_deg: float = DEFAULT_FOV_DEG,
+    fov_deg=DEFAULT_FOV_DEG,
     aspect: float = DEFAULT_ASPECT,
+    roll_deg=0.0,
 ) -> WorldPoses:
-    """World camera poses from local 5-DoF frames around a character.
+    """World camera poses from local 5-DoF frames and a lens around a character.
 
     Args:
         local: (N, 5) frames (x, y, z, px, py); positions in character heights.
         track: the character's head and heading (one pose or >= N poses); default
             :meth:`CharacterTrack.static` for ``character_height``.
         character_height: metres per local unit.
-        fov_deg: vertical field of view in degrees.
+        fov_deg: vertical field of view in degrees, one number or (N,) per frame.
         aspect: width / height.
+        roll_deg: roll in degrees, one number or (N,) per frame.
 
     Returns:
         :class:`WorldPoses` with N frames.
@@ -249,18 +281,35 @@ def world_from_local(
     """
     local = check_local(local)
     h = positive_number(character_height, "character height")
-    tan_half_fovs(fov_deg, aspect)  # validates both
+    tan_half_fovs(DEFAULT_FOV_DEG, aspect)  # validates the aspect
+    try:
+        roll_arr = np.broadcast_to(np.asarray(roll_deg, np.float64), (len(local),))
+        fov_arr = np.broadcast_to(np.asarray(fov_deg, np.float64), (len(local),))
+    except ValueError:
+        raise InputError(
+            f"fov_deg and roll_deg must be one number or {len(local)} (one per frame)"
+        ) from None
+    lens = check_lens(np.stack([fov_arr, roll_arr], -1))
     if track is None:
         track = CharacterTrack.static(character_height=h)
     track = track.frames(len(local))
     right, up, forward = character_axes(track.heading)  # (N, 3) each
     offset = local[:, 0:1] * right + local[:, 1:2] * up + local[:, 2:3] * forward  # (N, 3)
     position = track.head + h * offset
+    roll = np.radians(lens[:, 1])
     yaw, pitch = solve_orientation(
-        position, track.head, local[:, 3:5], fov_deg, aspect, fallback_yaw=track.heading
+        position,
+        track.head,
+        local[:, 3:5],
+        lens[:, 0],
+        aspect,
+        fallback_yaw=track.heading,
+        roll=roll,
     )
-    quaternion = matrix_to_quaternion(yaw_pitch_to_matrix(yaw, pitch))
-    return WorldPoses(position, quaternion, track.head.copy(), float(fov_deg), float(aspect))
+    quaternion = matrix_to_quaternion(yaw_pitch_roll_to_matrix(yaw, pitch, roll))
+    return WorldPoses(
+        position, quaternion, track.head.copy(), lens[:, 0].copy(), float(aspect), lens[:, 1].copy()
+    )
 
 
 def local_from_world(
@@ -284,3 +333,11 @@ def local_from_world(
     )  # (N, 3)
     screen = project(track.head, poses.position, poses.rotation, poses.fov_deg, poses.aspect)
     return np.concatenate([xyz, screen], axis=-1)
+
+
+def lens_from_world(poses: WorldPoses) -> np.ndarray:
+    """(N, 2) float64 (fov_deg, roll_deg) of world poses: the field of view as stored, the roll
+    read back from the quaternions (R_y(yaw) R_x(pitch) R_z(roll); 0 looking straight up or
+    down, where it cannot be told from yaw)."""
+    _, _, roll = matrix_to_yaw_pitch_roll(poses.rotation)
+    return np.stack([np.asarray(poses.fov_deg, np.float64), np.degrees(roll)], -1)

@@ -56,6 +56,50 @@ def rot_y(angle) -> np.ndarray:
     )
 
 
+def rot_z(angle) -> np.ndarray:
+    """Rotation about +Z by ``angle`` radians; shape (...,) -> (..., 3, 3)."""
+    a = np.asarray(angle, np.float64)
+    c, s = np.cos(a), np.sin(a)
+    one, zero = np.ones_like(a), np.zeros_like(a)
+    return np.stack(
+        [
+            np.stack([c, -s, zero], -1),
+            np.stack([s, c, zero], -1),
+            np.stack([zero, zero, one], -1),
+        ],
+        -2,
+    )
+
+
+def yaw_pitch_roll_to_matrix(yaw, pitch, roll) -> np.ndarray:
+    """``R_world_from_camera = R_y(yaw) @ R_x(pitch) @ R_z(roll)``; all radians, broadcast
+    together, (...,) -> (..., 3, 3). roll > 0 turns the camera counter-clockwise about its view
+    axis as seen from behind it (see :mod:`cinecam.geometry.conventions`)."""
+    yaw, pitch, roll = np.broadcast_arrays(
+        np.asarray(yaw, np.float64), np.asarray(pitch, np.float64), np.asarray(roll, np.float64)
+    )
+    return rot_y(yaw) @ rot_x(pitch) @ rot_z(roll)
+
+
+def matrix_to_yaw_pitch_roll(R) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Inverse of :func:`yaw_pitch_roll_to_matrix`: (yaw, pitch, roll), each (...,) radians.
+
+    pitch is in [-pi/2, pi/2], yaw and roll in [-pi, pi]. Looking straight up or down (pitch
+    +-pi/2) yaw and roll turn about the same axis; there roll is reported as 0 and yaw carries
+    the whole turn (read from the camera's right vector).
+    """
+    R = _as_matrices(R)
+    # R[1] = (cos p sin r, cos p cos r, -sin p); R[0, 2] = sin y cos p; R[2, 2] = cos y cos p.
+    cos_p = np.hypot(R[..., 1, 0], R[..., 1, 1])
+    pitch = np.arctan2(-R[..., 1, 2], cos_p)
+    locked = cos_p < 1e-9
+    roll = np.where(locked, 0.0, np.arctan2(R[..., 1, 0], R[..., 1, 1]))
+    yaw = np.where(
+        locked, np.arctan2(-R[..., 2, 0], R[..., 0, 0]), np.arctan2(R[..., 0, 2], R[..., 2, 2])
+    )
+    return yaw, pitch, roll
+
+
 def yaw_pitch_to_matrix(yaw, pitch) -> np.ndarray:
     """``R_world_from_camera = R_y(yaw) @ R_x(pitch)`` (roll 0).
 
@@ -91,7 +135,8 @@ def matrix_to_yaw_pitch(R) -> tuple[np.ndarray, np.ndarray]:
 
 
 def matrix_roll(R) -> np.ndarray:
-    """Roll angle (radians, (...,)): how far the camera's right vector tilts out of the horizontal."""
+    """Tilt of the camera's right vector out of the horizontal (radians, (...,)); equals the
+    roll of :func:`matrix_to_yaw_pitch_roll` only at pitch 0."""
     R = _as_matrices(R)
     right = R[..., :, 0]  # (..., 3)
     horizontal = np.hypot(right[..., 0], right[..., 2])

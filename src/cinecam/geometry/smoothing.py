@@ -36,7 +36,7 @@ import numpy as np
 from cinecam.errors import InputError
 from cinecam.geometry.camera import project, solve_orientation
 from cinecam.geometry.character import CharacterTrack, WorldPoses, local_from_world
-from cinecam.geometry.rotations import matrix_to_quaternion, yaw_pitch_to_matrix
+from cinecam.geometry.rotations import matrix_to_quaternion, yaw_pitch_roll_to_matrix
 
 #: Halvings of the strength tried before falling back to no smoothing.
 MAX_HALVINGS = 12
@@ -132,10 +132,11 @@ def _fixed_frames(n: int, keyframes) -> np.ndarray:
 
 def _aim(poses: WorldPoses, position, aim, screen, fallback_yaw):
     """Rotations (N, 3, 3) putting ``aim`` at ``screen``, and the real head's max screen error."""
+    roll = np.radians(poses.roll_deg)
     yaw, pitch = solve_orientation(
-        position, aim, screen, poses.fov_deg, poses.aspect, fallback_yaw=fallback_yaw
+        position, aim, screen, poses.fov_deg, poses.aspect, fallback_yaw=fallback_yaw, roll=roll
     )
-    rotation = yaw_pitch_to_matrix(yaw, pitch)
+    rotation = yaw_pitch_roll_to_matrix(yaw, pitch, roll)
     seen = project(poses.head, position, rotation, poses.fov_deg, poses.aspect)
     return rotation, float(np.max(np.abs(seen - screen)))
 
@@ -204,7 +205,9 @@ def smooth_trajectory(traj, config: SmoothingConfig = SmoothingConfig()):
         traj.world(), traj.local[:, 3:5], traj.fps, config, fallback_yaw=track.heading
     )
     local = local_from_world(result.poses, track, traj.character_height)
-    local[:, 3:5] = np.clip(local[:, 3:5], -1.0, 1.0)  # a frame at the image edge stays inside
+    # a frame requested inside the image stays inside it
+    inside = np.abs(traj.local[:, 3:5]) <= 1.0
+    local[:, 3:5] = np.where(inside, np.clip(local[:, 3:5], -1.0, 1.0), local[:, 3:5])
     fixed = _fixed_frames(traj.n_frames, config.keyframes)
     local[fixed] = traj.local[fixed]  # exact, not merely within float round-off
     return replace(traj, local=local), result

@@ -16,7 +16,12 @@ from cinecam.data.motion import motion_length
 from cinecam.pipeline.blend import blend, blend_tokens
 from cinecam.pipeline.camera_pipeline import CameraPipeline, GenerationResult
 from cinecam.pipeline.generate_fn import as_generate_fn
-from cinecam.pipeline.inputs import MAX_PROMPT_CHARS, check_keyframe
+from cinecam.pipeline.inputs import (
+    MAX_PROMPT_CHARS,
+    check_keyframe,
+    framing_keyframe,
+    lens_over_shot,
+)
 from cinecam.pipeline.loading import (
     ASSETS,
     DEFAULT_MODEL,
@@ -51,6 +56,8 @@ __all__ = [
     "blend",
     "blend_tokens",
     "check_keyframe",
+    "framing_keyframe",
+    "lens_over_shot",
     "fit_length",
     "held_from",
     "hold_padding",

@@ -40,6 +40,7 @@ from cinecam.pipeline.inputs import (
     check_text_embeddings,
     check_track,
     clause_slots,
+    lens_over_shot,
     make_generator,
     min_fps,
     prompt_clauses,
@@ -213,7 +214,10 @@ class CameraPipeline:
             prompt: the shot description, or its clauses as a list.
             num_samples: N, an integer (Python or numpy) in [1, 1024].
             steps, guidance: override ``sampling``'s (None: keep them).
-            start_keyframe, end_keyframe: local (x, y, z, px, py) of the first / last frame.
+            start_keyframe, end_keyframe: local (x, y, z, px, py) of the first / last frame, or
+                7 numbers with the lens (fov_deg, roll_deg): the output's lens is then held or
+                eased between the pinned ones (:func:`cinecam.pipeline.inputs.lens_over_shot`;
+                the shipped models do not generate the lens, and say so when the pins differ).
             frames: output length (default: the model's duration at ``fps``). Shorter keeps the
                 motion and its hold when they fit, else retimes the motion to fit (recorded in
                 ``extra['retimed']``); longer is refused (chain shots with ``sequence``).
@@ -404,12 +408,14 @@ class CameraPipeline:
                 extra["clauses"] = list(shot.clauses)
                 if shot.dropped:
                     extra["dropped_clauses"] = list(shot.dropped)
+            lens = lens_over_shot(shot.start_lens, shot.end_lens, length, len(local))
             out.append(
                 Trajectory(
                     local=local,
                     fps=shot.fps,
                     character_height=shot.character_height,
                     track=track,
+                    lens=lens,
                     prompt=shot.prompt,
                     seed=seed,
                     model=Path(self.source).name,

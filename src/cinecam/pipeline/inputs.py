@@ -69,26 +69,148 @@ def clause_slots(max_sentences: int) -> int:
     return max(max_sentences, MIN_CLAUSE_SLOTS)
 
 
+KEYFRAME_FIELDS = ("x", "y", "z", "px", "py", "fov_deg", "roll_deg")
+
+
 def check_keyframe(kf, name: str) -> np.ndarray:
-    """Validate one local keyframe (x, y, z, px, py); returns float64 (5,)."""
+    """Validate one local keyframe: 5 numbers (x, y, z, px, py) or 7 with the lens
+    (..., fov_deg, roll_deg); returns float64 (5,) or (7,).
+
+    Raises:
+        InputError: one line: another count (6 included), a non-finite value, the head further
+            than SCREEN_LIMIT from the image centre, the camera closer than 0.05 h or further
+            than 10 h, a field of view outside (5, 120) or a roll outside (-90, 90) degrees.
+    """
+    from cinecam.geometry.conventions import SCREEN_LIMIT, check_lens
+
+    expected = "5 numbers x,y,z,px,py or 7 with fov_deg,roll_deg"
     try:
         arr = np.asarray(kf, dtype=np.float64).reshape(-1)
     except (TypeError, ValueError):
-        raise InputError(f"{name}: expected 5 numbers x,y,z,px,py, got {kf!r:.40}") from None
-    if arr.shape != (5,):
-        raise InputError(f"{name}: expected 5 numbers x,y,z,px,py, got {arr.size}")
-    for v, field in zip(arr, ("x", "y", "z", "px", "py")):
+        raise InputError(f"{name}: expected {expected}, got {kf!r:.40}") from None
+    if arr.shape not in ((5,), (7,)):
+        raise InputError(f"{name}: expected {expected}, got {arr.size}")
+    for v, field in zip(arr, KEYFRAME_FIELDS):
         if not math.isfinite(v):
             raise InputError(f"{name}: {field} is {v}, expected a finite number")
-    for v, field in zip(arr[3:], ("px", "py")):
-        if not -1.0 <= v <= 1.0:
-            raise InputError(f"{name}: screen {field[1]} {v:g} is outside [-1, 1]")
+    for v, field in zip(arr[3:5], ("px", "py")):
+        if not -SCREEN_LIMIT <= v <= SCREEN_LIMIT:
+            raise InputError(
+                f"{name}: screen {field[1]} {v:g} is outside [-{SCREEN_LIMIT:g}, {SCREEN_LIMIT:g}]"
+            )
     d = float(np.linalg.norm(arr[:3]))
     if not 0.05 <= d <= 10.0:
         raise InputError(
             f"{name}: camera distance {d:.3g} h is outside [0.05, 10] character heights"
         )
+    if arr.size == 7:
+        check_lens(arr[None, 5:7], label=lambda i: name)
     return arr
+
+
+#: Aliases of shot words accepted by :func:`framing_keyframe` (after lower-casing and turning
+#: spaces and hyphens into underscores).
+FRAMING_ALIASES = {
+    "ecu": "extreme_close_up", "cu": "close_up", "mcu": "medium_close_up", "ms": "medium",
+    "mid": "medium", "ls": "long", "wide": "long", "full": "long", "els": "extreme_long",
+    "extreme_wide": "extreme_long", "eye": "eye_level", "centre": "center",
+    "high_angle": "high", "low_angle": "low", "front_right": "right_front",
+    "front_left": "left_front", "back_right": "right_back", "back_left": "left_back",
+    "behind": "back", "centered": "center", "centred": "center",
+}  # fmt: skip
+
+
+def _framing_word(word: str) -> str:
+    w = word.strip().lower().replace("-", "_").replace(" ", "_")
+    return FRAMING_ALIASES.get(w, w)
+
+
+def framing_keyframe(framing, name: str = "framing") -> np.ndarray:
+    """A local keyframe from shot words, each the centre of its property range.
+
+    Args:
+        framing: ``"scale[,angle[,view[,screen_x[,screen_y]]]][,fov=DEG][,roll=DEG]"`` or the
+            same items as a list, e.g. ``"close_up,low,front,left"`` or
+            ``["medium", "eye_level", "right_front", "center", "middle", "fov=30"]``. Words are
+            keys of the property tables of :mod:`cinecam.data.synthetic.properties` (``SCALES``,
+            ``ANGLES``, ``VIEWS``, ``SCREEN_X``, ``SCREEN_Y``) or their
+            :data:`FRAMING_ALIASES`; missing words default to eye_level, front, center, middle.
+        name: what the messages call the value (e.g. ``"--start-framing"``).
+
+    Returns:
+        float64 (5,) ``(x, y, z, px, py)``, or (7,) with ``(fov_deg, roll_deg)`` when ``fov=``
+        or ``roll=`` is given (the other then defaults to 45 degrees / 0).
+
+    Raises:
+        InputError: one line naming the unknown word or the bad number.
+    """
+    from cinecam.data.synthetic.properties import ANGLES, SCALES, SCREEN_X, SCREEN_Y, VIEWS
+    from cinecam.geometry.conventions import DEFAULT_FOV_DEG, spherical_to_cartesian
+
+    if isinstance(framing, str):
+        items = [w for w in framing.split(",") if w.strip()]
+    elif isinstance(framing, (list, tuple)) and all(isinstance(w, str) for w in framing):
+        items = list(framing)
+    else:
+        raise InputError(f"{name}: expected shot words such as 'close_up,low,front,left'")
+    words, lens = [], {}
+    for item in items:
+        if "=" in item:
+            key, _, value = item.partition("=")
+            key = key.strip().lower()
+            if key not in ("fov", "roll") or key in lens:
+                raise InputError(f"{name}: unknown or repeated item {excerpt(item)} (fov=, roll=)")
+            try:
+                lens[key] = float(value)
+            except ValueError:
+                raise InputError(f"{name}: {key} must be degrees, got {excerpt(value)}") from None
+        else:
+            words.append(_framing_word(item))
+    tables = (("shot scale", SCALES), ("shot angle", ANGLES), ("view", VIEWS),
+              ("screen x", SCREEN_X), ("screen y", SCREEN_Y))  # fmt: skip
+    if not 1 <= len(words) <= len(tables):
+        raise InputError(
+            f"{name}: expected 1 to 5 words scale,angle,view,screen_x,screen_y, got {len(words)}"
+        )
+    chosen = dict(
+        zip(("scale", "angle", "view", "sx", "sy"), ("", "eye_level", "front", "center", "middle"))
+    )
+    for key, word, (what, table) in zip(chosen, words, tables):
+        if word not in table:
+            raise InputError(f"{name}: unknown {what} {excerpt(word)} (choose {', '.join(table)})")
+        chosen[key] = word
+    d = sum(SCALES[chosen["scale"]]) / 2
+    phi = sum(ANGLES[chosen["angle"]]) / 2
+    xyz = spherical_to_cartesian(d, phi, VIEWS[chosen["view"]])
+    values = [*xyz, sum(SCREEN_X[chosen["sx"]]) / 2, sum(SCREEN_Y[chosen["sy"]]) / 2]
+    if lens:
+        values += [lens.get("fov", DEFAULT_FOV_DEG), lens.get("roll", 0.0)]
+    return check_keyframe(values, name)
+
+
+def lens_over_shot(start, end, length: int, frames: int) -> np.ndarray | None:
+    """The lens of a generated shot from its pinned keyframe lenses, (frames, 2) or None.
+
+    Args:
+        start, end: (2,) (fov_deg, roll_deg) pinned on the first / last keyframe, or None.
+        length: frames of motion (the move ends at frame ``length - 1`` and holds after).
+        frames: frames of the shot.
+
+    Returns:
+        None when neither is pinned (the default lens); one pinned lens held on every frame;
+        two eased from one to the other over the move with a smoothstep (zero speed at both
+        ends) and held from the move's end on.
+    """
+    if start is None and end is None:
+        return None
+    a = np.asarray(start if start is not None else end, np.float64)
+    b = np.asarray(end if end is not None else start, np.float64)
+    if np.array_equal(a, b):
+        return np.tile(a[None], (frames, 1))
+    n = np.arange(frames, dtype=np.float64)
+    u = np.clip(n / max(min(length, frames) - 1, 1), 0.0, 1.0)
+    w = (u * u * (3.0 - 2.0 * u))[:, None]  # (frames, 1)
+    return (1.0 - w) * a[None] + w * b[None]
 
 
 def prompt_clauses(prompt: str | list[str], mode: str) -> list[str]:
@@ -231,6 +353,7 @@ class Shot:
         clauses: its condition clauses.
         num_samples: N, in [1, :data:`MAX_SAMPLES`].
         start_keyframe, end_keyframe: (5,) float64 local keyframes or None.
+        start_lens, end_lens: (2,) float64 (fov_deg, roll_deg) pinned on a keyframe, or None.
         frames: output frames, in [2, ``full``].
         full: frames of the model's whole duration at ``fps``.
         fps: output frames per second, in [:func:`min_fps`, :data:`MAX_FPS`].
@@ -248,6 +371,8 @@ class Shot:
     fps: float
     character_height: float
     dropped: tuple[str, ...] = ()
+    start_lens: np.ndarray | None = None
+    end_lens: np.ndarray | None = None
 
     def keyframes(self) -> tuple[np.ndarray | None, np.ndarray | None]:
         """Start and end keyframes repeated per sample: (N, 5) each, or None."""
@@ -287,7 +412,19 @@ def check_shot(
     clauses, dropped = read_clauses(prompt_clauses(prompt, text_mode), slots, warn)
     skf = None if start_keyframe is None else check_keyframe(start_keyframe, "start keyframe")
     ekf = None if end_keyframe is None else check_keyframe(end_keyframe, "end keyframe")
+    lens = [None if k is None or k.size == 5 else k[5:7] for k in (skf, ekf)]
+    if warn and (lens[0] is not None or lens[1] is not None):
+        a, b = (x if x is not None else y for x, y in ((lens[0], lens[1]), (lens[1], lens[0])))
+        if not np.array_equal(a, b):
+            warnings.warn(
+                "this model does not generate the lens: the field of view and roll are eased "
+                "from the start keyframe's to the end keyframe's over the move",
+                PromptWarning,
+                stacklevel=3,
+            )
+    skf, ekf = (None if k is None else k[:5] for k in (skf, ekf))
     text = prompt if isinstance(prompt, str) else " ".join(map(str, prompt))
     return Shot(
-        text, clauses, num_samples, skf, ekf, frames, full, fps, character_height, tuple(dropped)
-    )
+        text, clauses, num_samples, skf, ekf, frames, full, fps, character_height, tuple(dropped),
+        lens[0], lens[1],
+    )  # fmt: skip

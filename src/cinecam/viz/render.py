@@ -105,7 +105,7 @@ class CharacterPose:
 
 def frame_camera(poses: WorldPoses, i: int) -> ViewCamera:
     """The :class:`ViewCamera` of frame ``i`` of world poses."""
-    return ViewCamera(poses.position[i], poses.rotation[i], poses.fov_deg, poses.aspect)
+    return ViewCamera(poses.position[i], poses.rotation[i], float(poses.fov_deg[i]), poses.aspect)
 
 
 def look_at_camera(position, target, fov_deg: float, aspect: float) -> ViewCamera:
