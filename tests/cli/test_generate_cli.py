@@ -55,6 +55,25 @@ def test_a_negative_start_keyframe_is_generated(folder, tiny_run, capsys):
     np.testing.assert_allclose(load_trajectories(folder / "a.json")[0].local[0], kf, atol=1e-6)
 
 
+def test_keyframes_with_the_lens_and_framings_in_words(folder, tiny_run, capsys):
+    from cinecam.pipeline.inputs import framing_keyframe
+
+    argv = ["generate", "The camera pushes in.", "--model", str(tiny_run), *STEPS]
+    start = "-0.3,0.1,1.2,0.1,0,30,10"
+    code, _, err = run_cli([*argv, "-o", "a.json", "--start-keyframe", start], capsys)
+    assert code == 0 and all(e.startswith("cinecam generate: warning: ") for e in err), err
+    traj = load_trajectories(folder / "a.json")[0]
+    np.testing.assert_allclose(traj.local[0], [-0.3, 0.1, 1.2, 0.1, 0.0], atol=1e-6)
+    np.testing.assert_allclose(traj.lens_frames[0], [30.0, 10.0])
+    words = "close_up,low,front,left,fov=35"
+    code, _, err = run_cli([*argv, "-o", "b.json", "--end-framing", words], capsys)
+    assert code == 0, err
+    traj = load_trajectories(folder / "b.json")[0]
+    kf = framing_keyframe(words)
+    np.testing.assert_allclose(traj.local[-1], kf[:5], atol=1e-6)
+    np.testing.assert_allclose(traj.lens_frames[-1], [35.0, 0.0])
+
+
 def test_samples_are_numbered_from_one(folder, tiny_run, capsys):
     argv = ["generate", "The camera orbits.", "-o", "shot.csv", "--num-samples", "2"]
     code, out, err = run_cli([*argv, "--model", str(tiny_run), *STEPS], capsys)

@@ -102,7 +102,7 @@ def add_keyframe_args(p: argparse.ArgumentParser, start_what: str, end_what: str
             f"--{end}-keyframe",
             metavar="X,Y,Z,PX,PY[,FOV,ROLL]",
             help=f"{what} as 5 or 7 numbers: the camera in the character's local frame "
-            "(character heights), the head on screen ([-1, 1]), optionally the vertical field "
+            "(character heights), the head on screen (the image is [-1, 1]), optionally the vertical field "
             "of view and the roll (degrees)",
         )
         g.add_argument(
@@ -156,14 +156,10 @@ def parse_keyframe(text: str, name: str):
 
 def parse_framing(text: str, name: str):
     """A ``--start-framing`` value (shot words) -> float64 (5,) or (7,) by
-    :func:`cinecam.pipeline.inputs.framing_keyframe`; its errors are prefixed with ``name``."""
-    from cinecam.errors import InputError
+    :func:`cinecam.pipeline.inputs.framing_keyframe`; its errors name ``name``."""
     from cinecam.pipeline.inputs import framing_keyframe
 
-    try:
-        return framing_keyframe(text)
-    except InputError as exc:
-        raise InputError(f"{name}: {exc}") from None
+    return framing_keyframe(text, name)
 
 
 def keyframes_from_args(args) -> tuple:
