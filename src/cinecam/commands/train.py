@@ -31,7 +31,12 @@ def register(sub) -> None:
     )
     p.add_argument("--threads", type=int, help="torch CPU threads (and data workers)")
     p.add_argument("--device", help="cpu, cuda or cuda:K (default: the GPU if there is one)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--quiet",
+        action="store_true",
+        help="no progress bar (one is drawn on stderr when it is a terminal, or with "
+        "CINECAM_PROGRESS=1)",
+    )
     p.set_defaults(func=run)
 
 
@@ -52,11 +57,14 @@ def run(args: argparse.Namespace) -> int:
     recipe = load_recipe(args.recipe)
     if args.threads:
         torch.set_num_threads(args.threads)
+    from cinecam.commands.progress import bars_enabled
+
     bars: dict = {}
     rank0 = int(os.environ.get("RANK", "0")) == 0
+    show = not args.quiet and rank0 and bars_enabled(sys.stderr)
 
     def progress(stage, step, end, loss):
-        if args.quiet or not rank0:
+        if not show:
             return
         if stage not in bars:
             for bar in bars.values():
