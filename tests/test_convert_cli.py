@@ -149,3 +149,27 @@ def test_process_exit_code(tmp_path):
     )
     assert proc.returncode == 2
     assert proc.stderr.strip() == f"cinecam convert: error: {bad} line 1: expected 5 numbers, got 3"
+
+
+def test_sample_picks_one_of_a_batch_from_1(tmp_path, capsys):
+    trajs = [Trajectory(np.tile([0.0, 0.0, d, 0.0, 0.0], (4, 1))) for d in (1.0, 2.0, 3.0)]
+    save_trajectories(trajs, tmp_path / "b.json")
+    out = tmp_path / "two.txt"
+    assert main(["convert", str(tmp_path / "b.json"), "-o", str(out), "--sample", "2"]) == 0
+    assert np.array_equal(read_paper_text(out), trajs[1].local)  # 2 = the second sample
+    assert main(["convert", str(tmp_path / "b.json"), "-o", str(tmp_path / "1.json"),
+                 "--sample", "1"]) == 0  # fmt: skip
+    assert np.array_equal(Trajectory.load(tmp_path / "1.json").local, trajs[0].local)
+    capsys.readouterr()
+    for k, match in (("4", "--sample 4: .*b.json holds samples 1 to 3"),
+                     ("0", "--sample 0: samples are numbered from 1"),
+                     ("-1", "--sample -1: samples are numbered from 1")):  # fmt: skip
+        assert main(["convert", str(tmp_path / "b.json"), "-o", str(tmp_path / "x.json"),
+                     f"--sample={k}"]) == 2  # fmt: skip
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and re.search(match, err), err
+    assert not (tmp_path / "x.json").exists()
+    save_trajectories(trajs[:1], tmp_path / "one.json")
+    assert main(["convert", str(tmp_path / "one.json"), "-o", str(tmp_path / "x.json"),
+                 "--sample", "2"]) == 2  # fmt: skip
+    assert "holds only sample 1" in capsys.readouterr().err

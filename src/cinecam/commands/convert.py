@@ -5,6 +5,7 @@ Formats follow the file extensions (input .txt / .json / .npz; output any of
 carries none of its own; given with a .json / .npz input they replace the stored values. The
 character is a static pose or a track file (``--character-track`` .json / .csv / .bvh, see
 :mod:`cinecam.geometry.tracks`); ``--smooth`` applies :mod:`cinecam.geometry.smoothing`.
+``--sample K`` keeps only sample K (from 1) of a batch file.
 """
 
 from __future__ import annotations
@@ -59,6 +60,13 @@ def register(subparsers) -> None:
         help="output: .json, .npz, .txt, .csv, .glb, .gltf, .usda, .usdc, .chan, "
         "*transforms.json, .kitti",
     )
+    p.add_argument(
+        "--sample",
+        type=int,
+        default=None,
+        metavar="K",
+        help="write only sample K of a batch file (numbered from 1); default: every sample",
+    )
     p.add_argument("--fov", type=float, default=None, help="vertical field of view, degrees (45)")
     p.add_argument("--aspect", default=None, help="image width:height, e.g. 16:9 or 1.778 (16:9)")
     p.add_argument("--fps", type=float, default=None, help="frames per second (30)")
@@ -87,7 +95,7 @@ def register(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from cinecam.data.trajectory import with_params
-    from cinecam.export import exporter_for, read_trajectories, write_trajectories
+    from cinecam.export import exporter_for, read_trajectories, select_sample, write_trajectories
 
     # Everything about the output and the flags is checked before any reading or writing.
     out = check_output_path(args.output, overwrite=args.overwrite)
@@ -104,6 +112,8 @@ def run(args: argparse.Namespace) -> int:
             raise InputError(f"{flag}: {value} must be a positive number")
     if args.fov is not None and not args.fov < 180:
         raise InputError(f"--fov: {args.fov} degrees must be below 180")
+    if args.sample is not None and args.sample < 1:
+        raise InputError(f"--sample {args.sample}: samples are numbered from 1")
     if args.smooth is not None and not (math.isfinite(args.smooth) and args.smooth >= 0):
         raise InputError(f"--smooth: {args.smooth} must be a number of seconds >= 0")
 
@@ -115,6 +125,8 @@ def run(args: argparse.Namespace) -> int:
             aspect=aspect,
             character_height=args.character_height,
         )
+        if args.sample is not None:
+            trajs = [select_sample(trajs, args.sample, args.input)]
         trajs = [
             with_params(t, track=track_from_args(args, t.n_frames, t.fps, t.character_height))
             for t in trajs

@@ -130,6 +130,19 @@ def write_trajectories(trajectories: Sequence[Trajectory], path) -> None:
     BATCH_EXPORTERS[key](trajectories, Path(path))
 
 
+def select_sample(trajectories: Sequence[Trajectory], sample: int, path) -> Trajectory:
+    """Sample ``sample`` of a file's trajectories, numbered FROM 1 (as every cinecam tool counts).
+
+    Raises:
+        InputError: one line when ``sample`` is not in 1 .. len(trajectories).
+    """
+    n = len(trajectories)
+    if isinstance(sample, bool) or not isinstance(sample, int) or not 1 <= sample <= n:
+        span = "only sample 1" if n == 1 else f"samples 1 to {n}"
+        raise InputError(f"--sample {sample}: {path} holds {span}")
+    return trajectories[sample - 1]
+
+
 def read_trajectories(path, **overrides) -> list[Trajectory]:
     """Read a .txt (paper format), .json or .npz file into validated trajectories.
 
@@ -166,6 +179,7 @@ __all__ = [
     "format_key",
     "read_paper_text",
     "read_trajectories",
+    "select_sample",
     "write_paper_text",
     "write_trajectories",
     "write_trajectory",
