@@ -1,9 +1,11 @@
 """Run under a Python with ``bpy``: import camera files into Blender, dump camera matrices.
 
-``python blender_probe.py OUT.json FPS N FILE...``: for each FILE (.glb / .gltf / .usda / .usdc
-through Blender's importers, .json through the cinecam add-on) a fresh empty scene at FPS is
-made, the file imported, and its camera's world matrix and lens written for frames
-0 .. N-1, with the sensor size and fit. Used by test_blender.py; it uses no cinecam code besides the add-on.
+``python blender_probe.py OUT.json FPS N FILE...``: for each FILE (.glb / .gltf / .usda / .usdc /
+.fbx through Blender's importers, .json through the cinecam add-on) a fresh empty scene at FPS
+starting at frame 0 is made, the file imported, and its camera's world matrix and lens written
+for frames 0 .. N-1, with the sensor size and fit, the scene's rate and range, the actions
+(FBX takes) and the stand-in mesh's world positions. Used by test_blender.py; it uses no
+cinecam code besides the add-on.
 """
 
 import json
@@ -20,21 +22,30 @@ def probe(path: str, fps: float, n: int) -> dict:
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
     scene.render.fps, scene.render.fps_base = round(fps), round(fps) / fps
+    scene.frame_start = 0
     suffix = Path(path).suffix.lower()
     if suffix in (".glb", ".gltf"):
         bpy.ops.import_scene.gltf(filepath=path)
     elif suffix in (".usda", ".usdc"):
         bpy.ops.wm.usd_import(filepath=path)
+    elif suffix == ".fbx":
+        import addon_utils
+
+        addon_utils.enable("io_scene_fbx", default_set=True)
+        bpy.ops.import_scene.fbx(filepath=path, anim_offset=0.0)  # its default shifts keys by 1
     else:
-        cinecam_blender.import_shot(bpy.context, path)
+        cinecam_blender.import_shot(bpy.context, path, set_timing=True)
     cams = [o for o in scene.objects if o.type == "CAMERA"]
     assert len(cams) == 1, [o.name for o in scene.objects]
     cam = cams[0]
-    matrices, lens = [], []
+    meshes = [o for o in scene.objects if o.type == "MESH"]
+    matrices, lens, mesh_origin = [], [], []
     for i in range(n):
         scene.frame_set(i)
         matrices.append([list(row) for row in cam.matrix_world])
         lens.append(cam.data.lens)
+        if meshes:
+            mesh_origin.append(list(meshes[0].matrix_world.translation))
     return {
         "matrices": matrices,
         "lens_mm": lens,
@@ -42,6 +53,9 @@ def probe(path: str, fps: float, n: int) -> dict:
         "sensor_fit": cam.data.sensor_fit,
         "scene_fps": scene.render.fps / scene.render.fps_base,
         "frame_range": [scene.frame_start, scene.frame_end],
+        "actions": sorted(a.name for a in bpy.data.actions),
+        "meshes": [o.name for o in meshes],
+        "mesh_origin": mesh_origin,
     }
 
 
