@@ -117,8 +117,8 @@ def test_bad_options(shot, tmp_path, capsys, extra, match):
 
 
 def test_output_checks(shot, tmp_path, capsys):
-    assert main(["convert", str(shot), "-o", str(tmp_path / "o.fbx")]) == 2
-    assert "unknown output format '.fbx'" in capsys.readouterr().err
+    assert main(["convert", str(shot), "-o", str(tmp_path / "o.abc")]) == 2
+    assert "unknown output format '.abc'" in capsys.readouterr().err
     out = tmp_path / "o.json"
     out.write_text("keep")
     assert main(["convert", str(shot), "-o", str(out)]) == 2
@@ -173,3 +173,18 @@ def test_sample_picks_one_of_a_batch_from_1(tmp_path, capsys):
     assert main(["convert", str(tmp_path / "one.json"), "-o", str(tmp_path / "x.json"),
                  "--sample", "2"]) == 2  # fmt: skip
     assert "holds only sample 1" in capsys.readouterr().err
+
+
+def test_fbx_without_blender_says_how_to_get_it(shot, tmp_path, capsys, monkeypatch):
+    monkeypatch.delenv("CINECAM_BLENDER", raising=False)
+    monkeypatch.delenv("CINECAM_BPY_PYTHON", raising=False)
+    monkeypatch.setenv("PATH", str(tmp_path / "empty"))
+    out = tmp_path / "o.fbx"
+    assert main(["convert", str(shot), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "needs Blender" in err and "CINECAM_BLENDER" in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["shot.txt"]
+    # a configured Blender that does not exist is not silently replaced by another one
+    monkeypatch.setenv("CINECAM_BPY_PYTHON", str(tmp_path / "no-python"))
+    assert main(["convert", str(shot), "-o", str(out)]) == 2
+    assert "needs Blender" in capsys.readouterr().err and not out.exists()

@@ -288,8 +288,8 @@ def test_registry_by_name(tmp_path):
     assert format_key("shot.kitti.txt") == ".kitti.txt"
     assert format_key("shot.txt") == ".txt" and format_key("shot.json") == ".json"
     assert exporter_for("x.kitti") is exporter_for("x.kitti.txt")
-    with pytest.raises(InputError, match=r"unknown output format '\.fbx'"):
-        exporter_for(tmp_path / "shot.fbx")
+    with pytest.raises(InputError, match=r"unknown output format '\.abc'"):
+        exporter_for(tmp_path / "shot.abc")
     with pytest.raises(InputError, match="export-only"):
         read_trajectories(tmp_path / "transforms.json")
 

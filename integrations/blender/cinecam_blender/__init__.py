@@ -37,7 +37,7 @@ from bpy.props import (  # noqa: E402
 )
 from bpy_extras.io_utils import ImportHelper  # noqa: E402
 
-from . import generate, importer, shot  # noqa: E402
+from . import generate, shot  # noqa: E402
 from .importer import import_gltf, import_shot  # noqa: E402
 
 __all__ = ["import_gltf", "import_shot", "register", "unregister"]
@@ -212,9 +212,9 @@ class VIEW3D_PT_cinecam(bpy.types.Panel):
             row = col.row(align=True)
             row.prop(s, f"use_{which}", text="")
             row.prop(s, f"{which}_keyframe")
-            row.operator(CINECAM_OT_pin_framing.bl_idname, text="", icon="CAMERA_DATA").which = (
-                which
-            )
+            row.operator(
+                CINECAM_OT_pin_framing.bl_idname, text="", icon="CAMERA_DATA"
+            ).which = which
         col.operator(CINECAM_OT_generate.bl_idname, icon="PLAY")
         if s.n_samples:
             row = col.row(align=True)

@@ -93,13 +93,13 @@ def _linear(id_block) -> None:
 
 def _remove(name: str) -> None:
     obj = bpy.data.objects.get(name)
-    if obj is not None:
-        data = obj.data
-        bpy.data.objects.remove(obj)
-        if data is not None and data.users == 0:
-            for coll in (bpy.data.cameras, bpy.data.meshes):
-                if data.name in coll and coll[data.name] == data:
-                    coll.remove(data)
+    if obj is None:
+        return
+    data_name = obj.data.name if obj.data is not None else None
+    coll = {"CAMERA": bpy.data.cameras, "MESH": bpy.data.meshes}.get(obj.type)
+    bpy.data.objects.remove(obj)
+    if coll is not None and data_name in coll and coll[data_name].users == 0:
+        coll.remove(coll[data_name])
 
 
 def import_shot(context, path, sample: int = 1, set_timing: bool = True,

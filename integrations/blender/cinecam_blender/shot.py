@@ -30,6 +30,8 @@ IMAGE_HEIGHT_PX = 1080
 #: Head centre height over the feet, as a fraction of the character height (cinecam's).
 HEAD_HEIGHT_RATIO = 0.9
 DEFAULT_FOV_DEG = 45.0
+#: A keyframe's fov and roll closer than this (degrees) to 45 and 0 are written as the default.
+LENS_TOLERANCE_DEG = 1e-3
 _HALF = math.sqrt(0.5)
 #: +90 degrees about X, (w, x, y, z): cinecam (+Y up) -> Blender (+Z up).
 Q_Y_UP_TO_Z_UP = (_HALF, _HALF, 0.0, 0.0)
@@ -134,7 +136,9 @@ def read_shot(path, sample: int = 1) -> dict:
         aspect = float(one.get("aspect", 16.0 / 9.0))
         height = float(one.get("character_height", 1.8))
     except (TypeError, ValueError):
-        raise ShotError(f"{where}: fps, fov_deg, aspect and character_height must be numbers")
+        raise ShotError(
+            f"{where}: fps, fov_deg, aspect and character_height must be numbers"
+        ) from None
     location, rotation, fov, head, heading = [], [], [], [], []
     for i, frame in enumerate(frames):
         try:
@@ -272,10 +276,12 @@ def keyframe_from_camera(
 def keyframe_argument(keyframe) -> str:
     """A keyframe as cinecam's CLI takes it: 5 numbers, or 7 when the lens is not the default.
 
-    The 7-number form adds ``fov_deg, roll_deg``; a 45-degree, roll-free camera gives the
-    5-number form every cinecam version reads.
+    The 7-number form adds ``fov_deg, roll_deg``; a 45-degree, roll-free camera (within
+    LENS_TOLERANCE_DEG, Blender's float32 rotations) gives the 5-number form every cinecam
+    version reads.
     """
     values = list(keyframe)
-    if len(values) == 7 and abs(values[5] - DEFAULT_FOV_DEG) < 1e-6 and abs(values[6]) < 1e-6:
+    tol = LENS_TOLERANCE_DEG
+    if len(values) == 7 and abs(values[5] - DEFAULT_FOV_DEG) < tol and abs(values[6]) < tol:
         values = values[:5]
     return ",".join(repr(round(float(v), 6)) for v in values)

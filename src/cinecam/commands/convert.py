@@ -58,7 +58,7 @@ def register(subparsers) -> None:
         required=True,
         metavar="OUT",
         help="output: .json, .npz, .txt, .csv, .glb, .gltf, .usda, .usdc, .chan, "
-        "*transforms.json, .kitti",
+        "*transforms.json, .kitti, .fbx (needs Blender)",
     )
     p.add_argument(
         "--sample",

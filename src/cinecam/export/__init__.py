@@ -17,6 +17,7 @@ name                   format                                       module
 .chan                  Nuke / Houdini / Maya channels               chan
 \*transforms.json      nerfstudio camera-to-world + intrinsics      nerfstudio
 .kitti / \*.kitti.txt  KITTI / E.T. 3x4 poses, OpenCV camera axes   kitti
+.fbx                   camera + stand-in, one take, through Blender  fbx (needs Blender / bpy)
 =====================  ===========================================  ==========================
 
 ``BATCH_EXPORTERS`` holds the formats that store many trajectories in one file. Writers that need
@@ -65,6 +66,13 @@ _gltf = _lazy("cinecam.export.gltf", "write_gltf", "pygltflib")
 _usd = _lazy("cinecam.export.usd", "write_usd", "usd-core")
 _kitti = _lazy("cinecam.export.kitti", "write_kitti")
 
+
+def _check_fbx(path) -> None:
+    from cinecam.export.fbx import check_available
+
+    check_available(path)
+
+
 EXPORTERS: dict[str, Exporter] = {
     ".json": lambda traj, path: traj.save(path),
     ".npz": lambda traj, path: traj.save(path),
@@ -76,7 +84,10 @@ EXPORTERS: dict[str, Exporter] = {
     ".usdc": _usd,
     ".chan": _lazy("cinecam.export.chan", "write_chan"),
     ".kitti": _kitti,
+    ".fbx": _lazy("cinecam.export.fbx", "write_fbx"),
 }
+#: Checks run by :func:`exporter_for` before any work, for writers that need an outside program.
+PREFLIGHT: dict[str, Callable[[Path], None]] = {".fbx": _check_fbx}
 #: Name endings that select a writer before the plain extension does.
 NAME_EXPORTERS: dict[str, Exporter] = {
     "transforms.json": _lazy("cinecam.export.nerfstudio", "write_transforms"),
@@ -100,12 +111,18 @@ def format_key(path) -> str:
 
 
 def exporter_for(path) -> Exporter:
-    """The writer for ``path``'s name, or an :class:`InputError` listing the known ones."""
+    """The writer for ``path``'s name, or an :class:`InputError` listing the known ones.
+
+    Formats that need an outside program (FBX: Blender) are checked here too, so a command
+    fails in one line before it does any work when the program is missing.
+    """
     key = format_key(path)
     writer = NAME_EXPORTERS.get(key) or EXPORTERS.get(key)
     if writer is None:
         known = ", ".join([*sorted(EXPORTERS), *(f"*{e}" for e in sorted(NAME_EXPORTERS))])
         raise InputError(f"{path}: unknown output format '{Path(path).suffix}' (known: {known})")
+    if key in PREFLIGHT:
+        PREFLIGHT[key](Path(path))
     return writer
 
 
@@ -174,6 +191,7 @@ __all__ = [
     "BATCH_EXPORTERS",
     "EXPORTERS",
     "NAME_EXPORTERS",
+    "PREFLIGHT",
     "READABLE",
     "exporter_for",
     "format_key",
