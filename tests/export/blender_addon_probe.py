@@ -1,8 +1,9 @@
 """Run under a Python with ``bpy``: register the cinecam add-on and drive its operators headless.
 
-``python blender_addon_probe.py import OUT.json BATCH.json``: registers the add-on, imports
-sample 2 of BATCH keeping the scene's timing (24 fps, frames 10 .. 250), again setting it, steps
-to the next samples, and asks for a sample the file lacks.
+``python blender_addon_probe.py import OUT.json BATCH.json SHOT.glb``: registers the add-on,
+imports sample 2 of BATCH keeping the scene's timing (24 fps, frames 10 .. 250), again setting
+it, steps to the next samples, and asks for a sample the file lacks; then imports SHOT.glb with
+the add-on's operator (cinecam's timing from the glTF's extras) in a fresh 24 fps scene.
 
 ``python blender_addon_probe.py generate OUT.json CINECAM``: a scene with a 1.8 m box as the
 active object and a camera aimed at its head; pins the start framing from that camera and runs
@@ -66,7 +67,7 @@ def _camera_state(scene):
     return state
 
 
-def probe_import(out, batch):
+def probe_import(out, batch, glb):
     bpy.ops.wm.read_factory_settings(use_empty=True)
     _register()
     scene = bpy.context.scene
@@ -96,6 +97,15 @@ def probe_import(out, batch):
         got["bad_sample_error"] = ""
     except RuntimeError as exc:  # operator errors surface as RuntimeError headless
         got["bad_sample_error"] = str(exc)
+    bpy.ops.wm.read_factory_settings(use_empty=True)  # this disables add-ons: enable it again
+    _register()
+    scene = bpy.context.scene
+    bpy.ops.import_scene.cinecam(filepath=glb, set_timing=True)
+    matrices = []
+    for i in range(scene.frame_start, scene.frame_end + 1):
+        scene.frame_set(i)
+        matrices.append([list(r) for r in scene.camera.matrix_world])
+    got["gltf"] = {"scene": _scene_state(scene), "camera": scene.camera.type, "matrices": matrices}
     Path(out).write_text(json.dumps(got))
 
 
@@ -146,5 +156,5 @@ def probe_generate(out, exe):
 
 
 if __name__ == "__main__":
-    mode, out, arg = sys.argv[1:4]
-    {"import": probe_import, "generate": probe_generate}[mode](out, arg)
+    mode, out, *args = sys.argv[1:]
+    {"import": probe_import, "generate": probe_generate}[mode](out, *args)

@@ -182,13 +182,16 @@ def test_headless_script_writes_blend_and_fbx(tmp_path, make_shot):
 def test_addon_registers_imports_samples_and_steps(tmp_path, make_shot):
     """The add-on registers (operators, panel, preferences), its import operator reads sample K
     of a batch file, keys camera and lens from the scene's start frame, asks before touching the
-    scene's timing, and steps through the samples."""
+    scene's timing, and steps through the samples; a cinecam .glb keeps its timing."""
     python = _need_bpy()
     trajs = [make_shot(seed=s, n=8) for s in (4, 5, 6)]
     path = tmp_path / "batch.json"
     save_trajectories(trajs, path)
+    glb_shot = make_shot(seed=7, n=10)
+    glb_shot.fps = 30.0  # not the scene's 24
+    write_trajectory(glb_shot, tmp_path / "shot.glb")
     out = tmp_path / "addon.json"
-    _run(python, HERE / "blender_addon_probe.py", "import", out, path)
+    _run(python, HERE / "blender_addon_probe.py", "import", out, path, tmp_path / "shot.glb")
     got = json.loads(out.read_text())
     assert got["registered"] == {"panel": True, "import": True, "generate": True, "step": True}
     # sample 2, scene timing kept (24 fps, 10..250): keys at 10 + i * 24 / fps
@@ -215,6 +218,12 @@ def test_addon_registers_imports_samples_and_steps(tmp_path, make_shot):
     want3 = Y_UP_TO_Z_UP[:3, :3] @ trajs[0].world().position[0]
     assert np.abs(np.array(got["after_steps_location"]) - want3).max() < TOL
     assert "holds samples 1 to 3" in got["bad_sample_error"]
+    # glTF: the extras' 30 fps and frames 0 .. 9 are the scene's; its camera is the scene camera
+    gltf = got["gltf"]
+    assert gltf["scene"] == {"fps": 30.0, "range": [0, 9]} and gltf["camera"] == "CAMERA"
+    poses = glb_shot.world()
+    want = Y_UP_TO_Z_UP[:3, :3] @ poses.position.T  # (3, N)
+    assert np.abs(np.array(gltf["matrices"])[:, :3, 3] - want.T).max() < TOL
 
 
 @pytest.mark.slow  # starts Blender and cinecam generate

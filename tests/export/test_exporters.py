@@ -88,6 +88,9 @@ def read_gltf(path: Path, traj: Trajectory):
         import base64
 
         blob = base64.b64decode(uri.split(",", 1)[1])
+    timing = doc.extras["cinecam"]
+    assert timing["fps"] == traj.fps and timing["n_frames"] == traj.n_frames
+    assert (timing["frame_start"], timing["frame_end"]) == (0, traj.n_frames - 1)
     cam_node = next(i for i, n in enumerate(doc.nodes) if n.camera is not None)
     camera = doc.cameras[doc.nodes[cam_node].camera]
     assert camera.type == "perspective" and math.isclose(

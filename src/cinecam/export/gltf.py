@@ -13,7 +13,8 @@ The file holds:
 - node ``character``: a box body (feet to the top of the head, its origin at the head centre)
   with a small "nose" box on the side it faces, following the character track;
 - one animation ``cinecam_shot``: translation and rotation channels of both nodes, LINEAR, one
-  key per frame at ``time = frame / fps`` seconds.
+  key per frame at ``time = frame / fps`` seconds;
+- the shot's timing in the asset's ``extras["cinecam"]`` (:func:`timing_extras`).
 Values are float32 (glTF accessors), about 1e-7 relative precision. ``.glb`` stores the buffer
 in the binary chunk; ``.gltf`` embeds it as a base64 data URI so the file stands alone.
 """
@@ -112,12 +113,25 @@ class _Blob:
         return len(self.doc.accessors) - 1
 
 
+def timing_extras(traj: Trajectory) -> dict:
+    """The asset's ``extras["cinecam"]``: conventions id and the shot's timing (glTF has no
+    frame rate): ``fps``, ``frame_start`` = 0, ``frame_end`` = N - 1, ``n_frames``; frame n is
+    at time n / fps. The cinecam Blender add-on reads it to set the scene's rate and range."""
+    return {
+        "conventions": CONVENTION_ID,
+        "fps": float(traj.fps),
+        "frame_start": 0,
+        "frame_end": traj.n_frames - 1,
+        "n_frames": traj.n_frames,
+    }
+
+
 def build_gltf(traj: Trajectory) -> tuple[gl.GLTF2, bytes]:
     """The glTF document and its binary buffer for one (validated) trajectory."""
     poses, track = traj.world(), traj.character()
     n = traj.n_frames
     doc = gl.GLTF2(asset=gl.Asset(version="2.0", generator="cinecam"))
-    doc.extras = {"cinecam": {"conventions": CONVENTION_ID, "fps": float(traj.fps)}}
+    doc.extras = {"cinecam": timing_extras(traj)}
     blob = _Blob(doc)
 
     camera_q = poses.quaternion / np.linalg.norm(poses.quaternion, axis=-1, keepdims=True)
