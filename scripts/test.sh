@@ -16,6 +16,14 @@ fi
 if command -v npm >/dev/null; then
   npm ci --prefix tests/export --silent --no-audit --no-fund >/dev/null
 fi
+# the optional Blender environment (bpy 5.0.1 = headless Blender; Python 3.11, numpy < 2) for
+# the FBX and Blender add-on tests: about 800 MB, built in 18 s from a package cache. Without
+# Python 3.11, with BLENDER_TESTS=0, or when the install fails, those tests skip with a message.
+if [ "${BLENDER_TESTS:-1}" != 0 ] && [ ! -x .venv-bpy/bin/python ] && command -v python3.11 >/dev/null; then
+  python3.11 -m venv .venv-bpy && .venv-bpy/bin/pip install -q --disable-pip-version-check bpy==5.0.1 "numpy<2" \
+    || { echo "could not build .venv-bpy: the Blender tests will be skipped" >&2; rm -rf .venv-bpy; }
+fi
+if [ -x .venv-bpy/bin/python ]; then export CINECAM_BPY_PYTHON=${CINECAM_BPY_PYTHON:-$PWD/.venv-bpy/bin/python}; fi
 export HF_HUB_OFFLINE=1
 ruff check src tests benchmarks scripts
 # two tiers: the fast one first (seconds to minutes), then the slow one (processes, browsers,

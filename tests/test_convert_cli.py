@@ -188,3 +188,13 @@ def test_fbx_without_blender_says_how_to_get_it(shot, tmp_path, capsys, monkeypa
     monkeypatch.setenv("CINECAM_BPY_PYTHON", str(tmp_path / "no-python"))
     assert main(["convert", str(shot), "-o", str(out)]) == 2
     assert "needs Blender" in capsys.readouterr().err and not out.exists()
+
+
+def test_kitti_writes_its_intrinsics_file_all_or_nothing(shot, tmp_path, capsys):
+    out = tmp_path / "s.kitti"
+    (tmp_path / "s.intrinsics.txt").write_text("keep")
+    assert main(["convert", str(shot), "-o", str(out)]) == 2  # the companion exists
+    assert "s.intrinsics.txt: already exists" in capsys.readouterr().err and not out.exists()
+    assert main(["convert", str(shot), "-o", str(out), "--overwrite"]) == 0
+    assert "s.intrinsics.txt" in capsys.readouterr().out
+    assert np.loadtxt(tmp_path / "s.intrinsics.txt").shape == (2, 9)

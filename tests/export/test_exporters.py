@@ -21,7 +21,13 @@ import pytest
 
 from cinecam.data.trajectory import Trajectory
 from cinecam.errors import InputError
-from cinecam.export import exporter_for, format_key, read_trajectories, write_trajectory
+from cinecam.export import (
+    exporter_for,
+    format_key,
+    output_files,
+    read_trajectories,
+    write_trajectory,
+)
 from cinecam.geometry.camera import project
 from cinecam.geometry.rotations import quaternion_to_matrix
 
@@ -172,7 +178,16 @@ def read_kitti(path: Path, traj: Trajectory):
     R_cv = m[:, :, :3]
     # OpenCV camera: +Y down, +Z forward. Its forward (column 2) is glTF's -Z column.
     R_gl = R_cv * np.array([1.0, -1.0, -1.0])  # flips columns 1 and 2
-    return m[:, :, 3], R_gl, np.full(len(m), traj.fov_deg)
+    # Per-frame K beside the poses: shot.kitti / shot.kitti.txt -> shot.intrinsics.txt.
+    k = np.loadtxt(path.parent / "shot.intrinsics.txt", ndmin=2).reshape(-1, 3, 3)
+    assert len(k) == traj.n_frames
+    assert np.array_equal(k[:, 2], np.tile([0.0, 0.0, 1.0], (len(k), 1)))
+    assert np.all(k[:, 0, 1] == 0) and np.all(k[:, 1, 0] == 0)
+    w, h = 2 * k[:, 0, 2], 2 * k[:, 1, 2]  # principal point at the image centre
+    assert np.all(h == 1080) and np.allclose(w, np.round(1080 * traj.aspect))
+    # the horizontal FOV agrees with the vertical one and the aspect
+    assert np.allclose((w / 2) / k[:, 0, 0], traj.aspect * (h / 2) / k[:, 1, 1])
+    return m[:, :, 3], R_gl, np.degrees(2 * np.arctan(h / 2 / k[:, 1, 1]))
 
 
 READERS = {
@@ -201,7 +216,8 @@ def test_round_trip(shot, name, tmp_path):
     # The head, seen through the re-read camera, is where the shot asked for it.
     screen = project(want.head, pos, R, float(fov[0]), shot.aspect)
     assert np.abs(screen - shot.local[:, 3:5]).max() < TOL
-    assert [p.name for p in tmp_path.iterdir()] == [name]  # no temp files left behind
+    # no temp files left behind; KITTI's intrinsics file is the one companion
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(p.name for p in output_files(path))
 
 
 def test_kitti_axes_known_value(tmp_path):
@@ -291,6 +307,9 @@ def test_registry_by_name(tmp_path):
     assert format_key("shot.kitti.txt") == ".kitti.txt"
     assert format_key("shot.txt") == ".txt" and format_key("shot.json") == ".json"
     assert exporter_for("x.kitti") is exporter_for("x.kitti.txt")
+    assert output_files("a/x.kitti.txt") == [Path("a/x.kitti.txt"), Path("a/x.intrinsics.txt")]
+    assert output_files("x.KITTI") == [Path("x.KITTI"), Path("x.intrinsics.txt")]
+    assert output_files("x.glb") == [Path("x.glb")]
     with pytest.raises(InputError, match=r"unknown output format '\.abc'"):
         exporter_for(tmp_path / "shot.abc")
     with pytest.raises(InputError, match="export-only"):

@@ -95,11 +95,20 @@ def register(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from cinecam.data.trajectory import with_params
-    from cinecam.export import exporter_for, read_trajectories, select_sample, write_trajectories
+    from cinecam.export import (
+        exporter_for,
+        output_files,
+        read_trajectories,
+        select_sample,
+        write_trajectories,
+    )
 
     # Everything about the output and the flags is checked before any reading or writing.
     out = check_output_path(args.output, overwrite=args.overwrite)
     exporter_for(out)
+    files = output_files(out)  # with a format's companions (KITTI's intrinsics file)
+    for f in files[1:]:
+        check_output_path(f, overwrite=args.overwrite)
     aspect = parse_aspect(args.aspect) if args.aspect is not None else None
     check_character_args(args)
     for flag, value in (
@@ -117,7 +126,7 @@ def run(args: argparse.Namespace) -> int:
     if args.smooth is not None and not (math.isfinite(args.smooth) and args.smooth >= 0):
         raise InputError(f"--smooth: {args.smooth} must be a number of seconds >= 0")
 
-    with OutputSet([out], overwrite=args.overwrite):
+    with OutputSet(files, overwrite=args.overwrite):
         trajs = read_trajectories(
             args.input,
             fps=args.fps,
@@ -143,7 +152,8 @@ def run(args: argparse.Namespace) -> int:
         write_trajectories(trajs, out)
     frames = sum(t.n_frames for t in trajs)
     noun = "trajectory" if len(trajs) == 1 else "trajectories"
-    print(f"wrote {out} ({len(trajs)} {noun}, {frames} frames)")
+    also = "".join(f" and {f}" for f in files[1:])
+    print(f"wrote {out}{also} ({len(trajs)} {noun}, {frames} frames)")
     for b, r in enumerate(reports):
         print(
             f"smoothing {b}: jerk {r.jerk_before.position_m_s3:.3g} -> "

@@ -16,7 +16,7 @@ name                   format                                       module
 .usda / .usdc          UsdGeom.Camera + character, centimetres      usd (needs usd-core)
 .chan                  Nuke / Houdini / Maya channels               chan
 \*transforms.json      nerfstudio camera-to-world + intrinsics      nerfstudio
-.kitti / \*.kitti.txt  KITTI / E.T. 3x4 poses, OpenCV camera axes   kitti
+.kitti / \*.kitti.txt  KITTI / E.T. 3x4 poses + per-frame K file     kitti
 .fbx                   camera + stand-in, one take, through Blender  fbx (needs Blender / bpy)
 =====================  ===========================================  ==========================
 
@@ -126,6 +126,26 @@ def exporter_for(path) -> Exporter:
     return writer
 
 
+def _kitti_companions(path) -> list[Path]:
+    from cinecam.export.kitti import intrinsics_path
+
+    return [intrinsics_path(path)]
+
+
+#: Formats that write files beside the named one: key -> (path -> the other paths).
+COMPANIONS: dict[str, Callable[[Path], list[Path]]] = {
+    ".kitti": _kitti_companions,
+    ".kitti.txt": _kitti_companions,
+}
+
+
+def output_files(path) -> list[Path]:
+    """Every file writing ``path`` creates: ``path`` and its format's companions (KITTI's
+    intrinsics). Commands check and lock all of them (:class:`cinecam.atomic.OutputSet`)."""
+    key = format_key(path)
+    return [Path(path), *(COMPANIONS[key](Path(path)) if key in COMPANIONS else [])]
+
+
 def write_trajectory(traj: Trajectory, path) -> None:
     """Write one trajectory in the format named by ``path`` (see :func:`exporter_for`)."""
     exporter_for(path)(traj, Path(path))
@@ -190,11 +210,13 @@ def read_trajectories(path, **overrides) -> list[Trajectory]:
 __all__ = [
     "BATCH_EXPORTERS",
     "EXPORTERS",
+    "COMPANIONS",
     "NAME_EXPORTERS",
     "PREFLIGHT",
     "READABLE",
     "exporter_for",
     "format_key",
+    "output_files",
     "read_paper_text",
     "read_trajectories",
     "select_sample",
