@@ -86,21 +86,6 @@ def test_extension_manifest():
     assert manifest["version"] == addon_version()
 
 
-def _animated_shot(make_shot, n: int = 12) -> Trajectory:
-    """A random shot around a moving character, with an animated lens when the core has one."""
-    traj = make_shot(seed=3, n=n)
-    if "lens" in Trajectory.__dataclass_fields__:
-        fov = np.linspace(20.0, 70.0, n)
-        roll = 25.0 * np.sin(np.linspace(0.0, 3.0, n)) + 5.0
-        traj.lens = np.stack([fov, roll], -1)
-        traj.fov_deg = float(fov[0])
-    return traj
-
-
-def _fovs(traj: Trajectory) -> np.ndarray:
-    return np.asarray(getattr(traj, "fovs", np.full(traj.n_frames, traj.fov_deg)), np.float64)
-
-
 def _check_camera(name: str, got: dict, traj: Trajectory) -> None:
     """Matrices, per-frame vertical FOV and the head's projection of one probed camera."""
     poses = traj.world()
@@ -120,9 +105,11 @@ def _check_camera(name: str, got: dict, traj: Trajectory) -> None:
     width, height = got["sensor_mm"]
     sensor_v = height if got["sensor_fit"] == "VERTICAL" else width / traj.aspect
     fov = np.degrees(2 * np.arctan(sensor_v / 2 / np.array(got["lens_mm"])))  # (N,)
-    assert np.abs(fov - _fovs(traj)).max() < TOL, name
+    assert np.abs(fov - traj.fovs).max() < TOL, name
+    back = np.linalg.inv(Y_UP_TO_Z_UP) @ m  # cinecam's axes
+    roll = np.degrees(np.arctan2(back[:, 1, 0], back[:, 1, 1]))  # R = Ry Rx Rz(roll)
+    assert np.abs(roll - traj.rolls).max() < TOL, name
     # The head through the re-read camera (back in cinecam's axes) lands where the shot says.
-    back = np.linalg.inv(Y_UP_TO_Z_UP) @ m
     screen = np.concatenate([
         project(poses.head[i : i + 1], back[i : i + 1, :3, 3], back[i : i + 1, :3, :3],
                 float(fov[i]), traj.aspect)
@@ -136,7 +123,7 @@ def test_blender_imports_match(tmp_path, make_shot, monkeypatch):
     python = _need_bpy()
     monkeypatch.setenv("CINECAM_BPY_PYTHON", python)
     monkeypatch.delenv("CINECAM_BLENDER", raising=False)
-    traj = _animated_shot(make_shot)
+    traj = make_shot(seed=3, n=12, lens=True)  # a zoom 20 -> 70 degrees, a varying roll
     files = [tmp_path / n for n in ("shot.glb", "shot.usda", "shot.json", "shot.fbx")]
     for f in files:
         write_trajectory(traj, f)
@@ -160,7 +147,7 @@ def test_blender_imports_match(tmp_path, make_shot, monkeypatch):
 @pytest.mark.slow  # starts Blender
 def test_headless_script_writes_blend_and_fbx(tmp_path, make_shot):
     python = _need_bpy()
-    trajs = [make_shot(seed=s, n=6) for s in (1, 2)]
+    trajs = [make_shot(seed=s, n=6, lens=True) for s in (1, 2)]
     shot = tmp_path / "shot.json"
     save_trajectories(trajs, shot)
     script = ROOT / "integrations" / "blender" / "import_cinecam.py"
@@ -184,7 +171,7 @@ def test_addon_registers_imports_samples_and_steps(tmp_path, make_shot):
     of a batch file, keys camera and lens from the scene's start frame, asks before touching the
     scene's timing, and steps through the samples; a cinecam .glb keeps its timing."""
     python = _need_bpy()
-    trajs = [make_shot(seed=s, n=8) for s in (4, 5, 6)]
+    trajs = [make_shot(seed=s, n=8, lens=True) for s in (4, 5, 6)]
     path = tmp_path / "batch.json"
     save_trajectories(trajs, path)
     glb_shot = make_shot(seed=7, n=10)
@@ -212,7 +199,7 @@ def test_addon_registers_imports_samples_and_steps(tmp_path, make_shot):
          np.tile([[[0, 0, 0, 1.0]]], (8, 1, 1))], 1)  # fmt: skip
     assert np.abs(matrices - want).max() < TOL
     fov = np.degrees(2 * np.arctan(12.0 / np.array(second["lens_mm"])))
-    assert np.abs(fov - _fovs(trajs[1])).max() < TOL
+    assert np.abs(fov - trajs[1].fovs).max() < TOL
     # stepping: 2 -> 3 -> 1 (wraps), one camera throughout, matching that sample
     assert got["steps"] == [3, 1] and got["cameras"] == 1
     want3 = Y_UP_TO_Z_UP[:3, :3] @ trajs[0].world().position[0]

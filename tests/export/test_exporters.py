@@ -3,8 +3,9 @@
 Each reader below parses the file with a third-party library or plain text parsing and rebuilds
 world camera poses in cinecam's conventions, doing the format's documented axis / unit / order
 conversion itself; none calls the writer's code. The re-read poses must match
-``Trajectory.world()`` within 1e-5, and the head projected through the re-read camera must land
-at the requested screen position.
+``Trajectory.world()`` within 1e-5, the per-frame field of view and roll the shot's (a zoom from
+20 to 70 degrees with a varying roll among the shots), and the head projected through the
+re-read camera with its frame's field of view must land at the requested screen position.
 """
 
 from __future__ import annotations
@@ -66,6 +67,7 @@ def read_csv(path: Path, traj: Trajectory):
     assert np.array_equal(np.stack([num[k] for k in "x y z px py".split()], -1), traj.local)
     head = np.stack([num["head_x"], num["head_y"], num["head_z"]], -1)
     assert np.allclose(head, traj.character().head, atol=TOL)
+    assert np.abs(num["roll_deg"] - traj.rolls).max() < TOL
     q = np.stack([num["qx"], num["qy"], num["qz"], num["qw"]], -1)
     pos = np.stack([num["cam_x"], num["cam_y"], num["cam_z"]], -1)
     return pos, quaternion_to_matrix(q), num["fov_deg"]
@@ -109,7 +111,11 @@ def read_gltf(path: Path, traj: Trajectory):
         assert sampler.interpolation == "LINEAR"
         times = _gltf_array(doc, blob, sampler.input)[:, 0]
         assert np.allclose(times, np.arange(traj.n_frames) / traj.fps, atol=1e-6)
-        channels[(ch.target.node, ch.target.path)] = _gltf_array(doc, blob, sampler.output)
+        key = (ch.target.node, ch.target.path)
+        if ch.target.path == "pointer":  # KHR_animation_pointer: a JSON pointer, no node
+            assert ch.target.node is None and "KHR_animation_pointer" in doc.extensionsUsed
+            key = ch.target.extensions["KHR_animation_pointer"]["pointer"]
+        channels[key] = _gltf_array(doc, blob, sampler.output)
     # The character stand-in follows the track: head position, heading about +Y.
     char_node = next(i for i, n in enumerate(doc.nodes) if n.mesh is not None)
     track = traj.character()
@@ -120,7 +126,15 @@ def read_gltf(path: Path, traj: Trajectory):
     # glTF = cinecam axes; quaternions xyzw.
     pos = channels[(cam_node, "translation")]
     R = quaternion_to_matrix(channels[(cam_node, "rotation")])
-    return pos, R, np.full(len(pos), math.degrees(camera.perspective.yfov))
+    pointer = f"/cameras/{doc.nodes[cam_node].camera}/perspective/yfov"
+    yfov = (
+        channels[pointer][:, 0]
+        if pointer in channels
+        else np.full(len(pos), camera.perspective.yfov)
+    )
+    assert math.isclose(yfov[0], camera.perspective.yfov, rel_tol=1e-6)
+    assert (pointer in channels) == bool(np.ptp(traj.fovs) > 0)  # animated only when it moves
+    return pos, R, np.degrees(yfov)
 
 
 def read_usd(path: Path, traj: Trajectory):
@@ -164,11 +178,14 @@ def read_nerfstudio(path: Path, traj: Trajectory):
     doc = json.loads(path.read_text())
     m = np.array([f["transform_matrix"] for f in doc["frames"]])  # (N, 4, 4), OpenGL axes
     assert np.allclose(m[:, 3], [0, 0, 0, 1])
-    fov = 2 * math.degrees(math.atan(doc["h"] / 2 / doc["fl_y"]))
-    hfov_tan = doc["w"] / 2 / doc["fl_x"]
-    assert math.isclose(hfov_tan, traj.aspect * math.tan(math.radians(traj.fov_deg) / 2))
+    # per-frame intrinsics (nerfstudio reads fl_x / fl_y of each frame over the top-level ones)
+    fl_x, fl_y = (np.array([f[k] for f in doc["frames"]]) for k in ("fl_x", "fl_y"))
+    assert (doc["fl_x"], doc["fl_y"]) == (fl_x[0], fl_y[0])
+    fov = 2 * np.degrees(np.arctan(doc["h"] / 2 / fl_y))
+    hfov_tan = doc["w"] / 2 / fl_x
+    assert np.allclose(hfov_tan, traj.aspect * np.tan(np.radians(fov) / 2))
     assert doc["cx"] == doc["w"] / 2 and doc["cy"] == doc["h"] / 2
-    return m[:, :3, 3], m[:, :3, :3], np.full(len(m), fov)
+    return m[:, :3, 3], m[:, :3, :3], fov
 
 
 def read_kitti(path: Path, traj: Trajectory):
@@ -212,9 +229,16 @@ def test_round_trip(shot, name, tmp_path):
     want = shot.world()
     assert np.abs(pos - want.position).max() < TOL
     assert np.abs(R - want.rotation).max() < TOL
-    assert np.abs(fov - shot.fov_deg).max() < TOL
-    # The head, seen through the re-read camera, is where the shot asked for it.
-    screen = project(want.head, pos, R, float(fov[0]), shot.aspect)
+    assert fov.shape == (shot.n_frames,) and np.abs(fov - shot.fovs).max() < TOL
+    # Roll as the contract defines it (R = R_y(yaw) R_x(pitch) R_z(roll)): row 1 of R is
+    # (cos pitch sin roll, cos pitch cos roll, -sin pitch).
+    roll = np.degrees(np.arctan2(R[:, 1, 0], R[:, 1, 1]))
+    assert np.abs(roll - shot.rolls).max() < TOL
+    # The head, seen through the re-read camera with its frame's lens, is where the shot asked.
+    screen = np.concatenate(
+        [project(want.head[i : i + 1], pos[i : i + 1], R[i : i + 1], float(fov[i]), shot.aspect)
+         for i in range(shot.n_frames)]
+    )  # fmt: skip
     assert np.abs(screen - shot.local[:, 3:5]).max() < TOL
     # no temp files left behind; KITTI's intrinsics file is the one companion
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(p.name for p in output_files(path))

@@ -10,12 +10,13 @@ One line per frame, eight whitespace-separated numbers::
   converted; a Maya scene in centimetres should scale the camera's parent by 100.
 - ``rx ry rz``: Euler angles in DEGREES, rotation order **ZXY** (Nuke's Camera default): rotate
   about Z first, then X, then Y, i.e. ``R_world_from_camera = R_y(ry) @ R_x(rx) @ R_z(rz)``
-  about the fixed world axes. For cinecam's roll-free cameras ``R = R_y(yaw) @ R_x(pitch)``, so
-  ``rx = pitch``, ``ry = yaw`` and ``rz = 0``. Importers must use the same order: Nuke's Camera
+  about the fixed world axes. That is cinecam's own camera rotation
+  ``R = R_y(yaw) @ R_x(pitch) @ R_z(roll)`` (:mod:`cinecam.geometry.conventions`), so
+  ``rx = pitch``, ``ry = yaw`` and ``rz = roll``. Importers must use the same order: Nuke's Camera
   uses ZXY by default; choose ZXY in Blender's chan add-on, Houdini or Maya. ``ry`` is
   unwrapped over the shot so an orbit does not spin back through 360 degrees between frames.
-- ``vfov``: vertical field of view in degrees (the "angle_y" column of Blender's chan add-on,
-  from which importers set the lens for a given vertical aperture).
+- ``vfov``: the frame's vertical field of view in degrees (the "angle_y" column of Blender's
+  chan add-on, from which importers set the lens for a given vertical aperture).
 
 Numbers are written with ``repr`` (full float64 precision).
 """
@@ -82,6 +83,6 @@ def write_chan(traj: Trajectory, path: Path) -> None:
     ry = np.unwrap(ry)  # continuous yaw: keyframe interpolation never spins through 360
     lines = []
     for i in range(traj.n_frames):
-        values = [*poses.position[i], *np.degrees([rx[i], ry[i], rz[i]]), traj.fov_deg]
+        values = [*poses.position[i], *np.degrees([rx[i], ry[i], rz[i]]), poses.fov_deg[i]]
         lines.append(f"{i + FIRST_FRAME} " + " ".join(repr(float(v)) for v in values))
     atomic_write_text(path, "\n".join(lines) + "\n")

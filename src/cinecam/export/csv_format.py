@@ -6,12 +6,13 @@ Columns (a header row names them)::
     x, y, z, px, py,                     the local 5-DoF frame (character heights, screen [-1, 1])
     cam_x, cam_y, cam_z,                 world camera position, metres
     qx, qy, qz, qw,                      rotation world_from_camera, x y z w (glTF camera axes)
-    fov_deg,                             vertical field of view, degrees
+    fov_deg, roll_deg,                   the frame's vertical field of view and roll, degrees
     head_x, head_y, head_z,              world head centre (the look-at target), metres
     heading_deg                          character heading, degrees (faces (sin psi, 0, cos psi))
 
 Axes and units are cinecam's own (:mod:`cinecam.geometry.conventions`): world right-handed, +Y
-up, metres; camera +X right, +Y up, looking down -Z. Nothing is converted. Numbers are written
+up, metres; camera +X right, +Y up, looking down -Z; the quaternion includes the roll (positive:
+the camera's top turns left). Nothing is converted. Numbers are written
 with ``repr`` (full float64 precision), so a re-read gives back the exact values.
 """
 
@@ -41,6 +42,7 @@ COLUMNS = (
     "qz",
     "qw",
     "fov_deg",
+    "roll_deg",
     "head_x",
     "head_y",
     "head_z",
@@ -62,7 +64,8 @@ def write_csv(traj: Trajectory, path: Path) -> None:
             *traj.local[i],
             *poses.position[i],
             *poses.quaternion[i],
-            traj.fov_deg,
+            traj.fovs[i],
+            traj.rolls[i],
             *track.head[i],
             math.degrees(track.heading[i]),
         ]

@@ -8,12 +8,17 @@ in glTF's own ``[x, y, z, w]`` order. A glTF asset faces +Z, as a cinecam charac
 does, so the stand-in's rotation is the heading about +Y: ``[0, sin(psi/2), 0, cos(psi/2)]``.
 
 The file holds:
-- node ``cinecam_camera`` with a perspective camera: ``yfov`` = the vertical FOV in radians,
-  ``aspectRatio`` = width / height, ``znear`` = :data:`ZNEAR_M`, no ``zfar`` (infinite);
+- node ``cinecam_camera`` with a perspective camera: ``yfov`` = frame 0's vertical FOV in
+  radians, ``aspectRatio`` = width / height, ``znear`` = :data:`ZNEAR_M`, no ``zfar``
+  (infinite); the node rotation includes the roll;
 - node ``character``: a box body (feet to the top of the head, its origin at the head centre)
   with a small "nose" box on the side it faces, following the character track;
 - one animation ``cinecam_shot``: translation and rotation channels of both nodes, LINEAR, one
-  key per frame at ``time = frame / fps`` seconds;
+  key per frame at ``time = frame / fps`` seconds; when the field of view changes over the
+  shot, a fifth channel animates the camera's ``yfov`` (radians) through the
+  ``KHR_animation_pointer`` extension (target path ``"pointer"``, pointer
+  :data:`YFOV_POINTER`; listed in ``extensionsUsed``, not required: a viewer without it shows
+  frame 0's field of view);
 - the shot's timing in the asset's ``extras["cinecam"]`` (:func:`timing_extras`).
 Values are float32 (glTF accessors), about 1e-7 relative precision. ``.glb`` stores the buffer
 in the binary chunk; ``.gltf`` embeds it as a base64 data URI so the file stands alone.
@@ -38,6 +43,9 @@ ZNEAR_M = 0.01
 CAMERA_NODE = "cinecam_camera"
 CHARACTER_NODE = "character"
 ANIMATION = "cinecam_shot"
+ANIMATION_POINTER = "KHR_animation_pointer"
+#: JSON pointer of the animated property: the only camera's vertical field of view.
+YFOV_POINTER = "/cameras/0/perspective/yfov"
 
 
 def _box(lo, hi) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -141,6 +149,9 @@ def build_gltf(traj: Trajectory) -> tuple[gl.GLTF2, bytes]:
     cam_r = blob.add(camera_q, gl.VEC4)
     char_t = blob.add(track.head, gl.VEC3)
     char_r = blob.add(char_q, gl.VEC4)
+    yfov = np.radians(np.asarray(poses.fov_deg, np.float64))  # (N,)
+    animated_fov = bool(np.ptp(yfov) > 0)
+    fov_out = blob.add(yfov, gl.SCALAR) if animated_fov else None
     positions, normals, indices = character_mesh(float(traj.character_height))
     pos = blob.add(positions, gl.VEC3, gl.ARRAY_BUFFER, bounds=True)
     nrm = blob.add(normals, gl.VEC3, gl.ARRAY_BUFFER)
@@ -151,7 +162,7 @@ def build_gltf(traj: Trajectory) -> tuple[gl.GLTF2, bytes]:
             name=CAMERA_NODE,
             type="perspective",
             perspective=gl.Perspective(
-                yfov=float(np.radians(traj.fov_deg)),
+                yfov=float(yfov[0]),
                 aspectRatio=float(traj.aspect),
                 znear=ZNEAR_M,
             ),
@@ -190,6 +201,16 @@ def build_gltf(traj: Trajectory) -> tuple[gl.GLTF2, bytes]:
                 sampler=len(samplers) - 1, target=gl.AnimationChannelTarget(node=node, path=path)
             )
         )
+    if animated_fov:
+        samplers.append(gl.AnimationSampler(input=times, output=fov_out, interpolation="LINEAR"))
+        pointer = {ANIMATION_POINTER: {"pointer": YFOV_POINTER}}
+        channels.append(
+            gl.AnimationChannel(
+                sampler=len(samplers) - 1,
+                target=gl.AnimationChannelTarget(path="pointer", extensions=pointer),
+            )
+        )
+        doc.extensionsUsed = [ANIMATION_POINTER]
     doc.animations = [gl.Animation(name=ANIMATION, samplers=samplers, channels=channels)]
     return doc, bytes(blob.data)
 

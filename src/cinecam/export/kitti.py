@@ -72,6 +72,6 @@ def write_kitti(traj: Trajectory, path: Path) -> None:
     traj.validate()
     poses = traj.world()
     rows = kitti_matrices(poses.position, poses.rotation).reshape(traj.n_frames, 12)  # (N, 12)
-    k = camera_matrices(np.full(traj.n_frames, traj.fov_deg), traj.aspect)  # (N, 3, 3)
+    k = camera_matrices(poses.fov_deg, traj.aspect)  # (N, 3, 3)
     atomic_write_text(intrinsics_path(path), _lines(k.reshape(traj.n_frames, 9)))
     atomic_write_text(path, _lines(rows))

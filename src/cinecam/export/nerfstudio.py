@@ -15,7 +15,9 @@ exact), ``fl_x = (w / 2) / (aspect tan(fov_v / 2))`` (equal to fl_y whenever ``w
 aspect exactly, e.g. 1920 x 1080 for 16:9), ``cx = w / 2``, ``cy = h / 2``, no distortion
 (``camera_model`` "OPENCV" with k1 = k2 = p1 = p2 = 0). ``file_path`` names the frame image a
 renderer would write (``images/frame_00000.png``, ...); the images are not part of the export.
-Each frame also carries its ``time`` in seconds.
+Each frame carries its own ``fl_x``, ``fl_y`` (nerfstudio's per-frame intrinsics, from the
+frame's vertical FOV; the top-level values are frame 0's, for readers of one camera) and its
+``time`` in seconds. Roll is in ``transform_matrix``.
 """
 
 from __future__ import annotations
@@ -60,6 +62,10 @@ def intrinsics(fov_deg: float, aspect: float, height_px: int = IMAGE_HEIGHT_PX) 
     }
 
 
+def _focal(k: dict) -> dict:
+    return {"fl_x": k["fl_x"], "fl_y": k["fl_y"]}
+
+
 def write_transforms(traj: Trajectory, path: Path) -> None:
     """Write a nerfstudio ``transforms.json``, atomically, after validation."""
     traj.validate()
@@ -67,7 +73,7 @@ def write_transforms(traj: Trajectory, path: Path) -> None:
     matrices = camera_to_world(poses.position, poses.rotation)
     doc = {
         "camera_model": "OPENCV",
-        **intrinsics(float(traj.fov_deg), float(traj.aspect)),
+        **intrinsics(float(poses.fov_deg[0]), float(traj.aspect)),
         "k1": 0.0,
         "k2": 0.0,
         "p1": 0.0,
@@ -82,6 +88,7 @@ def write_transforms(traj: Trajectory, path: Path) -> None:
             {
                 "file_path": f"images/frame_{i:05d}.png",
                 "time": i / float(traj.fps),
+                **_focal(intrinsics(float(poses.fov_deg[i]), float(traj.aspect))),
                 "transform_matrix": matrices[i].tolist(),
             }
             for i in range(traj.n_frames)

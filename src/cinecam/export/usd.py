@@ -7,8 +7,10 @@ Axes and units:
   rotation world_from_camera is written unchanged, but USD quaternions are w-first:
   cinecam ``[x, y, z, w]`` becomes ``Gf.Quatd(w, Gf.Vec3d(x, y, z))``.
 - Lens values are in tenths of a scene unit, i.e. millimetres on a centimetre stage:
-  ``verticalAperture`` = :data:`SENSOR_HEIGHT_MM`, ``horizontalAperture`` = aspect x that,
-  ``focalLength = verticalAperture / 2 / tan(fov_v / 2)``, so the vertical FOV is exact.
+  ``verticalAperture`` = :data:`SENSOR_HEIGHT_MM` (fixed), ``horizontalAperture`` = aspect x
+  that, and ``focalLength = verticalAperture / 2 / tan(fov_v / 2)`` with one time sample per
+  frame (its default value is frame 0's), so each frame's vertical FOV is exact.
+- Roll is part of the camera's orient (cinecam's quaternion includes it).
 - Time: ``timeCodesPerSecond = framesPerSecond = fps``; frame n is time code n, from
   ``startTimeCode = 0`` to ``endTimeCode = N - 1``.
 
@@ -21,7 +23,6 @@ the encoding from the (temporary) file's extension.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +31,7 @@ from pxr import Gf, Usd, UsdGeom
 from cinecam.atomic import atomic_path
 from cinecam.data.trajectory import Trajectory
 from cinecam.geometry.character import HEAD_HEIGHT_RATIO
+from cinecam.geometry.conventions import focal_length_mm
 from cinecam.geometry.tracks import heading_quaternion
 
 #: Centimetres per metre: the stage's unit is the centimetre.
@@ -40,11 +42,6 @@ SENSOR_HEIGHT_MM = 24.0
 CLIPPING_RANGE_CM = (1.0, 1.0e6)
 CAMERA_PATH = "/World/Camera"
 CHARACTER_PATH = "/World/Character"
-
-
-def focal_length_mm(fov_deg: float, sensor_height_mm: float = SENSOR_HEIGHT_MM) -> float:
-    """Focal length (mm) that gives a vertical FOV of ``fov_deg`` on ``sensor_height_mm``."""
-    return sensor_height_mm / 2.0 / math.tan(math.radians(fov_deg) / 2.0)
 
 
 def _quat(q_xyzw) -> Gf.Quatd:
@@ -100,10 +97,12 @@ def build_stage(traj: Trajectory, path) -> Usd.Stage:
     camera.CreateProjectionAttr(UsdGeom.Tokens.perspective)
     camera.CreateVerticalApertureAttr(SENSOR_HEIGHT_MM)
     camera.CreateHorizontalApertureAttr(float(traj.aspect) * SENSOR_HEIGHT_MM)
-    camera.CreateFocalLengthAttr(focal_length_mm(float(traj.fov_deg)))
+    focal = focal_length_mm(np.asarray(poses.fov_deg, np.float64), SENSOR_HEIGHT_MM)  # (N,)
+    focal_attr = camera.CreateFocalLengthAttr(float(focal[0]))
+    for i, value in enumerate(focal):
+        focal_attr.Set(float(value), Usd.TimeCode(float(i)))
     camera.CreateClippingRangeAttr(Gf.Vec2f(*CLIPPING_RANGE_CM))
     _animated_xform(camera, poses.position * CM_PER_M, poses.quaternion)
-    camera.GetPrim().SetCustomDataByKey("cinecam:fov_deg", float(traj.fov_deg))
     _character(stage, traj)
     return stage
 
