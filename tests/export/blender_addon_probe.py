@@ -137,6 +137,17 @@ def probe_generate(out, exe):
     bpy.ops.cinecam.pin_framing(which="start")
     got = {"start_keyframe": [float(v) for v in s.start_keyframe.split(",")],
            "camera_matrix": [list(r) for r in cam.matrix_world]}  # fmt: skip
+    # the end framing: closer, a 35 mm lens (37.85 degrees on 24 mm) and 12 degrees of roll
+    from mathutils import Quaternion
+
+    cam.location = (1.5, 0.2, 1.7)
+    aim = (head - cam.location).to_track_quat("-Z", "Y")
+    cam.rotation_quaternion = aim @ Quaternion((0.0, 0.0, 1.0), 0.20943951023931956)
+    cam_data.lens = 35.0
+    bpy.context.view_layer.update()
+    bpy.ops.cinecam.pin_framing(which="end")
+    got["end_keyframe"] = [float(v) for v in s.end_keyframe.split(",")]
+    got["end_camera_matrix"] = [list(r) for r in cam.matrix_world]
     prefs.executable = "/nonexistent/cinecam"
     try:
         bpy.ops.cinecam.generate(set_timing=True)
@@ -152,6 +163,7 @@ def probe_generate(out, exe):
     doc = json.loads(Path(bpy.path.abspath(s.result)).read_text())
     first = doc["trajectories"][0] if "trajectories" in doc else doc
     got["first_local"] = first["frames"][0]["local"]
+    got["last_frame"] = first["frames"][-1]
     Path(out).write_text(json.dumps(got))
 
 

@@ -54,6 +54,7 @@ def probe(path: str, fps: float, n: int) -> dict:
         "scene_fps": scene.render.fps / scene.render.fps_base,
         "frame_range": [scene.frame_start, scene.frame_end],
         "actions": sorted(a.name for a in bpy.data.actions),
+        "action_ranges": sorted({tuple(a.frame_range) for a in bpy.data.actions}),
         "meshes": [o.name for o in meshes],
         "mesh_origin": mesh_origin,
     }

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cinecam.data.trajectory import Trajectory, save_trajectories
+from cinecam.data.trajectory import Trajectory, save_trajectories, with_params
 from cinecam.export import write_trajectory
 from cinecam.geometry.camera import project
 from cinecam.geometry.character import CharacterTrack
@@ -147,7 +147,7 @@ def test_blender_imports_match(tmp_path, make_shot, monkeypatch):
 @pytest.mark.slow  # starts Blender
 def test_headless_script_writes_blend_and_fbx(tmp_path, make_shot):
     python = _need_bpy()
-    trajs = [make_shot(seed=s, n=6, lens=True) for s in (1, 2)]
+    trajs = [with_params(make_shot(seed=s, n=6, lens=True), fps=30.0) for s in (1, 2)]
     shot = tmp_path / "shot.json"
     save_trajectories(trajs, shot)
     script = ROOT / "integrations" / "blender" / "import_cinecam.py"
@@ -157,8 +157,11 @@ def test_headless_script_writes_blend_and_fbx(tmp_path, make_shot):
     assert (tmp_path / "out.fbx").read_bytes()[:18] == b"Kaydara FBX Binary"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out.blend", "out.fbx", "shot.json"]
     out = tmp_path / "probe.json"
-    _run(python, HERE / "blender_probe.py", out, trajs[1].fps, 6, tmp_path / "out.fbx")
-    _check_camera("out.fbx", json.loads(out.read_text())["out.fbx"], trajs[1])  # sample 2
+    # into a 24 fps scene: the FBX's 30 fps becomes the scene's, its keys are frames 0 .. 5
+    _run(python, HERE / "blender_probe.py", out, 24, 6, tmp_path / "out.fbx")
+    got = json.loads(out.read_text())["out.fbx"]
+    assert got["scene_fps"] == 30.0 and got["action_ranges"] == [[0.0, 5.0]], got["action_ranges"]
+    _check_camera("out.fbx", got, trajs[1])  # sample 2
     proc = subprocess.run([python, str(script), "--", str(shot), str(tmp_path / "x.blend"),
                            "--sample", "3"], capture_output=True, text=True, timeout=300)  # fmt: skip
     assert proc.returncode == 2 and "holds samples 1 to 2" in proc.stderr
@@ -237,5 +240,17 @@ def test_addon_generate_runs_cinecam(tmp_path):
     m = np.linalg.inv(Y_UP_TO_Z_UP) @ np.array(got["camera_matrix"])
     assert np.abs(poses.position[0] - m[:3, 3]).max() < TOL
     assert np.abs(poses.rotation[0] - m[:3, :3]).max() < TOL
-    # and the generated shot starts there (the pipeline meets a pinned keyframe closely)
+    # The end framing from a rolled 35 mm camera: 7 numbers, the same pose with that lens.
+    end = np.array(got["end_keyframe"])
+    assert end.shape == (7,) and abs(end[5] - np.degrees(2 * np.arctan(12 / 35))) < 1e-4
+    assert abs(end[6] - 12.0) < 1e-3  # +12 degrees about the view axis: the top turns left
+    poses = Trajectory(end[None, :5], character_height=1.8, track=track, lens=end[None, 5:]).world()
+    m = np.linalg.inv(Y_UP_TO_Z_UP) @ np.array(got["end_camera_matrix"])
+    assert np.abs(poses.position[0] - m[:3, 3]).max() < TOL
+    assert np.abs(poses.rotation[0] - m[:3, :3]).max() < TOL
+    # and the generated shot starts and ends there (the pipeline meets pinned keyframes
+    # closely) with the pinned lens on its last frame
     assert np.abs(np.array(got["first_local"])[:5] - key).max() < 0.05
+    last = got["last_frame"]
+    assert np.abs(np.array(last["local"]) - end[:5]).max() < 0.05
+    assert abs(last["fov_deg"] - end[5]) < 1e-3 and abs(last["roll_deg"] - end[6]) < 1e-3
