@@ -10,6 +10,9 @@ active object and a camera aimed at its head; pins the start framing from that c
 Generate (2 samples, 2 s) with the add-on's executable preference set to CINECAM (first to a
 missing path, for the error message).
 
+``python blender_addon_probe.py extension OUT.json ZIP``: installs ZIP as a Blender extension
+into the user repository (under $HOME) and enables it.
+
 Each writes what it saw as JSON to OUT. Used by test_blender.py.
 """
 
@@ -21,7 +24,7 @@ import bpy
 from mathutils import Vector
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "integrations" / "blender"))
-import cinecam_blender  # noqa: E402
+import cinecam_blender  # noqa: E402  (the extension probe installs its own copy)
 
 
 def _register():
@@ -167,6 +170,19 @@ def probe_generate(out, exe):
     Path(out).write_text(json.dumps(got))
 
 
+def probe_extension(out, zip_path):
+    result = bpy.ops.extensions.package_install_files(
+        filepath=zip_path, repo="user_default", enable_on_install=True
+    )
+    got = {
+        "result": sorted(result),
+        "addons": [k for k in bpy.context.preferences.addons.keys() if "cinecam" in k],
+        "panel": hasattr(bpy.types, "VIEW3D_PT_cinecam"),
+    }
+    Path(out).write_text(json.dumps(got))
+
+
 if __name__ == "__main__":
     mode, out, *args = sys.argv[1:]
-    {"import": probe_import, "generate": probe_generate}[mode](out, *args)
+    probes = {"import": probe_import, "generate": probe_generate, "extension": probe_extension}
+    probes[mode](out, *args)

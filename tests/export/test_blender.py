@@ -119,6 +119,28 @@ def _check_camera(name: str, got: dict, traj: Trajectory) -> None:
 
 
 @pytest.mark.slow  # starts Blender
+def test_installs_as_blender_extension(tmp_path):
+    """The package folder with its manifest installs and enables as a Blender 4.2+ extension."""
+    python = _need_bpy()
+    zip_path = tmp_path / "cinecam.zip"
+    with zipfile.ZipFile(zip_path, "w") as z:
+        for p in sorted(ADDON.iterdir()):
+            if p.suffix in (".py", ".toml"):
+                z.write(p, f"cinecam_blender/{p.name}")
+    out = tmp_path / "ext.json"
+    home = tmp_path / "home"
+    home.mkdir()
+    proc = subprocess.run(
+        [python, str(HERE / "blender_addon_probe.py"), "extension", str(out), str(zip_path)],
+        capture_output=True, text=True, timeout=300, env={**os.environ, "HOME": str(home)},
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    got = json.loads(out.read_text())
+    assert got == {"result": ["FINISHED"], "addons": ["bl_ext.user_default.cinecam"],
+                   "panel": True}  # fmt: skip
+
+
+@pytest.mark.slow  # starts Blender
 def test_blender_imports_match(tmp_path, make_shot, monkeypatch):
     python = _need_bpy()
     monkeypatch.setenv("CINECAM_BPY_PYTHON", python)
