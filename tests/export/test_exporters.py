@@ -178,9 +178,13 @@ def read_nerfstudio(path: Path, traj: Trajectory):
     doc = json.loads(path.read_text())
     m = np.array([f["transform_matrix"] for f in doc["frames"]])  # (N, 4, 4), OpenGL axes
     assert np.allclose(m[:, 3], [0, 0, 0, 1])
-    # per-frame intrinsics (nerfstudio reads fl_x / fl_y of each frame over the top-level ones)
+    # Per-frame intrinsics: nerfstudio reads a frame's fl_x / fl_y only when the top level has
+    # none (`fx_fixed = "fl_x" in meta`), so a zoom must leave them out there.
     fl_x, fl_y = (np.array([f[k] for f in doc["frames"]]) for k in ("fl_x", "fl_y"))
-    assert (doc["fl_x"], doc["fl_y"]) == (fl_x[0], fl_y[0])
+    constant = bool(np.ptp(traj.fovs) == 0)
+    assert ("fl_x" in doc) == ("fl_y" in doc) == constant
+    if constant:
+        assert (doc["fl_x"], doc["fl_y"]) == (fl_x[0], fl_y[0])
     fov = 2 * np.degrees(np.arctan(doc["h"] / 2 / fl_y))
     hfov_tan = doc["w"] / 2 / fl_x
     assert np.allclose(hfov_tan, traj.aspect * np.tan(np.radians(fov) / 2))

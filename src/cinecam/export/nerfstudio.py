@@ -15,9 +15,11 @@ exact), ``fl_x = (w / 2) / (aspect tan(fov_v / 2))`` (equal to fl_y whenever ``w
 aspect exactly, e.g. 1920 x 1080 for 16:9), ``cx = w / 2``, ``cy = h / 2``, no distortion
 (``camera_model`` "OPENCV" with k1 = k2 = p1 = p2 = 0). ``file_path`` names the frame image a
 renderer would write (``images/frame_00000.png``, ...); the images are not part of the export.
-Each frame carries its own ``fl_x``, ``fl_y`` (nerfstudio's per-frame intrinsics, from the
-frame's vertical FOV; the top-level values are frame 0's, for readers of one camera) and its
-``time`` in seconds. Roll is in ``transform_matrix``.
+Each frame carries its own ``fl_x``, ``fl_y`` (from the frame's vertical FOV) and its ``time``
+in seconds. nerfstudio reads a frame's value only when the key is absent at the top level
+(``fx_fixed = "fl_x" in meta``), so the top-level ``fl_x`` / ``fl_y`` are written only when
+the field of view is the same on every frame; ``cx``, ``cy``, ``w``, ``h`` are always top-level.
+Roll is in ``transform_matrix``.
 """
 
 from __future__ import annotations
@@ -71,9 +73,12 @@ def write_transforms(traj: Trajectory, path: Path) -> None:
     traj.validate()
     poses = traj.world()
     matrices = camera_to_world(poses.position, poses.rotation)
+    shared = intrinsics(float(poses.fov_deg[0]), float(traj.aspect))
+    if np.ptp(poses.fov_deg) > 0:  # a zoom: per-frame focal lengths only (see the docstring)
+        shared = {k: v for k, v in shared.items() if k not in ("fl_x", "fl_y")}
     doc = {
         "camera_model": "OPENCV",
-        **intrinsics(float(poses.fov_deg[0]), float(traj.aspect)),
+        **shared,
         "k1": 0.0,
         "k2": 0.0,
         "p1": 0.0,
