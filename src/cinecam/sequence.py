@@ -15,7 +15,7 @@ A shot list (YAML or JSON)::
     shots:
       - prompt: The camera orbits around the character. Medium shot.
         duration: 6              # seconds (or frames: 180)
-        start_keyframe: [0.0, 0.0, 1.0, 0.0, 0.0]   # optional
+        start_keyframe: [0.0, 0.0, 1.0, 0.0, 0.0]   # optional; 7 numbers add fov_deg, roll_deg
       - prompt: The camera pushes in to a close-up.
         duration: 4
 """
@@ -40,7 +40,7 @@ AVERAGE_TRANSITION_FRAMES = 30
 
 @dataclass(frozen=True)
 class ShotSpec:
-    """One segment: prompt, length in frames, optional local keyframes (5,)."""
+    """One segment: prompt, length in frames, optional local keyframes (5,) or (7,) with the lens."""
 
     prompt: str
     frames: int
@@ -168,8 +168,13 @@ def load_shot_list(path: str | Path, max_frames: int) -> ShotList:
     return parse_shot_list(read_json_or_yaml(path, "shot list"), str(path), max_frames)
 
 
+def _with_lens(traj) -> np.ndarray:
+    """(T, 7) a trajectory's local frames followed by its lens (fov_deg, roll_deg)."""
+    return np.concatenate([traj.local, traj.lens_frames], axis=1)
+
+
 def _fade_to(local: np.ndarray, target: np.ndarray, frames: int = FADE_FRAMES) -> np.ndarray:
-    """Shift the start of ``local`` (T, 5) so frame 0 equals ``target``, fading the offset out."""
+    """Shift the start of ``local`` (T, C) so frame 0 equals ``target``, fading the offset out."""
     out = local.copy()
     w = np.clip(1.0 - np.arange(len(local)) / max(1, frames), 0.0, 1.0)[:, None]  # (T, 1)
     out += w * (target - local[0])
@@ -185,7 +190,7 @@ def generate_sequence(pipe, shots: ShotList, generator: torch.Generator, samplin
 
     kw = dict(sampling=sampling, steps=shots.steps, guidance=shots.guidance)
     kw.update(generator=generator, fps=shots.fps)
-    pieces: list[np.ndarray] = []
+    pieces: list[np.ndarray] = []  # (T, 7): local frames and lens
     for shot in shots.shots:
         start = shot.start_keyframe
         if shots.transition == "keyframe" and pieces and start is None:
@@ -197,7 +202,7 @@ def generate_sequence(pipe, shots: ShotList, generator: torch.Generator, samplin
             frames=shot.frames,
             **kw,
         )[0]
-        local = traj.local
+        local = _with_lens(traj)
         if shots.transition == "keyframe" and pieces:
             local = _fade_to(local, pieces[-1][-1])[1:]  # frame 0 repeats the previous last frame
         pieces.append(local)
@@ -207,10 +212,12 @@ def generate_sequence(pipe, shots: ShotList, generator: torch.Generator, samplin
     for p in pieces:
         ranges.append([start, start + len(p)])
         start += len(p)
-    local = np.concatenate(pieces, axis=0)
+    frames = np.concatenate(pieces, axis=0)
+    local, lens = frames[:, :5], frames[:, 5:7]
     local[:, 3:5] = np.clip(local[:, 3:5], -1.0, 1.0)
     return Trajectory(
         local=local,
+        lens=None if np.all(lens == lens[0]) and lens[0, 1] == 0.0 else lens,
         fps=shots.fps,
         character_height=shots.character_height,
         track=track,
@@ -239,7 +246,7 @@ def _average_transitions(pipe, shots, pieces, kw):
             end_keyframe=pieces[i][0],
             frames=n,
             **kw,
-        )[0].local
-        mid = _fade_to(mid, out[-1][-1])[1:]
+        )[0]
+        mid = _fade_to(_with_lens(mid), out[-1][-1])[1:]
         out.extend([mid, pieces[i]])
     return out

@@ -224,6 +224,18 @@ def test_sequence_chains_without_jump_cuts(pipe, tmp_path):
     # no jump at the cut: crossing it moves no more than the next segment's own frame steps
     assert step[e0 - 1] <= step[e0 : e1 - 1].max() + 1e-9
 
+    assert traj.lens is None  # no lens pinned: the default lens
+
+    # a lens pinned on a segment's keyframe carries on through the chain without a jump
+    shots.write_text(
+        "fps: 30\nshots:\n  - prompt: The camera orbits around the character.\n    duration: 1.5\n"
+        "    start_keyframe: [0.0, 0.1, 1.0, 0.0, 0.0, 30.0, 8.0]\n"
+        "  - prompt: The camera pushes in.\n    frames: 40\n"
+    )
+    sl = load_shot_list(shots, pipe.output_frames)
+    traj = generate_sequence(pipe, sl, torch.Generator().manual_seed(0), SamplingConfig(steps=3))
+    assert np.all(traj.lens == [30.0, 8.0]) and traj.lens_animated
+
     bad = tmp_path / "bad.yaml"
     bad.write_text("shots:\n  - prompt: The camera orbits.\n")
     with pytest.raises(InputError, match="duration"):
