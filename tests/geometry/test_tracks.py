@@ -206,8 +206,8 @@ def test_convert_track_errors_write_nothing(shot, bvh, tmp_path, capsys, flags, 
 
 
 def test_convert_unknown_extension_writes_nothing(shot, tmp_path, capsys):
-    assert main(["convert", str(shot), "-o", str(tmp_path / "shot.fbx")]) == 2
-    assert "unknown output format '.fbx'" in capsys.readouterr().err
+    assert main(["convert", str(shot), "-o", str(tmp_path / "shot.abc")]) == 2
+    assert "unknown output format '.abc'" in capsys.readouterr().err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["shot.txt"]
 
 
