@@ -33,7 +33,7 @@ def build_zip() -> bytes:
     """The add-on zip's bytes."""
     buf = io.BytesIO()
     with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as z:
-        for path in sorted(PACKAGE.rglob("*.py")):
+        for path in sorted([*PACKAGE.rglob("*.py"), *PACKAGE.glob("blender_manifest.toml")]):
             info = zipfile.ZipInfo(f"cinecam_blender/{path.relative_to(PACKAGE).as_posix()}")
             info.date_time = (1980, 1, 1, 0, 0, 0)
             info.compress_type = zipfile.ZIP_DEFLATED
