@@ -175,14 +175,30 @@ def describe(labels: dict, pick: Picker) -> tuple[list[str], list[str]]:
     out.append(("movement", sentence))
     if direction is not None:
         out.append(("direction", render(pick.choice(DIRECTION_PHRASES[direction]), pick)))
+    out += property_sentences(labels, pick)
+    return [s for _, s in out], [p for p, _ in out]
 
+
+def property_sentences(labels: dict, pick: Picker) -> list[tuple[str, str]]:
+    """(property, sentence) pairs of the non-movement properties, in description order.
+
+    A property whose label is None, or whose ``labels["at"]`` entry is None, is left out (the
+    paper grammar states every property; the film grammar leaves out those that change or do
+    not apply). Shared by both grammars' descriptions.
+    """
+    movement = labels["movement"]
+    at = labels["at"]
+    out: list[tuple[str, str]] = []
     # 2. angle
-    table = ANGLE_PHRASES if at["angle"] == "all" else ANGLE_START_PHRASES
-    out.append(("angle", render(pick.choice(table[labels["angle"]]), pick)))
+    if at.get("angle") is not None and labels.get("angle") is not None:
+        table = ANGLE_PHRASES if at["angle"] == "all" else ANGLE_START_PHRASES
+        out.append(("angle", render(pick.choice(table[labels["angle"]]), pick)))
 
     # 3. scale: constant, start only, or start -> end
-    s0, s1 = labels["scale_start"], labels["scale_end"]
-    if at["scale_start"] == "all":
+    s0, s1 = labels.get("scale_start"), labels.get("scale_end")
+    if at.get("scale_start") is None or s0 is None:
+        pass
+    elif at["scale_start"] == "all":
         out.append(("scale", render(pick.choice(SCALE_PHRASES), pick, np=SCALE_NOUNS[s0])))
     elif s1 is None:
         out.append(("scale", render(pick.choice(SCALE_START_PHRASES), pick, np=SCALE_NOUNS[s0])))
@@ -192,21 +208,26 @@ def describe(labels: dict, pick: Picker) -> tuple[list[str], list[str]]:
         out.append(("scale", text))
 
     # 4. view: constant, start only, or start -> end
-    v0, v1 = labels["view_start"], labels["view_end"]
-    vf0, vn0 = VIEW_WORDS[v0]
-    if at["view_start"] == "all":
+    v0, v1 = labels.get("view_start"), labels.get("view_end")
+    vf0, vn0 = VIEW_WORDS[v0] if v0 is not None else (None, None)
+    if at.get("view_start") is None or v0 is None:
+        text = None
+    elif at["view_start"] == "all":
         text = render(pick.choice(VIEW_PHRASES), pick, vf=vf0, name=VIEW_NAMES[v0])
     elif v1 is None:
         text = render(pick.choice(VIEW_START_PHRASES), pick, vf=vf0)
     else:
         vf1, vn1 = VIEW_WORDS[v1]
         text = render(pick.choice(VIEW_CHANGE_PHRASES), pick, vf0=vf0, vn0=vn0, vf1=vf1, vn1=vn1)
-    out.append(("view", text))
+    if text is not None:
+        out.append(("view", text))
 
     # 5. screen position, one sentence per axis
-    out.append(("screen_x", render(pick.choice(SCREEN_X_PHRASES[labels["screen_x"]]), pick)))
-    table = SCREEN_Y_PHRASES if at["screen_y"] == "all" else SCREEN_Y_START_PHRASES
-    out.append(("screen_y", render(pick.choice(table[labels["screen_y"]]), pick)))
+    if at.get("screen_x") is not None and labels.get("screen_x") is not None:
+        out.append(("screen_x", render(pick.choice(SCREEN_X_PHRASES[labels["screen_x"]]), pick)))
+    if at.get("screen_y") is not None and labels.get("screen_y") is not None:
+        table = SCREEN_Y_PHRASES if at["screen_y"] == "all" else SCREEN_Y_START_PHRASES
+        out.append(("screen_y", render(pick.choice(table[labels["screen_y"]]), pick)))
 
     # 6. velocity (moving shots) and duration
     if labels["velocity"] is not None:
@@ -217,7 +238,7 @@ def describe(labels: dict, pick: Picker) -> tuple[list[str], list[str]]:
         templates = STATIC_DURATION_PHRASES
     sec = _seconds(labels["seconds"], pick)
     out.append(("duration", render(pick.choice(templates), pick, sec=sec)))
-    return [s for _, s in out], [p for p, _ in out]
+    return out
 
 
 def zero_shot_prompt(

@@ -18,9 +18,15 @@ Which frames each label describes is recorded per sequence in ``meta["at"]`` (se
 :data:`LABEL_FRAMES`): "all" frames, the "first" frame, or the "end" (frame length - 1 and the
 padding after it).
 
-On disk (see docs/DATA.md): ``shard-00000.npz`` ... (``local`` float32 (n, F, 5), ``length``
-int32 (n,)), ``meta.jsonl`` (one JSON object per sequence, in order) and ``dataset.json``, written
-last with ``"complete": true``. Each file is written atomically.
+Grammars: ``"paper"`` (this module's chunks: the paper's six movements, bit for bit as before
+the film grammar existed) and ``"film"`` (:mod:`cinecam.data.synthetic.film`: the crew's moves,
+the lens, roll and a walking character). The paper grammar's lens is (45 deg, 0) and its track
+zeros.
+
+On disk (format version 2, see docs/DATA.md): ``shard-00000.npz`` ... (``local`` float32
+(n, F, 5), ``lens`` float32 (n, F, 2), ``track`` float32 (n, F, 4), ``length`` int32 (n,)),
+``meta.jsonl`` (one JSON object per sequence, in order) and ``dataset.json`` (with
+``"grammar"``), written last with ``"complete": true``. Each file is written atomically.
 """
 
 from __future__ import annotations
@@ -51,16 +57,21 @@ from cinecam.atomic import (
     remove_stale_temps,
     write_error,
 )
+from cinecam.data.synthetic import film
 from cinecam.data.synthetic import movements as mv
 from cinecam.data.synthetic import properties as props
 from cinecam.data.synthetic.captions import Picker, describe
 from cinecam.errors import InputError, check
-from cinecam.geometry.conventions import TWO_PI, spherical_to_cartesian
+from cinecam.geometry.conventions import DEFAULT_FOV_DEG, TWO_PI, spherical_to_cartesian
 
 #: Sequences per random chunk (fixed: changing it changes every dataset).
 CHUNK_SIZE = 256
 #: On-disk format version written to dataset.json.
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+#: Generator grammars: the paper's six movements, and the film crew's moves.
+GRAMMARS = ("film", "paper")
+#: The grammar of ``cinecam data generate`` without ``--grammar``.
+DEFAULT_GRAMMAR = "film"
 #: Frames and frame rate of the paper's sequences.
 BASE_FRAMES = props.VELOCITY_FRAMES
 BASE_FPS = props.VELOCITY_FPS
@@ -114,11 +125,16 @@ class SyntheticSet:
     """Generated sequences held in memory.
 
     Attributes:
-        local: float32 (N, frames, 5) local frames (x, y, z, px, py).
+        local: float32 (N, frames, 5) local frames (x, y, z, px, py), relative to the current
+            head and heading.
         length: int32 (N,) frames of motion before the static padding.
         meta: one label dict per sequence (see docs/DATA.md).
         frames: frames per sequence.
         fps: frame rate (30 * frames / 300: the sequences always span 10 s).
+        lens: float32 (N, frames, 2) (fov_deg vertical, roll_deg).
+        track: float32 (N, frames, 4) the character's head (x, y, z in h, first-frame character
+            frame) and heading change (radians); zeros for a standing character.
+        grammar: "paper" or "film".
     """
 
     local: np.ndarray
@@ -126,6 +142,9 @@ class SyntheticSet:
     meta: list[dict]
     frames: int
     fps: float
+    lens: np.ndarray
+    track: np.ndarray
+    grammar: str
 
 
 def fps_for(frames: int) -> float:
@@ -269,15 +288,38 @@ def _generate_chunk(chunk: int, seed: int, frames: int) -> tuple[np.ndarray, np.
     return local.astype(np.float32), length, meta
 
 
-def _generate_range(start: int, stop: int, seed: int, frames: int):
-    """Sequences [start, stop) of a seed: (local (n, F, 5), length (n,), meta)."""
+def _paper_chunk(chunk: int, seed: int, frames: int):
+    """A paper-grammar chunk with its default lens (45 deg, 0) and standing-character track."""
+    local, length, meta = _generate_chunk(chunk, seed, frames)
+    lens = np.zeros(local.shape[:2] + (2,), np.float32)
+    lens[..., 0] = DEFAULT_FOV_DEG
+    track = np.zeros(local.shape[:2] + (4,), np.float32)
+    return local, lens, track, length, meta
+
+
+def _chunk(chunk: int, seed: int, frames: int, grammar: str):
+    """(local, lens, track, length, meta) of one chunk of a grammar."""
+    if grammar == "paper":
+        return _paper_chunk(chunk, seed, frames)
+    return film.generate_film_chunk(chunk, seed, frames, CHUNK_SIZE, BASE_FRAMES)
+
+
+def _generate_range(start: int, stop: int, seed: int, frames: int, grammar: str = "paper"):
+    """Sequences [start, stop) of a seed: (local (n, F, 5), lens (n, F, 2), track (n, F, 4),
+    length (n,), meta)."""
     first, last = start // CHUNK_SIZE, (stop - 1) // CHUNK_SIZE
-    parts = [_generate_chunk(k, seed, frames) for k in range(first, last + 1)]
-    local = np.concatenate([p[0] for p in parts])  # (chunks * C, F, 5)
-    length = np.concatenate([p[1] for p in parts])
-    meta = [m for p in parts for m in p[2]]
+    parts = [_chunk(k, seed, frames, grammar) for k in range(first, last + 1)]
     a, b = start - first * CHUNK_SIZE, stop - first * CHUNK_SIZE
-    return local[a:b], length[a:b], meta[a:b]
+    arrays = [np.concatenate([p[j] for p in parts])[a:b] for j in range(4)]
+    meta = [m for p in parts for m in p[4]][a:b]
+    return (*arrays, meta)
+
+
+def _check_grammar(grammar: str) -> None:
+    check(
+        isinstance(grammar, str) and grammar in GRAMMARS,
+        f"grammar: {grammar!r} is not one of {', '.join(GRAMMARS)}",
+    )
 
 
 def _check_count(n: int) -> None:
@@ -288,7 +330,9 @@ def _check_seed(seed: int) -> None:
     check(isinstance(seed, int) and seed >= 0, f"seed: {seed} must be an integer >= 0")
 
 
-def generate_sequences(n: int, seed: int, frames: int = BASE_FRAMES) -> SyntheticSet:
+def generate_sequences(
+    n: int, seed: int, frames: int = BASE_FRAMES, grammar: str = "paper"
+) -> SyntheticSet:
     """Generate ``n`` sequences in memory (sequence i is the same for any ``n`` and seed).
 
     Args:
@@ -296,12 +340,24 @@ def generate_sequences(n: int, seed: int, frames: int = BASE_FRAMES) -> Syntheti
         seed: non-negative integer seed.
         frames: frames per sequence, in [2, 300] (300: the paper's 30 fps; 60: the evaluation
             size, 6 fps over the same 10 s).
+        grammar: "paper" (default here, as the evaluator's reference sets and the shipped
+            models use it) or "film".
     """
     _check_count(n)
     _check_seed(seed)
     _check_frames(frames)
-    local, length, meta = _generate_range(0, n, seed, frames)
-    return SyntheticSet(local=local, length=length, meta=meta, frames=frames, fps=fps_for(frames))
+    _check_grammar(grammar)
+    local, lens, track, length, meta = _generate_range(0, n, seed, frames, grammar)
+    return SyntheticSet(
+        local=local,
+        length=length,
+        meta=meta,
+        frames=frames,
+        fps=fps_for(frames),
+        lens=lens,
+        track=track,
+        grammar=grammar,
+    )
 
 
 def shard_name(index: int) -> str:
@@ -311,10 +367,10 @@ def shard_name(index: int) -> str:
 
 def _write_shard(args: tuple) -> list[dict]:
     """Worker: generate one shard and write it atomically; returns its meta lines."""
-    out_dir, index, start, stop, seed, frames = args
-    local, length, meta = _generate_range(start, stop, seed, frames)
+    out_dir, index, start, stop, seed, frames, grammar = args
+    local, lens, track, length, meta = _generate_range(start, stop, seed, frames, grammar)
     with atomic_path(Path(out_dir) / shard_name(index)) as tmp, open(tmp, "wb") as f:
-        np.savez(f, local=local, length=length)
+        np.savez(f, local=local, lens=lens, track=track, length=length)
     return meta
 
 
@@ -391,12 +447,13 @@ def write_dataset(
     shard_size: int = DEFAULT_SHARD_SIZE,
     overwrite: bool = False,
     progress: Callable[[int], None] | None = None,
+    grammar: str = "paper",
 ) -> dict:
     """Generate ``n`` sequences into ``out_dir`` (shards, meta.jsonl, then dataset.json).
 
     Args:
         out_dir: output folder; created if missing, must be empty unless ``overwrite``.
-        n, seed, frames: as :func:`generate_sequences`.
+        n, seed, frames, grammar: as :func:`generate_sequences`.
         workers: worker processes (the output does not depend on it).
         shard_size: sequences per shard file.
         overwrite: replace an existing dataset in ``out_dir``.
@@ -408,6 +465,7 @@ def write_dataset(
     _check_count(n)
     _check_seed(seed)
     _check_frames(frames)
+    _check_grammar(grammar)
     check(isinstance(workers, int) and workers >= 1, f"workers: {workers} must be >= 1")
     check(isinstance(shard_size, int) and shard_size >= 1, f"shard size: {shard_size} must be >= 1")
     out_dir = Path(out_dir)
@@ -425,7 +483,7 @@ def write_dataset(
         except OSError as exc:
             raise InputError(f"{out_dir}: cannot create the folder ({exc.strerror})") from None
         try:
-            info = _write_into(tmp, n, seed, frames, workers, shard_size, progress)
+            info = _write_into(tmp, n, seed, frames, workers, shard_size, progress, grammar)
             _install(tmp, out_dir, how)
         except BaseException as exc:
             shutil.rmtree(tmp, ignore_errors=True)
@@ -444,11 +502,12 @@ def _write_into(
     workers: int,
     shard_size: int,
     progress: Callable[[int], None] | None,
+    grammar: str,
 ) -> dict:
     """Write the dataset's shards, meta.jsonl and dataset.json into the folder ``tmp``."""
     n_shards = math.ceil(n / shard_size)
     jobs = [
-        (str(tmp), i, i * shard_size, min(n, (i + 1) * shard_size), seed, frames)
+        (str(tmp), i, i * shard_size, min(n, (i + 1) * shard_size), seed, frames, grammar)
         for i in range(n_shards)
     ]
     metas: list[list[dict]] = []
@@ -473,12 +532,15 @@ def _write_into(
     info = {
         "format": "cinecam-synthetic",
         "format_version": FORMAT_VERSION,
+        "grammar": grammar,
         "frames": frames,
         "fps": fps_for(frames),
         "seed": seed,
         "count": n,
         "chunk_size": CHUNK_SIZE,
         "columns": ["x", "y", "z", "px", "py"],
+        "lens_columns": ["fov_deg", "roll_deg"],
+        "track_columns": ["x", "y", "z", "heading"],
         "shards": [{"file": shard_name(j[1]), "count": j[3] - j[2]} for j in jobs],
         "sentences": sum(len(m["sentences"]) for shard in metas for m in shard),
         "complete": True,
