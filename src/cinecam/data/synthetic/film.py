@@ -201,6 +201,7 @@ def generate_film_chunk(chunk: int, seed: int, frames: int, chunk_size: int, bas
     # moves that travel far keep a closer start; top shots and worm's eyes are not too close
     scale = np.where(is_c["pull_out_tilt_down"], np.minimum(scale, s_med), scale)
     scale = np.where(is_c["top_shot"], np.clip(scale, s_med, len(scales) - 1), scale)
+    scale = np.where(is_c["truck"] | is_c["truck_push_in"], np.minimum(scale, s_long), scale)
     lo_s, hi_s = np.minimum(scale, scale_b), np.maximum(scale, scale_b)
     scale0 = np.where(is_c["push_in"], hi_s, np.where(is_c["pull_out"], lo_s, scale))
     scale1 = np.where(is_c["push_in"], lo_s, np.where(is_c["pull_out"], hi_s, scale0))
@@ -405,13 +406,14 @@ def generate_film_chunk(chunk: int, seed: int, frames: int, chunk_size: int, bas
         slide = np.minimum(0.8 + 0.8 * u[sel, 0], _SCREEN_KEEP - sign * (-px0[sel]))
         delta_held = slide * th * depth
         horiz = np.hypot(cam[:, 0], cam[:, 2])
-        delta_pan = (0.4 + 0.4 * u[sel, 0]) * np.maximum(horiz, 0.15)
+        spread = (0.2 + 0.15 * u[sel, 0]) if push else (0.4 + 0.4 * u[sel, 0])
+        delta_pan = spread * np.maximum(horiz, 0.15)
         cap = np.sqrt(np.maximum(3.9**2 - d0[sel] ** 2, 0.01))
         delta = np.where(held, delta_held, np.minimum(delta_pan, cap))
         path = cam[:, None] + (s[sel] * (sign * delta)[:, None])[..., None] * right[:, None]
         if push:
             toward = -np.stack([cam[:, 0], np.zeros(n), cam[:, 2]], axis=-1)
-            path = path + (s[sel] * (0.3 + 0.2 * u[sel, 1])[:, None])[..., None] * toward[:, None]
+            path = path + (s[sel] * (0.55 + 0.2 * u[sel, 1])[:, None])[..., None] * toward[:, None]
         out = np.empty((n, frames, 5))
         out[..., :3] = fg.local_from_shot(path, np.zeros((n, frames, 4)))
         out[..., 3] = px0[sel][:, None]
