@@ -60,6 +60,7 @@ ANGLE_TOL_DEG = 3.0
 SCREEN_TOL = 0.15
 AMOUNT_TOL_DEG = 30.0
 WALK_MIN_H = 0.25
+_TAN_45 = math.tan(math.radians(22.5))
 #: is_handheld: median |second difference| of yaw + pitch + roll (degrees, at 30 fps steps)
 #: above this is a shaking camera (the generator's handheld layer gives 0.02 or more, its
 #: smooth moves 0.003 or less).
@@ -153,7 +154,9 @@ def _level(st):
 
 
 def _screen_fixed(st):
-    return float(np.abs(st.local[:, 3:5] - st.local[0, 3:5]).max()) <= SCREEN_TOL
+    # the tolerance is an angle: SCREEN_TOL at 45 degrees, wider in screen units on a long lens
+    tol = SCREEN_TOL * max(1.0, _TAN_45 / float(np.tan(np.radians(st.fov.min()) / 2)))
+    return float(np.abs(st.local[:, 3:5] - st.local[0, 3:5]).max()) <= tol
 
 
 def _ordinary_angle(st):

@@ -202,6 +202,8 @@ def generate_film_chunk(chunk: int, seed: int, frames: int, chunk_size: int, bas
     scale = np.where(is_c["pull_out_tilt_down"], np.minimum(scale, s_med), scale)
     scale = np.where(is_c["top_shot"], np.clip(scale, s_med, len(scales) - 1), scale)
     scale = np.where(is_c["truck"] | is_c["truck_push_in"], np.minimum(scale, s_long), scale)
+    s_mcu = scales.index("medium_close_up")  # a truck and push in ends 0.1 h away or more
+    scale = np.where(is_c["truck_push_in"], np.maximum(scale, s_mcu), scale)
     lo_s, hi_s = np.minimum(scale, scale_b), np.maximum(scale, scale_b)
     scale0 = np.where(is_c["push_in"], hi_s, np.where(is_c["pull_out"], lo_s, scale))
     scale1 = np.where(is_c["push_in"], lo_s, np.where(is_c["pull_out"], hi_s, scale0))
