@@ -206,7 +206,8 @@ def test_determinism_and_prefix_stability():
     np.testing.assert_array_equal(a.local[:40], c.local)
     assert a.meta[:40] == c.meta
     # a range starting inside a chunk equals the same slice of the full set
-    local, length, meta = _generate_range(CHUNK_SIZE - 5, CHUNK_SIZE + 20, 7, 300)
+    local, lens, track, length, meta = _generate_range(CHUNK_SIZE - 5, CHUNK_SIZE + 20, 7, 300)
+    assert (lens[..., 0] == 45.0).all() and (lens[..., 1] == 0.0).all() and not track.any()
     np.testing.assert_array_equal(local, a.local[CHUNK_SIZE - 5 : CHUNK_SIZE + 20])
     assert meta == a.meta[CHUNK_SIZE - 5 : CHUNK_SIZE + 20]
     other = generate_sequences(40, seed=8)

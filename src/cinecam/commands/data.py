@@ -1,8 +1,12 @@
 """``cinecam data``: generate the synthetic dataset and print its statistics.
 
-cinecam data generate --sequences N --out DIR --seed S [--frames 300] [--workers K] [--overwrite]
+cinecam data generate --sequences N --out DIR --seed S [--grammar film|paper] [--frames 300]
+                      [--workers K] [--overwrite]
 cinecam data generate --preset paper|small|tiny --out DIR --seed S ...
 cinecam data stats DIR
+
+``--grammar`` is ``film`` by default (the film crew's moves, the lens, roll and a walking
+character); ``paper`` is the paper's six movements, the data of the shipped models.
 """
 
 from __future__ import annotations
@@ -26,6 +30,9 @@ _LABELS = (
     "screen_x",
     "screen_y",
     "velocity",
+    "amount",
+    "handheld",
+    "character",
 )
 
 
@@ -39,6 +46,12 @@ def register(subparsers) -> None:
     gen.add_argument("--preset", help="named size: paper (25,000), small (2,000), tiny (200)")
     gen.add_argument("--out", required=True, help="output folder (created; must be empty)")
     gen.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    gen.add_argument(
+        "--grammar",
+        default=None,
+        help="film (default: the crew's moves, lens, roll, walking character) or paper "
+        "(the paper's six movements)",
+    )
     gen.add_argument(
         "--frames", type=int, default=300, help="frames per sequence, 2..300 (default 300)"
     )
@@ -73,12 +86,22 @@ def _count(args) -> int:
     return args.sequences
 
 
+def _grammar(args) -> str:
+    from cinecam.data.synthetic.generator import DEFAULT_GRAMMAR, GRAMMARS
+
+    grammar = DEFAULT_GRAMMAR if args.grammar is None else args.grammar
+    if grammar not in GRAMMARS:
+        raise InputError(f"--grammar: unknown grammar {grammar!r} (choose {', '.join(GRAMMARS)})")
+    return grammar
+
+
 def run_generate(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from cinecam.data.synthetic.generator import write_dataset
 
     n = _count(args)
+    grammar = _grammar(args)
     start = time.perf_counter()
     bars: list = []  # created at the first shard, so a settings error prints no bar
 
@@ -101,6 +124,7 @@ def run_generate(args: argparse.Namespace) -> int:
             shard_size=args.shard_size,
             overwrite=args.overwrite,
             progress=progress,
+            grammar=grammar,
         )
     finally:
         for bar in bars:
@@ -108,8 +132,8 @@ def run_generate(args: argparse.Namespace) -> int:
     elapsed = time.perf_counter() - start
     print(
         f"wrote {info['count']} sequences x {info['frames']} frames "
-        f"({info['count'] * info['frames']} frames, {info['sentences']} sentences) "
-        f"to {args.out} in {elapsed:.1f} s"
+        f"({info['count'] * info['frames']} frames, {info['sentences']} sentences, "
+        f"grammar {grammar}) to {args.out} in {elapsed:.1f} s"
     )
     return 0
 
@@ -122,9 +146,20 @@ def run_stats(args: argparse.Namespace) -> int:
     print(f"dataset: {args.dir}")
     print(
         f"sequences: {len(ds)}  frames: {ds.frames}  fps: {ds.fps:g}  seed: {ds.info.get('seed')}"
+        f"  grammar: {ds.grammar}  format: {ds.info.get('format_version')}"
     )
     print(f"total frames: {len(ds) * ds.frames}  mean motion frames: {ds.length.mean():.1f}")
     print(f"sentences: {n_sentences}  distinct sentences: {len(sentence_vocabulary(ds))}")
+    fov, roll = ds.lens[..., 0], ds.lens[..., 1]
+    print(
+        f"lens: fov {fov.min():.1f}..{fov.max():.1f} deg  roll {roll.min():.1f}..{roll.max():.1f}"
+        f" deg  walking sequences: {int((abs(ds.track).max(axis=(1, 2)) > 0).sum())}"
+    )
+    print("moves:")
+    moves = Counter(m["movement"] for m in ds.meta)
+    width = max(len(k) for k in moves)
+    for name, count in sorted(moves.items()):
+        print(f"  {name:<{width}}  {count}")
     for label in _LABELS:
         counts = Counter(str(m.get(label)) for m in ds.meta)
         values = "  ".join(f"{k}={v}" for k, v in sorted(counts.items()))

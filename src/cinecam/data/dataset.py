@@ -3,7 +3,9 @@
 A dataset folder (written by :func:`cinecam.data.synthetic.generator.write_dataset`, format in
 docs/DATA.md) holds ``dataset.json`` (written last, ``"complete": true``), ``meta.jsonl`` and
 ``shard-*.npz``. The loader refuses a folder without the completion marker, so an interrupted
-run never loads.
+run never loads. Format version 2 shards add ``lens`` (n, F, 2) and ``track`` (n, F, 4) and
+dataset.json a ``grammar``; version-1 sets load with the defaults (45 degrees, no roll, a
+standing character, grammar "paper").
 
 The trainer embeds every sentence once and feeds a sequence's sentences as a set of condition
 tokens; :func:`sentence_vocabulary` and :func:`sentence_indices` give the distinct sentences and
@@ -31,7 +33,13 @@ from cinecam.structured_files import (
 
 T = TypeVar("T")
 _FORMAT = "cinecam-synthetic"
-_SUPPORTED_VERSIONS = (1,)
+_SUPPORTED_VERSIONS = (1, 2)
+#: Lens of a version-1 set (fov_deg, roll_deg) and its grammar.
+DEFAULT_LENS = (45.0, 0.0)
+_GRAMMARS = ("film", "paper")
+#: fov and roll limits (open intervals, degrees; CONTRACT42 FOV_LIMITS_DEG / ROLL_LIMITS_DEG).
+_FOV_LIMITS = (5.0, 120.0)
+_ROLL_LIMITS = (-90.0, 90.0)
 _META_KEYS = ("movement", "movement_class", "sentences")
 AUGMENT_MODES = ("1-to-N", "1-to-1")
 
@@ -41,12 +49,16 @@ class CameraDataset:
     """A loaded dataset.
 
     Attributes:
-        local: float32 (N, F, 5) local frames (x, y, z, px, py).
+        local: float32 (N, F, 5) local frames (x, y, z, px, py), relative to the character's
+            current head and heading.
         length: int32 (N,) frames of motion before the static padding, in [1, F].
         meta: one label dict per sequence (``movement``, ``angle``, ..., ``sentences``).
         frames: F.
         fps: frame rate of the stored frames.
         info: the dataset.json content.
+        lens: float32 (N, F, 2) (fov_deg vertical, roll_deg); (45, 0) for version-1 sets.
+        track: float32 (N, F, 4) head (x, y, z) in the first-frame character frame and heading
+            change (radians); zeros for version-1 sets.
     """
 
     local: np.ndarray
@@ -55,6 +67,22 @@ class CameraDataset:
     frames: int
     fps: float
     info: dict = field(default_factory=dict)
+    lens: np.ndarray | None = None
+    track: np.ndarray | None = None
+
+    def __post_init__(self):
+        n, f = self.local.shape[:2]
+        if self.lens is None:
+            lens = np.empty((n, f, 2), np.float32)
+            lens[...] = DEFAULT_LENS
+            object.__setattr__(self, "lens", lens)
+        if self.track is None:
+            object.__setattr__(self, "track", np.zeros((n, f, 4), np.float32))
+
+    @property
+    def grammar(self) -> str:
+        """The generator grammar: "film" or "paper" (version-1 sets are "paper")."""
+        return self.info.get("grammar", "paper")
 
     def __len__(self) -> int:
         return len(self.meta)
@@ -100,6 +128,12 @@ def _read_info(folder: Path) -> dict:
         f"{marker}: fps {excerpt(fps)} must be a positive number",
     )
     check(isinstance(info["shards"], list), f"{marker}: shards must be a list")
+    if info["format_version"] >= 2:
+        check(
+            info.get("grammar") in _GRAMMARS,
+            f"{marker}: grammar {excerpt(info.get('grammar'))} is not one of "
+            f"{', '.join(_GRAMMARS)}",
+        )
     return info
 
 
@@ -107,15 +141,22 @@ def _is_count(value) -> bool:
     return isinstance(value, int) and not isinstance(value, bool) and value >= 0
 
 
-def _read_shard(path: Path, frames: int, expected: int) -> tuple[np.ndarray, np.ndarray]:
+def _read_shard(path: Path, frames: int, expected: int, version: int = 1):
+    """(local, length, lens, track) of a shard; lens and track are None in version 1."""
     if not path.is_file():
         raise InputError(f"{path}: shard file is missing")
     # the headers first: a member of another shape is refused before a byte is inflated
     shapes = check_npz_members(path)
-    for name, dtype, want in (
+    members = [
         ("local", np.float32, (expected, frames, 5)),
         ("length", np.int32, (expected,)),
-    ):
+    ]
+    if version >= 2:
+        members += [
+            ("lens", np.float32, (expected, frames, 2)),
+            ("track", np.float32, (expected, frames, 4)),
+        ]
+    for name, dtype, want in members:
         got, got_dtype = shapes.get(name, (want, np.dtype(dtype)))
         check(
             got == want and got_dtype == dtype,
@@ -123,8 +164,12 @@ def _read_shard(path: Path, frames: int, expected: int) -> tuple[np.ndarray, np.
         )
     try:
         with np.load(path, allow_pickle=False) as z:
-            check("local" in z and "length" in z, f"{path}: missing array 'local' or 'length'")
+            names = [m[0] for m in members]
+            missing = [m for m in names if m not in z]
+            check(not missing, f"{path}: missing array {excerpt(missing[0]) if missing else ''}")
             local, length = z["local"], z["length"]
+            lens = z["lens"] if version >= 2 else None
+            track = z["track"] if version >= 2 else None
     except FileNotFoundError:
         raise InputError(f"{path}: shard file is missing") from None
     except NPZ_READ_ERRORS as exc:
@@ -140,7 +185,20 @@ def _read_shard(path: Path, frames: int, expected: int) -> tuple[np.ndarray, np.
     check(bool(np.isfinite(local).all()), f"{path}: local holds NaN or infinite values")
     bad = np.flatnonzero((length < 1) | (length > frames))
     check(bad.size == 0, f"{path}: sequence {bad[:1].tolist()} length outside [1, {frames}]")
-    return local, length
+    if version >= 2:
+        for name, arr in (("lens", lens), ("track", track)):
+            check(bool(np.isfinite(arr).all()), f"{path}: {name} holds NaN or infinite values")
+        fov, roll = lens[..., 0], lens[..., 1]
+        bad = np.flatnonzero(
+            ((fov <= _FOV_LIMITS[0]) | (fov >= _FOV_LIMITS[1])).any(-1)
+            | ((roll <= _ROLL_LIMITS[0]) | (roll >= _ROLL_LIMITS[1])).any(-1)
+        )
+        check(
+            bad.size == 0,
+            f"{path}: sequence {bad[:1].tolist()} has a fov outside {_FOV_LIMITS} or a roll "
+            f"outside {_ROLL_LIMITS} degrees",
+        )
+    return local, length, lens, track
 
 
 def _read_meta(path: Path, count: int) -> list[dict]:
@@ -176,7 +234,8 @@ def load_dataset(folder: str | os.PathLike) -> CameraDataset:
     folder = Path(folder)
     info = _read_info(folder)
     frames = info["frames"]
-    locals_, lengths = [], []
+    version = info["format_version"]
+    locals_, lengths, lenses, tracks = [], [], [], []
     for entry in info["shards"]:
         name = entry.get("file") if isinstance(entry, dict) else None
         check(
@@ -187,9 +246,11 @@ def load_dataset(folder: str | os.PathLike) -> CameraDataset:
             f"{folder / 'dataset.json'}: bad shard entry {excerpt(entry)} (expected a file "
             "name in the folder and a count)",
         )
-        local, length = _read_shard(folder / name, frames, entry["count"])
+        local, length, lens, track = _read_shard(folder / name, frames, entry["count"], version)
         locals_.append(local)
         lengths.append(length)
+        lenses.append(lens)
+        tracks.append(track)
     total = sum(len(x) for x in lengths)
     check(
         total == info["count"], f"{folder}: shards hold {total} sequences, expected {info['count']}"
@@ -202,6 +263,8 @@ def load_dataset(folder: str | os.PathLike) -> CameraDataset:
         frames=frames,
         fps=float(info["fps"]),
         info=info,
+        lens=np.concatenate(lenses) if version >= 2 else None,  # (N, F, 2)
+        track=np.concatenate(tracks) if version >= 2 else None,  # (N, F, 4)
     )
 
 

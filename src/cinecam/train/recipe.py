@@ -6,7 +6,8 @@ A recipe (read with ``yaml.safe_load``; every key is checked, an unknown one is 
     name: cinecam-60              # the model: DIR/cinecam-60.safetensors and its card .json
     config: cpu60                 # a named RunConfig: tiny, cpu, cpu60, paper
     data: {preset: paper, seed: 0}   # `cinecam data generate`: preset or sequences, seed (0),
-                                     # frames (default and only value: the config's)
+                                     # frames (default and only value: the config's),
+                                     # grammar (paper, the default here, or film)
     text_encoder: minilm          # optional, default the config's; text_encoder_path: optional
     sampling: {guidance: 2.0}     # optional, copied as-is into the model card
     stages:
@@ -55,7 +56,7 @@ from cinecam.errors import InputError
 from cinecam.model.config import RunConfig, TrainConfig, get_config, train_value_problem
 
 TOP_KEYS = ("name", "config", "data", "text_encoder", "text_encoder_path", "sampling", "stages")
-DATA_KEYS = ("preset", "sequences", "seed", "frames")
+DATA_KEYS = ("preset", "sequences", "seed", "frames", "grammar")
 MODEL_SWITCHES = ("hold_channel", "keyframes_in_null", "text_clauses")
 TRAIN_FIELDS = tuple(f.name for f in dataclasses.fields(TrainConfig))
 STAGE_KEYS = ("name", "from", "average", "stop_at", *MODEL_SWITCHES, *TRAIN_FIELDS)
@@ -71,11 +72,18 @@ class DataSpec:
     seed: int
     frames: int
     preset: str | None = None
+    #: generator grammar, "paper" (the shipped models' data; the default of a recipe) or "film"
+    grammar: str = "paper"
 
     def command(self) -> str:
-        """The ``cinecam data generate`` command line (without ``--out``)."""
+        """The ``cinecam data generate`` command line (without ``--out``).
+
+        A paper-grammar recipe's line keeps the form the shipped model cards record (no
+        ``--grammar``); a film-grammar recipe's line says ``--grammar film``.
+        """
         size = f"--preset {self.preset}" if self.preset else f"--sequences {self.sequences}"
-        return f"cinecam data generate {size} --seed {self.seed} --frames {self.frames}"
+        line = f"cinecam data generate {size} --seed {self.seed} --frames {self.frames}"
+        return line if self.grammar == "paper" else f"{line} --grammar {self.grammar}"
 
 
 @dataclass(frozen=True)
@@ -229,7 +237,10 @@ def _data_spec(raw, frames: int) -> DataSpec:
     got = raw.get("frames", frames)
     if got != frames:
         raise InputError(f"data: frames must be the config's {frames}, got {got!r}")
-    return DataSpec(sequences=n, seed=seed, frames=frames, preset=preset)
+    grammar = raw.get("grammar", "paper")
+    if grammar not in ("film", "paper"):
+        raise InputError(f"data: grammar must be film or paper, got {grammar!r}")
+    return DataSpec(sequences=n, seed=seed, frames=frames, preset=preset, grammar=grammar)
 
 
 def _stages(raw, base: RunConfig) -> tuple[Stage, ...]:
