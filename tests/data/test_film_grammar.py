@@ -162,7 +162,9 @@ def test_format_v2_round_trip_and_v1_sets_still_load(tmp_path):
     del meta["grammar"]
     (v1 / "dataset.json").write_text(json.dumps(meta))
     old = load_dataset(v1)
-    assert old.grammar == "paper" and old.lens.shape == (12, 10, 2) and old.track.shape == (12, 10, 4)
+    assert (
+        old.grammar == "paper" and old.lens.shape == (12, 10, 2) and old.track.shape == (12, 10, 4)
+    )
     assert (old.lens[..., 0] == 45).all() and not old.lens[..., 1].any() and not old.track.any()
 
 
@@ -193,7 +195,15 @@ def _run(capsys, *argv):
 def test_cli_grammar_default_film_paper_and_bad(tmp_path, capsys):
     out = tmp_path / "f"
     code, stdout, err = _run(
-        capsys, "data", "generate", "--sequences", "300", "--frames", "20", "--out", str(out),
+        capsys,
+        "data",
+        "generate",
+        "--sequences",
+        "300",
+        "--frames",
+        "20",
+        "--out",
+        str(out),
         "--no-progress",
     )
     assert code == 0, err
@@ -207,8 +217,18 @@ def test_cli_grammar_default_film_paper_and_bad(tmp_path, capsys):
         assert re.search(rf"^  {move}\s+{count}$", stdout, re.M), move
     paper = tmp_path / "p"
     code, _, err = _run(
-        capsys, "data", "generate", "--sequences", "5", "--frames", "20", "--out", str(paper),
-        "--grammar", "paper", "--no-progress",
+        capsys,
+        "data",
+        "generate",
+        "--sequences",
+        "5",
+        "--frames",
+        "20",
+        "--out",
+        str(paper),
+        "--grammar",
+        "paper",
+        "--no-progress",
     )
     assert code == 0 and load_dataset(paper).grammar == "paper"
     bad = tmp_path / "b"

@@ -88,7 +88,9 @@ def test_directions_and_amounts_are_checked(film):
         i = _first(film, "orbit", amount=amount)
         m = film.meta[i]
         assert check_move(*_args(film, i), "orbit", m["direction"], amount)
-        assert not check_move(*_args(film, i), "orbit", amount="half" if amount != "half" else "full")
+        assert not check_move(
+            *_args(film, i), "orbit", amount="half" if amount != "half" else "full"
+        )
         wrong = "clockwise" if m["direction"] == "counter_clockwise" else "counter_clockwise"
         assert not check_move(*_args(film, i), "orbit", direction=wrong)
 

@@ -103,7 +103,9 @@ def shot_state(local, lens=None, track=None) -> ShotState:
     lens = np.tile([45.0, 0.0], (f, 1)) if lens is None else np.asarray(lens, np.float64)
     track = np.zeros((f, 4)) if track is None else np.asarray(track, np.float64)
     if lens.shape != (f, 2) or track.shape != (f, 4):
-        raise InputError(f"lens must be ({f}, 2) and track ({f}, 4), got {lens.shape}, {track.shape}")
+        raise InputError(
+            f"lens must be ({f}, 2) and track ({f}, 4), got {lens.shape}, {track.shape}"
+        )
     head = fg.head_in_shot(track)
     cam = fg.camera_in_shot(local, track)
     yaw, pitch = fg.solve_yaw_pitch(
@@ -215,8 +217,12 @@ def _turn_amount(turn_deg: float) -> str | None:
 # -- the checks: each returns the direction / amount it found, or False ----------------------
 def _check_static(st):
     return (
-        _still_char(st) and _cam_fixed(st) and _orient_fixed(st) and _fov_fixed(st)
-        and _level(st) and _ordinary_angle(st)
+        _still_char(st)
+        and _cam_fixed(st)
+        and _orient_fixed(st)
+        and _fov_fixed(st)
+        and _level(st)
+        and _ordinary_angle(st)
     )
 
 
@@ -250,7 +256,10 @@ def _azimuth_defined(st):
 
 def _turning(st):
     return (
-        _still_char(st) and _cam_fixed(st) and _fov_fixed(st) and _level(st)
+        _still_char(st)
+        and _cam_fixed(st)
+        and _fov_fixed(st)
+        and _level(st)
         and _azimuth_defined(st)
     )
 
@@ -328,8 +337,12 @@ def _check_dolly_zoom(st):
 
 def _check_dutch(st):
     return (
-        _still_char(st) and _cam_fixed(st) and _orient_fixed(st) and _fov_fixed(st)
-        and float(np.ptp(st.roll)) <= ANGLE_TOL_DEG and float(np.abs(st.roll).min()) >= 8.0
+        _still_char(st)
+        and _cam_fixed(st)
+        and _orient_fixed(st)
+        and _fov_fixed(st)
+        and float(np.ptp(st.roll)) <= ANGLE_TOL_DEG
+        and float(np.abs(st.roll).min()) >= 8.0
     )
 
 
@@ -342,15 +355,20 @@ def _check_roll(st):
 
 def _check_top_shot(st):
     return (
-        _still_char(st) and _cam_fixed(st) and bool((st.phi <= 0.1 * math.pi).all())
+        _still_char(st)
+        and _cam_fixed(st)
+        and bool((st.phi <= 0.1 * math.pi).all())
         and _deg(st.pitch.max()) <= -60.0
     )
 
 
 def _check_worms_eye(st):
     return (
-        _still_char(st) and _cam_fixed(st) and bool((st.phi >= 0.78 * math.pi).all())
-        and bool((st.local[:, 1] >= FLOOR_Y).all()) and _deg(st.pitch.min()) >= 30.0
+        _still_char(st)
+        and _cam_fixed(st)
+        and bool((st.phi >= 0.78 * math.pi).all())
+        and bool((st.local[:, 1] >= FLOOR_Y).all())
+        and _deg(st.pitch.min()) >= 30.0
     )
 
 
@@ -447,9 +465,7 @@ def split_movement(movement: str) -> tuple[str, str | None]:
         for d in dirs:
             if movement == f"{klass}_{d}":
                 return klass, d
-    raise InputError(
-        f"movement {movement!r} is not a film movement ({', '.join(FILM_MOVEMENTS)})"
-    )
+    raise InputError(f"movement {movement!r} is not a film movement ({', '.join(FILM_MOVEMENTS)})")
 
 
 def check_move(

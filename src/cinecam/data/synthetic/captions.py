@@ -157,7 +157,6 @@ def describe(labels: dict, pick: Picker) -> tuple[list[str], list[str]]:
         pick: the random source.
     """
     movement = labels["movement"]
-    at = labels["at"]
     direction = labels.get("direction")
     out: list[tuple[str, str]] = []
 

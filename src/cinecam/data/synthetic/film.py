@@ -145,7 +145,9 @@ _TAN_DEFAULT = math.tan(math.radians(DEFAULT_FOV_DEG) / 2.0)
 def film_movement_class(name: str) -> int:
     """Film class id (index into :data:`FILM_MOVEMENT_CLASSES`) of a fine film movement name."""
     for i, c in enumerate(FILM_MOVEMENT_CLASSES):
-        if name == c or (c in _FINE_BY_DIRECTION and name in {f"{c}_{d}" for d in FILM_DIRECTIONS[c]}):
+        if name == c or (
+            c in _FINE_BY_DIRECTION and name in {f"{c}_{d}" for d in FILM_DIRECTIONS[c]}
+        ):
             return i
     raise ValueError(f"movement {name!r} is not a film movement")
 
@@ -190,7 +192,9 @@ def generate_film_chunk(chunk: int, seed: int, frames: int, chunk_size: int, bas
     view = np.where(is_c["follow"], vidx["back"], view)
     view = np.where(is_c["lead"], vidx["front"], view)
     view = np.where(is_c["track_alongside"], np.where(second, vidx["right"], vidx["left"]), view)
-    view = np.where(is_c["walk_past"], np.where(side, vidx["right_front"], vidx["left_front"]), view)
+    view = np.where(
+        is_c["walk_past"], np.where(side, vidx["right_front"], vidx["left_front"]), view
+    )
     feet = is_c["tilt"] & variant
     eye = list(props.ANGLES).index("eye_level")
     angle = np.where(feet | is_c["walk_past"], eye, angle)
@@ -289,7 +293,9 @@ def generate_film_chunk(chunk: int, seed: int, frames: int, chunk_size: int, bas
         sign = np.where(direction[sel] == "clockwise", 1.0, -1.0)
         nominal = np.array([ORBIT_AMOUNTS[k] for k in amount[sel]])
         turn = sign * nominal * (1.0 + ORBIT_AMOUNT_SPREAD * jit[sel, 1])
-        local[sel] = mv.orbit_motion(d0[sel], phi[sel], theta0[sel], turn, px0[sel], py0[sel], s[sel])
+        local[sel] = mv.orbit_motion(
+            d0[sel], phi[sel], theta0[sel], turn, px0[sel], py0[sel], s[sel]
+        )
 
     put("orbit", orbit)
 
@@ -435,7 +441,6 @@ def generate_film_chunk(chunk: int, seed: int, frames: int, chunk_size: int, bas
 
     def pedestal(sel):
         cam, yaw0, pitch0 = start_camera(sel)
-        n = cam.shape[0]
         sign = np.where(direction[sel] == "up", 1.0, -1.0)
         rise = sign * (0.3 + 0.4 * u[sel, 0]) * d0[sel]
         R0 = fg.rotation(yaw0, pitch0, 0.0)
@@ -445,7 +450,9 @@ def generate_film_chunk(chunk: int, seed: int, frames: int, chunk_size: int, bas
             bad = (np.abs(py) > _SCREEN_KEEP) | (depth < 0.05)
             rise = np.where(bad, rise / 2, rise)
         path = cam[:, None] + (s[sel] * rise[:, None])[..., None] * np.array([0.0, 1.0, 0.0])
-        finish(sel, path, np.repeat(yaw0[:, None], frames, 1), np.repeat(pitch0[:, None], frames, 1))
+        finish(
+            sel, path, np.repeat(yaw0[:, None], frames, 1), np.repeat(pitch0[:, None], frames, 1)
+        )
 
     put("pedestal", pedestal)
 
@@ -469,7 +476,6 @@ def generate_film_chunk(chunk: int, seed: int, frames: int, chunk_size: int, bas
 
     def pull_tilt(sel):
         cam, yaw0, pitch0 = start_camera(sel)
-        n = cam.shape[0]
         k = 1.0 + (0.4 + 0.6 * u[sel, 0])[:, None] * s[sel]  # distance factor
         path = cam[:, None] * k[..., None]
         tv = fg.tan_halves(DEFAULT_FOV_DEG)[1]
@@ -513,7 +519,9 @@ def generate_film_chunk(chunk: int, seed: int, frames: int, chunk_size: int, bas
     lab_sy = props.classify_screen_y(local[:, 0, 4])
     if handheld.any():
         hl, hn = local[handheld], lens[handheld]
-        hh.apply_shake(hl, hn, signal[handheld], DEFAULT_ASPECT, np.linalg.norm(hl[..., :3], axis=-1))
+        hh.apply_shake(
+            hl, hn, signal[handheld], DEFAULT_ASPECT, np.linalg.norm(hl[..., :3], axis=-1)
+        )
         local[handheld], lens[handheld] = hl, hn
         length[handheld] = frames  # a handheld camera never settles
 

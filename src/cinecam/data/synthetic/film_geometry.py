@@ -56,10 +56,7 @@ def camera_in_shot(local: np.ndarray, track: np.ndarray) -> np.ndarray:
     right, fwd = character_axes_shot(np.asarray(track, np.float64)[..., 3])
     up = np.array([0.0, 1.0, 0.0])
     return (
-        head_in_shot(track)
-        + local[..., 0:1] * right
-        + local[..., 1:2] * up
-        + local[..., 2:3] * fwd
+        head_in_shot(track) + local[..., 0:1] * right + local[..., 1:2] * up + local[..., 2:3] * fwd
     )
 
 
@@ -67,9 +64,7 @@ def local_from_shot(cam: np.ndarray, track: np.ndarray) -> np.ndarray:
     """(..., 3) local (x, y, z) of shot-frame camera positions, relative to the current head."""
     rel = np.asarray(cam, np.float64) - head_in_shot(track)
     right, fwd = character_axes_shot(np.asarray(track, np.float64)[..., 3])
-    return np.stack(
-        [(rel * right).sum(-1), rel[..., 1], (rel * fwd).sum(-1)], axis=-1
-    )
+    return np.stack([(rel * right).sum(-1), rel[..., 1], (rel * fwd).sum(-1)], axis=-1)
 
 
 def rotation(yaw, pitch, roll) -> np.ndarray:
