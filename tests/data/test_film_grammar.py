@@ -237,3 +237,20 @@ def test_cli_grammar_default_film_paper_and_bad(tmp_path, capsys):
     )
     assert code == 2 and "unknown grammar 'movie'" in err and len(err.strip().splitlines()) == 1
     assert not bad.exists()
+
+
+def test_film_captions_keep_the_zero_shot_phrasings_held_out(film_set):
+    import importlib.util
+    from pathlib import Path
+
+    from cinecam.data.synthetic import film_templates
+
+    path = Path(__file__).with_name("test_synthetic_captions.py")
+    spec = importlib.util.spec_from_file_location("_captions_tests", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    tables = [getattr(film_templates, n) for n in dir(film_templates) if n.isupper()]
+    joined = "\n".join(module._training_strings(tables)).lower()
+    joined += "\n" + "\n".join(s.lower() for m in film_set.meta for s in m["sentences"])
+    for key in module.HELD_OUT_KEYS:
+        assert key not in joined, key

@@ -107,14 +107,14 @@ FILM_MOVEMENT_PHRASES: dict[str, tuple[str, ...]] = {
         "{cam} zooms in on {obj}.",
         "{cam} zooms in.",
         "Zoom in.",
-        "A zoom in on {obj}; the camera stays put.",
+        "A zoom in on {obj}; the camera does not move.",
         "The lens zooms in to a longer focal length.",
     ),
     "zoom_out": (
         "{cam} zooms out from {obj}.",
         "{cam} zooms out.",
         "Zoom out.",
-        "A zoom out; the camera stays put.",
+        "A zoom out; the camera does not move.",
         "The lens zooms out to a wider focal length.",
     ),
     "dolly_zoom_in": (
@@ -206,7 +206,7 @@ FILM_MOVEMENT_PHRASES: dict[str, tuple[str, ...]] = {
     "walk_past": (
         "{Nom} walks past the camera, which stays in place and pans with {obj}.",
         "A static camera; {nom} walks past it.",
-        "{cam} stays put as {nom} walks by.",
+        "{cam} stays in place as {nom} walks by.",
         "{Nom} walks past a fixed camera.",
     ),
 }
