@@ -254,3 +254,25 @@ def test_film_captions_keep_the_zero_shot_phrasings_held_out(film_set):
     joined += "\n" + "\n".join(s.lower() for m in film_set.meta for s in m["sentences"])
     for key in module.HELD_OUT_KEYS:
         assert key not in joined, key
+
+
+def test_every_film_frame_is_exact_for_the_world_poses():
+    """The lead's world poses of (local, lens, track) put the head back at (px, py): every
+    framing is reachable by an upright camera, and film_geometry agrees with world_from_local."""
+    from cinecam.data.synthetic import film_geometry as fg
+    from cinecam.geometry.character import CharacterTrack, world_from_local
+
+    d = generate_sequences(900, seed=2, frames=30, grammar="film")
+    h = 1.8
+    for i in range(len(d.meta)):
+        track = d.track[i].astype(np.float64)
+        character = CharacterTrack(head=h * fg.head_in_shot(track), heading=track[:, 3])
+        lens = d.lens[i].astype(np.float64)
+        poses = world_from_local(
+            d.local[i], character, character_height=h, fov_deg=lens[:, 0], roll_deg=lens[:, 1]
+        )
+        np.testing.assert_allclose(
+            poses.position, h * fg.camera_in_shot(d.local[i], track), atol=1e-9
+        )
+        err = np.abs(poses.screen() - d.local[i, :, 3:5]).max()
+        assert err < 1e-4, (i, d.meta[i]["movement"], err)

@@ -197,7 +197,9 @@ def generate_film_chunk(chunk: int, seed: int, frames: int, chunk_size: int, bas
     )
     feet = is_c["tilt"] & variant
     eye = list(props.ANGLES).index("eye_level")
-    angle = np.where(feet | is_c["walk_past"], eye, angle)
+    # eye level: from a steep angle the push in would end nearly above the head, where an
+    # upright camera cannot keep an off-centre framing
+    angle = np.where(feet | is_c["walk_past"] | is_c["truck_push_in"], eye, angle)
     scales = list(props.SCALES)
     s_med, s_long = scales.index("medium"), scales.index("long")
     scale = np.where(is_c["walk_past"], np.where(side, s_med, s_long), scale)
@@ -234,8 +236,10 @@ def generate_film_chunk(chunk: int, seed: int, frames: int, chunk_size: int, bas
     worm_dmax = (-FLOOR_Y - FLOOR_MARGIN) / np.abs(np.cos(worm_phi))
     d0 = np.where(is_c["worms_eye"], 0.45 + (worm_dmax - 0.45) * u[:, 6], d0)
     top = is_c["top_shot"] | is_c["worms_eye"]
-    px0 = np.where(top, 0.3 * jit[:, 1], px0)
-    py0 = np.where(top, 0.3 * jit[:, 2], py0)
+    # straight above, an upright camera can put the head only on the vertical centre line and
+    # not above the centre (it would have to pitch past -90 degrees)
+    px0 = np.where(top, 0.0, px0)  # (from below likewise, on the centre line)
+    py0 = np.where(is_c["top_shot"], 0.3 * np.abs(jit[:, 2]), np.where(top, 0.3 * jit[:, 2], py0))
 
     # walking moves: duration from the normal / slow ranges, no velocity label
     walk_len = rng.integers(160, 301, c)

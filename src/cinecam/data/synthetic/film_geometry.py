@@ -3,9 +3,8 @@
 The film grammar and the move checks (:mod:`cinecam.eval.moves`) need, for every frame, the
 camera's rotation given the five local numbers, the lens (fov_deg, roll_deg) and the character's
 track; and the inverse: the head's screen position for a camera turned by a given yaw, pitch and
-roll. The lead's :mod:`cinecam.geometry.camera` solve is roll-free with one scalar fov, so this
-module holds a batched version with per-frame fov and roll (same maths; written here because the
-geometry layer is not this module's to edit).
+roll. This module batches :mod:`cinecam.geometry.camera`'s solve and projection (per-frame fov
+and roll) over (sequences, frames) and maps between the shot frame and the local frames.
 
 Frame used here ("shot frame", right-handed, units of character height h): the WORLD axes of a
 character whose first-frame head is at the origin with heading 0 (CONTRACT42): X = -x_local (the
@@ -21,14 +20,11 @@ camera counter-clockwise seen from behind it. Arrays are float64; shapes (..., F
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from cinecam.geometry.conventions import DEFAULT_ASPECT, wrap_angle
-
-#: The head's screen position is kept inside |px|, |py| <= this (CONTRACT42 SCREEN_LIMIT).
-SCREEN_LIMIT = 4.0
+from cinecam.geometry.camera import project_with_depth, solve_orientation
+from cinecam.geometry.conventions import DEFAULT_ASPECT, SCREEN_LIMIT  # noqa: F401 (re-export)
+from cinecam.geometry.rotations import yaw_pitch_roll_to_matrix
 
 
 def tan_halves(fov_deg, aspect: float = DEFAULT_ASPECT) -> tuple[np.ndarray, np.ndarray]:
@@ -68,71 +64,58 @@ def local_from_shot(cam: np.ndarray, track: np.ndarray) -> np.ndarray:
 
 
 def rotation(yaw, pitch, roll) -> np.ndarray:
-    """(..., 3, 3) ``R_y(yaw) @ R_x(pitch) @ R_z(roll)`` from angles in radians (any shape)."""
-    yaw, pitch, roll = np.broadcast_arrays(
-        np.asarray(yaw, np.float64), np.asarray(pitch, np.float64), np.asarray(roll, np.float64)
-    )
-    cy, sy = np.cos(yaw), np.sin(yaw)
-    cp, sp = np.cos(pitch), np.sin(pitch)
-    cr, sr = np.cos(roll), np.sin(roll)
-    out = np.empty(yaw.shape + (3, 3))
-    out[..., 0, 0] = cy * cr + sy * sp * sr
-    out[..., 0, 1] = -cy * sr + sy * sp * cr
-    out[..., 0, 2] = sy * cp
-    out[..., 1, 0] = cp * sr
-    out[..., 1, 1] = cp * cr
-    out[..., 1, 2] = -sp
-    out[..., 2, 0] = -sy * cr + cy * sp * sr
-    out[..., 2, 1] = sy * sr + cy * sp * cr
-    out[..., 2, 2] = cy * cp
-    return out
+    """(..., 3, 3) ``R_y(yaw) @ R_x(pitch) @ R_z(roll)`` from angles in radians (any shape):
+    :func:`cinecam.geometry.rotations.yaw_pitch_roll_to_matrix`."""
+    return yaw_pitch_roll_to_matrix(yaw, pitch, roll)
 
 
 def project(point, cam, R, fov_deg, aspect: float = DEFAULT_ASPECT):
-    """Screen (px, py) and depth of shot-frame points seen by cameras (cam, R).
+    """Screen (px, py) and depth of shot-frame points seen by cameras (cam, R), batched over any
+    leading shape (:func:`cinecam.geometry.camera.project_with_depth` per frame).
 
     Args:
-        point, cam: (..., 3); R: (..., 3, 3); fov_deg: (...) vertical fov in degrees.
+        point, cam: (..., 3); R: (..., 3, 3); fov_deg: scalar or (...) vertical fov in degrees.
 
     Returns:
         (px, py, depth), each (...); depth > 0 in front of the camera.
     """
-    pc = np.einsum("...ji,...j->...i", R, np.asarray(point) - np.asarray(cam))  # R^T (p - c)
-    depth = -pc[..., 2]
-    th, tv = tan_halves(fov_deg, aspect)
-    safe = np.where(np.abs(depth) > 1e-12, depth, 1e-12)
-    return pc[..., 0] / safe / th, -pc[..., 1] / safe / tv, depth
+    cam = np.asarray(cam, np.float64)
+    shape = cam.shape[:-1]
+    point = np.broadcast_to(np.asarray(point, np.float64), cam.shape).reshape(-1, 3)
+    R = np.broadcast_to(np.asarray(R, np.float64), shape + (3, 3)).reshape(-1, 3, 3)
+    fov = np.broadcast_to(np.asarray(fov_deg, np.float64), shape).reshape(-1)
+    screen, depth = project_with_depth(point, cam.reshape(-1, 3), R, fov, aspect)
+    return screen[:, 0].reshape(shape), screen[:, 1].reshape(shape), depth.reshape(shape)
 
 
 def solve_yaw_pitch(cam, head, px, py, fov_deg, roll_deg, fallback_yaw=0.0, aspect=DEFAULT_ASPECT):
     """Yaw and pitch (radians) that put ``head`` at (px, py) of a camera at ``cam`` with the
-    given fov and roll: the roll-free closed form of :mod:`cinecam.geometry.camera` applied to
-    the pixel ray turned by the roll (``R_y R_x (R_z r) = v``).
+    given fov and roll: :func:`cinecam.geometry.camera.solve_orientation`, batched over any
+    leading shape.
 
     Args:
-        cam, head: (..., 3) shot-frame positions; px, py, fov_deg, roll_deg, fallback_yaw: (...).
+        cam, head: (..., 3) shot-frame positions; px, py, fov_deg, roll_deg, fallback_yaw:
+            scalars or (...).
 
     Returns:
         (yaw, pitch), each (...); pitch in [-pi/2, pi/2]; where the view is vertical, yaw is
         ``fallback_yaw``.
     """
-    th, tv = tan_halves(fov_deg, aspect)
-    r = np.stack([px * th, -py * tv, -np.ones_like(th * px)], axis=-1)
-    r = r / np.linalg.norm(r, axis=-1, keepdims=True)
-    c, s = np.cos(np.radians(roll_deg)), np.sin(np.radians(roll_deg))
-    rx = c * r[..., 0] - s * r[..., 1]
-    ry = s * r[..., 0] + c * r[..., 1]
-    rz = r[..., 2]
-    v = np.asarray(head, np.float64) - np.asarray(cam, np.float64)
-    v = v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-12)
-    amp = np.hypot(ry, rz)
-    a = np.arctan2(rz, ry)
-    u = np.clip(v[..., 1] / amp, -1.0, 1.0)
-    half = np.arctan2(np.sqrt(np.maximum(1.0 - u * u, 0.0)), u)
-    p1, p2 = wrap_angle(-a - half), wrap_angle(-a + half)
-    pitch = np.clip(np.where(np.abs(p1) <= np.abs(p2), p1, p2), -math.pi / 2, math.pi / 2)
-    ray_z = np.sin(pitch) * ry + np.cos(pitch) * rz
-    yaw = np.arctan2(v[..., 0], v[..., 2]) - np.arctan2(rx, ray_z)
-    horizontal = np.hypot(v[..., 0], v[..., 2]) > 1e-9
-    yaw = np.where(horizontal, yaw, np.broadcast_to(fallback_yaw, yaw.shape))
-    return wrap_angle(yaw), pitch
+    cam = np.asarray(cam, np.float64)
+    shape = cam.shape[:-1]
+
+    def flat(v):
+        return np.broadcast_to(np.asarray(v, np.float64), shape).reshape(-1)
+
+    head = np.broadcast_to(np.asarray(head, np.float64), cam.shape).reshape(-1, 3)
+    screen = np.stack([flat(px), flat(py)], axis=-1)
+    yaw, pitch = solve_orientation(
+        cam.reshape(-1, 3),
+        head,
+        screen,
+        flat(fov_deg),
+        aspect,
+        fallback_yaw=flat(fallback_yaw),
+        roll=np.radians(flat(roll_deg)),
+    )
+    return yaw.reshape(shape), pitch.reshape(shape)
