@@ -23,6 +23,7 @@ from typing import TypeVar
 import numpy as np
 
 from cinecam.errors import NPZ_READ_ERRORS, InputError, check
+from cinecam.geometry.conventions import FOV_LIMITS_DEG, ROLL_LIMITS_DEG
 from cinecam.structured_files import (
     MAX_CONFIG_BYTES,
     check_npz_members,
@@ -37,9 +38,8 @@ _SUPPORTED_VERSIONS = (1, 2)
 #: Lens of a version-1 set (fov_deg, roll_deg) and its grammar.
 DEFAULT_LENS = (45.0, 0.0)
 _GRAMMARS = ("film", "paper")
-#: fov and roll limits (open intervals, degrees; CONTRACT42 FOV_LIMITS_DEG / ROLL_LIMITS_DEG).
-_FOV_LIMITS = (5.0, 120.0)
-_ROLL_LIMITS = (-90.0, 90.0)
+_FOV_LIMITS = FOV_LIMITS_DEG  # open intervals, degrees
+_ROLL_LIMITS = ROLL_LIMITS_DEG
 _META_KEYS = ("movement", "movement_class", "sentences")
 AUGMENT_MODES = ("1-to-N", "1-to-1")
 
