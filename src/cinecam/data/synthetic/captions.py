@@ -203,6 +203,8 @@ def property_sentences(labels: dict, pick: Picker) -> list[tuple[str, str]]:
         out.append(("scale", render(pick.choice(SCALE_START_PHRASES), pick, np=SCALE_NOUNS[s0])))
     else:
         templates = SCALE_CHANGE_PHRASES + SCALE_CHANGE_EXTRA.get(movement, ())
+        if movement.startswith("zoom"):  # the lens changes the framing; the camera stays
+            templates = tuple(t for t in templates if "moves" not in t)
         text = render(pick.choice(templates), pick, np0=SCALE_NOUNS[s0], np1=SCALE_NOUNS[s1])
         out.append(("scale", text))
 
