@@ -19,7 +19,7 @@ D=data/eval$F
 O=benchmarks/results/eval/$M
 S=benchmarks/eval_settings
 mkdir -p benchmarks/results/eval
-[ -f $D/dataset.json ] || cinecam data generate --preset paper --out $D --seed 12345 --frames $F --workers 2 --no-progress
+[ -f $D/dataset.json ] || cinecam data generate --preset paper --grammar paper --out $D --seed 12345 --frames $F --workers 2 --no-progress
 E="cinecam evaluate --model $M --data $D --threads $T"
 set -x
 if [ "$M" = cinecam-60 ]; then

@@ -88,7 +88,8 @@ def check_run_folder(recipe: Recipe, out: Path, resume: bool) -> None:
 
 
 def check_dataset(data_dir: Path, recipe: Recipe) -> None:
-    """A given dataset must be the one the recipe's ``data`` makes (count, seed, frames)."""
+    """A given dataset must be the one the recipe's ``data`` makes (count, seed, frames,
+    grammar; a set without a grammar is a paper set)."""
     info_path = data_dir / "dataset.json"
     if not info_path.is_file():
         raise InputError(f"{data_dir}: not a cinecam dataset (no dataset.json)")
@@ -97,7 +98,13 @@ def check_dataset(data_dir: Path, recipe: Recipe) -> None:
     except (OSError, json.JSONDecodeError):
         raise InputError(f"{info_path}: not valid JSON") from None
     spec = recipe.data
-    for key, want in (("count", spec.sequences), ("seed", spec.seed), ("frames", spec.frames)):
+    info.setdefault("grammar", "paper")
+    for key, want in (
+        ("count", spec.sequences),
+        ("seed", spec.seed),
+        ("frames", spec.frames),
+        ("grammar", spec.grammar),
+    ):
         if info.get(key) != want:
             raise InputError(
                 f"{data_dir}: dataset has {key} {info.get(key)!r}, the recipe's data "
@@ -132,7 +139,13 @@ def make_data(recipe: Recipe, data_dir: Path, workers: int = 1) -> None:
         return
     spec = recipe.data
     write_dataset(
-        data_dir, spec.sequences, spec.seed, frames=spec.frames, workers=workers, overwrite=True
+        data_dir,
+        spec.sequences,
+        spec.seed,
+        frames=spec.frames,
+        workers=workers,
+        overwrite=True,
+        grammar=spec.grammar,
     )
 
 

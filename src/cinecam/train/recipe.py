@@ -76,14 +76,11 @@ class DataSpec:
     grammar: str = "paper"
 
     def command(self) -> str:
-        """The ``cinecam data generate`` command line (without ``--out``).
-
-        A paper-grammar recipe's line keeps the form the shipped model cards record (no
-        ``--grammar``); a film-grammar recipe's line says ``--grammar film``.
-        """
+        """The ``cinecam data generate`` command line (without ``--out``); it names the grammar,
+        since the command's default (film) is not a recipe's (paper)."""
         size = f"--preset {self.preset}" if self.preset else f"--sequences {self.sequences}"
         line = f"cinecam data generate {size} --seed {self.seed} --frames {self.frames}"
-        return line if self.grammar == "paper" else f"{line} --grammar {self.grammar}"
+        return f"{line} --grammar {self.grammar}"
 
 
 @dataclass(frozen=True)
