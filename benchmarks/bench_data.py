@@ -1,6 +1,8 @@
-"""Benchmark: generate the paper-scale synthetic set (25,000 x 300 frames) and load it back.
+"""Benchmark: generate the paper-scale synthetic set (25,000 x 300 frames) in each grammar (film,
+the default, and the paper's) and load it back.
 
-    python benchmarks/bench_data.py [--workers 1 2] [--sequences 25000] [--out benchmarks/results/data.json]
+    python benchmarks/bench_data.py [--grammar film paper] [--workers 1 2] [--sequences 25000]
+        [--out benchmarks/results/data.json]
 
 Prints the figures and writes them to benchmarks/results/data.json (no pass/fail threshold; the
 issue's target is <= 60 s on the 2-core development machine).
@@ -26,17 +28,20 @@ def main() -> None:
     parser.add_argument("--sequences", type=int, default=PRESETS["paper"])
     parser.add_argument("--frames", type=int, default=300)
     parser.add_argument("--workers", type=int, nargs="+", default=[1, 2])
+    parser.add_argument(
+        "--grammar", nargs="+", default=["film", "paper"], choices=["film", "paper"]
+    )
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", default=str(Path(__file__).parent / "results" / "data.json"))
     args = parser.parse_args()
 
     runs = []
-    for workers in args.workers:
+    for grammar, workers in ((g, w) for g in args.grammar for w in args.workers):
         with tempfile.TemporaryDirectory(prefix="cinecam-bench-data-") as tmp:
             folder = Path(tmp) / "set"
             start = time.perf_counter()
             info = write_dataset(
-                folder, args.sequences, args.seed, frames=args.frames, workers=workers
+                folder, args.sequences, args.seed, args.frames, workers, grammar=grammar
             )
             gen_s = time.perf_counter() - start
             start = time.perf_counter()
@@ -44,6 +49,7 @@ def main() -> None:
             load_s = time.perf_counter() - start
             size = sum(p.stat().st_size for p in folder.iterdir())
             run = {
+                "grammar": grammar,
                 "workers": workers,
                 "generate_s": round(gen_s, 2),
                 "load_s": round(load_s, 2),
@@ -57,7 +63,7 @@ def main() -> None:
             runs.append(run)
             print(json.dumps(run))
     result = {
-        "benchmark": "synthetic dataset generation (paper preset)",
+        "benchmark": "synthetic dataset generation (paper preset: 25,000 sequences)",
         "command": "python benchmarks/bench_data.py",
         "machine": {
             "cpus": os.cpu_count(),
