@@ -230,7 +230,9 @@ def convert_clip(clip: SourceClip, frames: int, fps: float) -> ConvertedClip:
     check_finite("the character positions", clip.head)
     check_rigid(clip.rotation)
     if n < 2 or resampled_count(n, clip.fps, fps) < MIN_FRAMES:
-        raise SkipClip("too_short", f"{n} frames at {clip.fps:g} fps (need {MIN_FRAMES} at {fps:g})")
+        raise SkipClip(
+            "too_short", f"{n} frames at {clip.fps:g} fps (need {MIN_FRAMES} at {fps:g})"
+        )
     fov = np.asarray(clip.fov_deg, np.float64)
     if not ((fov > FOV_LIMITS_DEG[0]) & (fov < FOV_LIMITS_DEG[1])).all():
         raise SkipClip("lens_out_of_range", f"field of view {fov.min():.3g}..{fov.max():.3g} deg")
@@ -252,7 +254,9 @@ def convert_clip(clip: SourceClip, frames: int, fps: float) -> ConvertedClip:
     if inside < MIN_IN_FRAME:
         raise SkipClip("out_of_frame", f"the head is in the image on {inside:.0%} of the frames")
 
-    poses = WorldPoses(clip.position, matrix_to_quaternion(clip.rotation), clip.head, fov, clip.aspect)
+    poses = WorldPoses(
+        clip.position, matrix_to_quaternion(clip.rotation), clip.head, fov, clip.aspect
+    )
     track = CharacterTrack(clip.head, heading)
     try:
         local = local_from_world(poses, track, h)  # (N, 5)

@@ -1,0 +1,260 @@
+"""Import real camera datasets (E.T., DataDoP) into cinecam's dataset format version 2.
+
+:func:`import_dataset` reads a downloaded copy (:mod:`.et`, :mod:`.datadop`: the files, keys,
+axes and units each reads, and the repositories they were taken from), converts each clip
+with :func:`.common.convert_clip` (character-relative ``local`` (F, 5), ``lens`` (F, 2),
+``track`` (F, 4), ``length``; the assumptions are in :mod:`.common`) and writes one dataset
+folder that :func:`cinecam.data.dataset.load_dataset` reads. Clips that cannot be converted are
+skipped and counted by reason (``dataset.json["import"]["skipped"]``); a folder in neither
+layout, or one where no clip converts, is an :class:`InputError` and nothing is written.
+
+The folder appears all at once: it is built in a temporary folder beside the target and moved
+in at the end, under the target's :class:`cinecam.atomic.PathLock`, exactly as the synthetic
+generator's ``write_dataset`` installs its sets (its target checks and install are reused).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import tempfile
+from collections import Counter
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from cinecam.atomic import (
+    NAME_EXTRA,
+    PathLock,
+    atomic_path,
+    atomic_write_text,
+    check_name_length,
+    remove_stale_temps,
+    write_error,
+)
+from cinecam.data.importers import datadop, et
+from cinecam.data.importers.common import SKIP_REASONS, ConvertedClip, SkipClip, convert_clip
+from cinecam.data.synthetic.generator import (
+    BASE_FRAMES,
+    DEFAULT_SHARD_SIZE,
+    FORMAT_VERSION,
+    _check_target,
+    _install,
+    fps_for,
+    shard_name,
+)
+from cinecam.errors import InputError, check
+from cinecam.geometry import DEFAULT_CHARACTER_HEIGHT_M
+
+#: Dataset kinds and their readers.
+KINDS = {"et": et, "datadop": datadop}
+#: Format name of the written set: the loader reads one format; "source" tells them apart.
+_FORMAT = "cinecam-synthetic"
+
+
+@dataclass(frozen=True)
+class ImportResult:
+    """What an import did: ``converted`` clips, ``skipped`` counts by reason, ``cropped``
+    clips (longer than the set's frames) and the dataset.json content ``info``."""
+
+    converted: int
+    skipped: dict
+    cropped: int
+    info: dict
+
+    def summary(self) -> str:
+        """One line: converted, cropped and skipped counts by reason."""
+        skipped = sum(self.skipped.values())
+        reasons = ", ".join(f"{k} {v}" for k, v in sorted(self.skipped.items()))
+        return f"imported {self.converted} clips ({self.cropped} cropped), skipped {skipped}" + (
+            f": {reasons}" if reasons else ""
+        )
+
+
+def _detect_other(folder: Path, kind: str) -> str:
+    other = [k for k, mod in KINDS.items() if k != kind and mod.detect(folder)]
+    return f"; it looks like a {other[0]} folder" if other else ""
+
+
+def convert_folder(
+    kind: str,
+    folder: str | os.PathLike,
+    frames: int = BASE_FRAMES,
+    fps: float | None = None,
+    source_fps: float | None = None,
+    character_height: float = DEFAULT_CHARACTER_HEIGHT_M,
+    subject_distance: float = datadop.SUBJECT_DISTANCE,
+    on_skip: Callable[[str, SkipClip], None] | None = None,
+) -> tuple[list[ConvertedClip], Counter]:
+    """Convert every clip of a downloaded copy in memory.
+
+    Args:
+        kind: "et" or "datadop".
+        folder: the copy's root (E.T.: the folder with traj/, char/, intrinsics/, caption/;
+            DataDoP: the folder of <VideoID>/ folders, with metadata.csv if available).
+        frames: F, frames per stored sequence (2..300).
+        fps: the set's frame rate (default: the synthetic set's for F, 30 F / 300).
+        source_fps: override of the dataset's source frame rate.
+        character_height: E.T.: metres per character height (local units).
+        subject_distance: DataDoP: the subject's distance from the first camera, character
+            heights.
+        on_skip: called with (clip id, SkipClip) for each skipped clip.
+
+    Returns:
+        (converted clips in clip-id order, skip counts by reason).
+    """
+    check(kind in KINDS, f"unknown dataset kind {kind!r} (expected {' or '.join(KINDS)})")
+    check(
+        isinstance(frames, int) and 2 <= frames <= BASE_FRAMES,
+        f"frames: {frames} is outside [2, {BASE_FRAMES}]",
+    )
+    fps = float(fps) if fps is not None else fps_for(frames)
+    for name, value in (
+        ("fps", fps),
+        ("source fps", source_fps),
+        ("character height", character_height),
+        ("subject distance", subject_distance),
+    ):
+        check(
+            value is None or (math.isfinite(value) and value > 0),
+            f"{name}: {value} must be a positive number",
+        )
+    folder = Path(folder)
+    check(folder.is_dir(), f"{folder}: no such folder")
+    reader = KINDS[kind]
+    if not reader.detect(folder):
+        label = {"et": "an E.T.", "datadop": "a DataDoP"}[kind]
+        expect = {
+            "et": "traj/ or traj_raw/ with <clip>.txt poses",
+            "datadop": f"<VideoID>/<ShotID>{datadop.SUFFIX} files",
+        }[kind]
+        raise InputError(f"{folder}: not {label} folder (no {expect}){_detect_other(folder, kind)}")
+    options = {"source_fps": source_fps}
+    options.update(
+        {"character_height": character_height}
+        if kind == "et"
+        else {"subject_distance": subject_distance}
+    )
+    clips, skipped = [], Counter()
+    for clip_id, source in reader.iter_clips(folder, **options):
+        try:
+            if isinstance(source, SkipClip):
+                raise source
+            clips.append(convert_clip(source, frames, fps))
+        except SkipClip as exc:
+            skipped[exc.reason] += 1
+            if on_skip:
+                on_skip(clip_id, exc)
+    return clips, skipped
+
+
+def _write_into(tmp: Path, clips: list[ConvertedClip], info: dict, shard_size: int) -> dict:
+    """Shards, meta.jsonl and (last) dataset.json of ``clips`` into the folder ``tmp``."""
+    shards = []
+    for i, start in enumerate(range(0, len(clips), shard_size)):
+        part = clips[start : start + shard_size]
+        with atomic_path(tmp / shard_name(i)) as path, open(path, "wb") as f:
+            np.savez(
+                f,
+                local=np.stack([c.local for c in part]).astype(np.float32),
+                lens=np.stack([c.lens for c in part]).astype(np.float32),
+                track=np.stack([c.track for c in part]).astype(np.float32),
+                length=np.array([c.length for c in part], np.int32),
+            )
+        shards.append({"file": shard_name(i), "count": len(part)})
+    lines = [json.dumps(c.meta, separators=(",", ":")) for c in clips]
+    atomic_write_text(tmp / "meta.jsonl", "\n".join(lines) + "\n")
+    info = {**info, "shards": shards, "complete": True}
+    atomic_write_text(tmp / "dataset.json", json.dumps(info, indent=2) + "\n")
+    return info
+
+
+def import_dataset(
+    kind: str,
+    folder: str | os.PathLike,
+    out_dir: str | os.PathLike,
+    frames: int = BASE_FRAMES,
+    fps: float | None = None,
+    source_fps: float | None = None,
+    character_height: float = DEFAULT_CHARACTER_HEIGHT_M,
+    subject_distance: float = datadop.SUBJECT_DISTANCE,
+    overwrite: bool = False,
+    shard_size: int = DEFAULT_SHARD_SIZE,
+    on_skip: Callable[[str, SkipClip], None] | None = None,
+) -> ImportResult:
+    """Import a downloaded E.T. or DataDoP copy into a cinecam dataset folder (format v2).
+
+    Arguments as :func:`convert_folder`, plus ``out_dir`` (created; must be empty unless
+    ``overwrite``, as for ``cinecam data generate``) and ``shard_size``.
+
+    dataset.json carries the loader's fields (``format_version`` 2, ``grammar`` "film": real
+    film moves with lens, roll and moving characters), ``source`` (the kind), ``source_dir``,
+    and ``import``: {``converted``, ``cropped``, ``skipped`` (counts by reason),
+    ``skip_reasons`` (their meaning)}.
+
+    Raises:
+        InputError: bad settings, a folder in neither layout, no clip converted, or the output
+            cannot be written; nothing is written then.
+    """
+    check(isinstance(shard_size, int) and shard_size >= 1, f"shard size: {shard_size} must be >= 1")
+    out_dir = Path(out_dir)
+    check_name_length(out_dir, NAME_EXTRA)
+    if out_dir.exists():
+        _check_target(out_dir, overwrite)  # refused before any work
+    clips, skipped = convert_folder(
+        kind, folder, frames, fps, source_fps, character_height, subject_distance, on_skip
+    )
+    if not clips:
+        reasons = ", ".join(f"{k} {v}" for k, v in sorted(skipped.items())) or "no clips"
+        raise InputError(f"{folder}: no clip could be converted ({reasons}); nothing written")
+    cropped = sum(bool(c.meta["cropped"]) for c in clips)
+    info = {
+        "format": _FORMAT,
+        "format_version": FORMAT_VERSION,
+        "grammar": "film",
+        "source": kind,
+        "source_dir": str(Path(folder).resolve()),
+        "frames": frames,
+        "fps": float(fps) if fps is not None else fps_for(frames),
+        "seed": None,
+        "count": len(clips),
+        "columns": ["x", "y", "z", "px", "py"],
+        "lens_columns": ["fov_deg", "roll_deg"],
+        "track_columns": ["x", "y", "z", "heading"],
+        "sentences": sum(len(c.meta["sentences"]) for c in clips),
+        "import": {
+            "converted": len(clips),
+            "cropped": cropped,
+            "skipped": dict(sorted(skipped.items())),
+            "skip_reasons": {k: SKIP_REASONS[k] for k in sorted(skipped)},
+        },
+    }
+    parent = out_dir.parent if str(out_dir.parent) else Path(".")
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"{out_dir}: cannot create the folder ({exc.strerror})") from None
+    with PathLock(out_dir):
+        remove_stale_temps(out_dir)
+        how = _check_target(out_dir, overwrite)
+        try:
+            tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.tmp-", dir=parent))
+        except OSError as exc:
+            raise InputError(f"{out_dir}: cannot create the folder ({exc.strerror})") from None
+        try:
+            info = _write_into(tmp, clips, info, shard_size)
+            _install(tmp, out_dir, how)
+        except BaseException as exc:
+            shutil.rmtree(tmp, ignore_errors=True)
+            friendly = write_error(exc, out_dir)
+            if friendly is not None:
+                raise friendly from None
+            raise
+    return ImportResult(len(clips), dict(sorted(skipped.items())), cropped, info)
+
+
+__all__ = ["KINDS", "ImportResult", "SkipClip", "convert_folder", "import_dataset"]
