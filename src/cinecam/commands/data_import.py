@@ -1,7 +1,7 @@
 """``cinecam data import``: convert a downloaded E.T. or DataDoP copy into a cinecam dataset.
 
 cinecam data import et DIR --out DATA [--frames 300] [--fps FPS] [--source-fps FPS]
-                                      [--character-height M] [--overwrite]
+                                      [--character-height M] [--overwrite] [--no-progress]
 cinecam data import datadop DIR --out DATA [--subject-distance H] ...
 
 Registered under ``cinecam data`` by :func:`add_import_parser`. Each skipped clip prints one
@@ -50,27 +50,46 @@ def add_import_parser(data_subparsers) -> None:
         "(the shot's unknown scale; default 1.0, a medium shot)",
     )
     p.add_argument("--overwrite", action="store_true", help="replace a dataset in --out")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     p.set_defaults(func=run_import)
 
 
 def run_import(args: argparse.Namespace) -> int:
     """Run the import; returns the exit code (InputError propagates to the CLI: exit 2)."""
+    from tqdm import tqdm
+
     from cinecam.data.importers import import_dataset
 
-    def on_skip(clip: str, exc) -> None:
-        print(f"skip {clip}: {exc.reason}: {exc.detail}", file=sys.stderr)
+    bars: list = []  # created at the first clip, so a settings error prints no bar
 
-    result = import_dataset(
-        args.kind,
-        args.dir,
-        args.out,
-        frames=args.frames,
-        fps=args.fps,
-        source_fps=args.source_fps,
-        character_height=args.character_height,
-        subject_distance=args.subject_distance,
-        overwrite=args.overwrite,
-        on_skip=on_skip,
-    )
+    def progress(done: int) -> None:
+        if not bars:
+            bars.append(tqdm(unit="clip", file=sys.stderr, disable=args.no_progress, desc="import"))
+        bars[0].update(done - bars[0].n)
+
+    def on_skip(clip: str, exc) -> None:
+        line = f"skip {clip}: {exc.reason}: {exc.detail}"
+        if bars:
+            bars[0].write(line, file=sys.stderr)
+        else:
+            print(line, file=sys.stderr)
+
+    try:
+        result = import_dataset(
+            args.kind,
+            args.dir,
+            args.out,
+            frames=args.frames,
+            fps=args.fps,
+            source_fps=args.source_fps,
+            character_height=args.character_height,
+            subject_distance=args.subject_distance,
+            overwrite=args.overwrite,
+            on_skip=on_skip,
+            progress=progress,
+        )
+    finally:
+        for bar in bars:
+            bar.close()
     print(f"{result.summary()} -> {args.out}")
     return 0

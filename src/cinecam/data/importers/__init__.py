@@ -21,7 +21,7 @@ import os
 import shutil
 import tempfile
 from collections import Counter
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -80,7 +80,7 @@ def _detect_other(folder: Path, kind: str) -> str:
     return f"; it looks like a {other[0]} folder" if other else ""
 
 
-def convert_folder(
+def iter_converted(
     kind: str,
     folder: str | os.PathLike,
     frames: int = BASE_FRAMES,
@@ -88,9 +88,8 @@ def convert_folder(
     source_fps: float | None = None,
     character_height: float = DEFAULT_CHARACTER_HEIGHT_M,
     subject_distance: float = datadop.SUBJECT_DISTANCE,
-    on_skip: Callable[[str, SkipClip], None] | None = None,
-) -> tuple[list[ConvertedClip], Counter]:
-    """Convert every clip of a downloaded copy in memory.
+) -> Iterator[tuple[str, ConvertedClip | SkipClip]]:
+    """Convert every clip of a downloaded copy, one at a time, in clip-id order.
 
     Args:
         kind: "et" or "datadop".
@@ -102,10 +101,12 @@ def convert_folder(
         character_height: E.T.: metres per character height (local units).
         subject_distance: DataDoP: the subject's distance from the first camera, character
             heights.
-        on_skip: called with (clip id, SkipClip) for each skipped clip.
 
-    Returns:
-        (converted clips in clip-id order, skip counts by reason).
+    Yields:
+        (clip id, its :class:`ConvertedClip` or the :class:`SkipClip` that stopped it).
+
+    Raises:
+        InputError: bad settings or a folder not in the ``kind``'s layout (before any clip).
     """
     check(kind in KINDS, f"unknown dataset kind {kind!r} (expected {' or '.join(KINDS)})")
     check(
@@ -139,36 +140,89 @@ def convert_folder(
         if kind == "et"
         else {"subject_distance": subject_distance}
     )
-    clips, skipped = [], Counter()
-    for clip_id, source in reader.iter_clips(folder, **options):
+    return _convert_each(reader.iter_clips(folder, **options), frames, fps)
+
+
+def _convert_each(sources, frames: int, fps: float):
+    for clip_id, source in sources:
         try:
             if isinstance(source, SkipClip):
                 raise source
-            clips.append(convert_clip(source, frames, fps))
+            yield clip_id, convert_clip(source, frames, fps)
         except SkipClip as exc:
-            skipped[exc.reason] += 1
-            if on_skip:
-                on_skip(clip_id, exc)
+            yield clip_id, exc
+
+
+def convert_folder(kind: str, folder: str | os.PathLike, **kwargs) -> tuple[list, Counter]:
+    """:func:`iter_converted` gathered: (converted clips, skip counts by reason)."""
+    clips, skipped = [], Counter()
+    for _, out in iter_converted(kind, folder, **kwargs):
+        if isinstance(out, SkipClip):
+            skipped[out.reason] += 1
+        else:
+            clips.append(out)
     return clips, skipped
 
 
-def _write_into(tmp: Path, clips: list[ConvertedClip], info: dict, shard_size: int) -> dict:
-    """Shards, meta.jsonl and (last) dataset.json of ``clips`` into the folder ``tmp``."""
-    shards = []
-    for i, start in enumerate(range(0, len(clips), shard_size)):
-        part = clips[start : start + shard_size]
-        with atomic_path(tmp / shard_name(i)) as path, open(path, "wb") as f:
-            np.savez(
-                f,
-                local=np.stack([c.local for c in part]).astype(np.float32),
-                lens=np.stack([c.lens for c in part]).astype(np.float32),
-                track=np.stack([c.track for c in part]).astype(np.float32),
-                length=np.array([c.length for c in part], np.int32),
+def _write_shard(path: Path, part: list[ConvertedClip]) -> None:
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
+        np.savez(
+            f,
+            local=np.stack([c.local for c in part]).astype(np.float32),  # (n, F, 5)
+            lens=np.stack([c.lens for c in part]).astype(np.float32),  # (n, F, 2)
+            track=np.stack([c.track for c in part]).astype(np.float32),  # (n, F, 4)
+            length=np.array([c.length for c in part], np.int32),  # (n,)
+        )
+
+
+def _write_into(tmp: Path, converted, info: dict, shard_size: int, on_skip, progress) -> dict:
+    """Convert and write shard by shard into the folder ``tmp``: shards, meta.jsonl, then
+    dataset.json (the counts filled in). InputError when no clip converts."""
+    shards, part, skipped = [], [], Counter()
+    count = sentences = cropped = done = 0
+    with (
+        atomic_path(tmp / "meta.jsonl") as meta_path,
+        open(meta_path, "w", encoding="utf-8") as meta,
+    ):
+        for clip_id, out in converted:
+            done += 1
+            if isinstance(out, SkipClip):
+                skipped[out.reason] += 1
+                if on_skip:
+                    on_skip(clip_id, out)
+            else:
+                meta.write(json.dumps(out.meta, separators=(",", ":")) + "\n")
+                part.append(out)
+                count += 1
+                sentences += len(out.meta["sentences"])
+                cropped += bool(out.meta["cropped"])
+                if len(part) == shard_size:
+                    shards.append({"file": shard_name(len(shards)), "count": len(part)})
+                    _write_shard(tmp / shards[-1]["file"], part)
+                    part = []
+            if progress:
+                progress(done)
+        if part:
+            shards.append({"file": shard_name(len(shards)), "count": len(part)})
+            _write_shard(tmp / shards[-1]["file"], part)
+        if not count:
+            reasons = ", ".join(f"{k} {v}" for k, v in sorted(skipped.items())) or "no clips"
+            raise InputError(
+                f"{info['source_dir']}: no clip could be converted ({reasons}); nothing written"
             )
-        shards.append({"file": shard_name(i), "count": len(part)})
-    lines = [json.dumps(c.meta, separators=(",", ":")) for c in clips]
-    atomic_write_text(tmp / "meta.jsonl", "\n".join(lines) + "\n")
-    info = {**info, "shards": shards, "complete": True}
+    info = {
+        **info,
+        "count": count,
+        "sentences": sentences,
+        "shards": shards,
+        "import": {
+            "converted": count,
+            "cropped": cropped,
+            "skipped": dict(sorted(skipped.items())),
+            "skip_reasons": {k: SKIP_REASONS[k] for k in sorted(skipped)},
+        },
+        "complete": True,
+    }
     atomic_write_text(tmp / "dataset.json", json.dumps(info, indent=2) + "\n")
     return info
 
@@ -185,11 +239,14 @@ def import_dataset(
     overwrite: bool = False,
     shard_size: int = DEFAULT_SHARD_SIZE,
     on_skip: Callable[[str, SkipClip], None] | None = None,
+    progress: Callable[[int], None] | None = None,
 ) -> ImportResult:
     """Import a downloaded E.T. or DataDoP copy into a cinecam dataset folder (format v2).
 
-    Arguments as :func:`convert_folder`, plus ``out_dir`` (created; must be empty unless
-    ``overwrite``, as for ``cinecam data generate``) and ``shard_size``.
+    Arguments as :func:`iter_converted`, plus ``out_dir`` (created; must be empty unless
+    ``overwrite``, as for ``cinecam data generate``), ``shard_size`` (clips per shard; clips
+    are converted and written a shard at a time, so memory does not grow with the set),
+    ``on_skip(clip id, SkipClip)`` for each skipped clip and ``progress(clips read)``.
 
     dataset.json carries the loader's fields (``format_version`` 2, ``grammar`` "film": real
     film moves with lens, roll and moving characters), ``source`` (the kind), ``source_dir``,
@@ -203,15 +260,10 @@ def import_dataset(
     check(isinstance(shard_size, int) and shard_size >= 1, f"shard size: {shard_size} must be >= 1")
     out_dir = Path(out_dir)
     check_name_length(out_dir, NAME_EXTRA)
-    if out_dir.exists():
-        _check_target(out_dir, overwrite)  # refused before any work
-    clips, skipped = convert_folder(
-        kind, folder, frames, fps, source_fps, character_height, subject_distance, on_skip
+    _check_target(out_dir, overwrite)  # refused before any work
+    converted = iter_converted(
+        kind, folder, frames, fps, source_fps, character_height, subject_distance
     )
-    if not clips:
-        reasons = ", ".join(f"{k} {v}" for k, v in sorted(skipped.items())) or "no clips"
-        raise InputError(f"{folder}: no clip could be converted ({reasons}); nothing written")
-    cropped = sum(bool(c.meta["cropped"]) for c in clips)
     info = {
         "format": _FORMAT,
         "format_version": FORMAT_VERSION,
@@ -221,17 +273,9 @@ def import_dataset(
         "frames": frames,
         "fps": float(fps) if fps is not None else fps_for(frames),
         "seed": None,
-        "count": len(clips),
         "columns": ["x", "y", "z", "px", "py"],
         "lens_columns": ["fov_deg", "roll_deg"],
         "track_columns": ["x", "y", "z", "heading"],
-        "sentences": sum(len(c.meta["sentences"]) for c in clips),
-        "import": {
-            "converted": len(clips),
-            "cropped": cropped,
-            "skipped": dict(sorted(skipped.items())),
-            "skip_reasons": {k: SKIP_REASONS[k] for k in sorted(skipped)},
-        },
     }
     parent = out_dir.parent if str(out_dir.parent) else Path(".")
     try:
@@ -246,7 +290,7 @@ def import_dataset(
         except OSError as exc:
             raise InputError(f"{out_dir}: cannot create the folder ({exc.strerror})") from None
         try:
-            info = _write_into(tmp, clips, info, shard_size)
+            info = _write_into(tmp, converted, info, shard_size, on_skip, progress)
             _install(tmp, out_dir, how)
         except BaseException as exc:
             shutil.rmtree(tmp, ignore_errors=True)
@@ -254,7 +298,15 @@ def import_dataset(
             if friendly is not None:
                 raise friendly from None
             raise
-    return ImportResult(len(clips), dict(sorted(skipped.items())), cropped, info)
+    imp = info["import"]
+    return ImportResult(imp["converted"], imp["skipped"], imp["cropped"], info)
 
 
-__all__ = ["KINDS", "ImportResult", "SkipClip", "convert_folder", "import_dataset"]
+__all__ = [
+    "KINDS",
+    "ImportResult",
+    "SkipClip",
+    "convert_folder",
+    "import_dataset",
+    "iter_converted",
+]

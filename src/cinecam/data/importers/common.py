@@ -161,16 +161,22 @@ def check_rigid(R: np.ndarray, name: str = "pose") -> None:
 
 
 def _slopes(t: np.ndarray, x: np.ndarray, half: int) -> np.ndarray:
-    """(N, D) least-squares slopes dx/dt over windows [i - half, i + half] cut at the ends."""
+    """(N, D) least-squares slopes dx/dt over windows [i - half, i + half] cut at the ends
+    (at least two frames), from running sums; exact for motion at constant velocity."""
     n = len(t)
-    out = np.zeros_like(x)
-    for i in range(n):
-        a, b = max(0, i - half), min(n, i + half + 1)
-        if b - a < 2:
-            a, b = max(0, min(i, n - 2)), min(n, max(i, n - 2) + 2)
-        tt = t[a:b] - t[a:b].mean()
-        out[i] = (tt[:, None] * (x[a:b] - x[a:b].mean(0))).sum(0) / (tt @ tt)
-    return out
+    i = np.arange(n)
+    a = np.clip(i - half, 0, max(n - 2, 0))
+    b = np.maximum(np.minimum(i + half + 1, n), a + 2)
+    tc = t - t.mean()  # centred for precision
+
+    def window(v):  # sums of v over the frames [a, b)
+        c = np.concatenate([np.zeros((1,) + v.shape[1:]), np.cumsum(v, 0)])
+        return c[b] - c[a]
+
+    m = (b - a).astype(np.float64)
+    st, stt = window(tc), window(tc * tc)
+    sx, stx = window(x), window(tc[:, None] * x)
+    return (stx - st[:, None] * sx / m[:, None]) / (stt - st * st / m)[:, None]
 
 
 def heading_from_motion(
