@@ -323,3 +323,70 @@ def test_datadop_parallel_axes_without_depth_skipped(tmp_path):
     write_datadop_shot(tmp_path / "dd", "v", "s", local, lens, head, heading, 1.0, depth=False, m=m)
     clips, skipped = convert_folder("datadop", tmp_path / "dd")
     assert not clips and skipped == {"no_character": 1}
+
+
+def test_more_skip_reasons(tmp_path):
+    n, fps = 40, 24.0
+    good = known_shot(n, fps, walking=True)
+    root = tmp_path / "et"
+    off = good[0].copy()
+    off[:, 3] = np.linspace(0.5, 3.0, n)  # the head drifts out of the image
+    write_et_clip(root, "off", off, *good[1:])
+    write_et_clip(root, "wide", *good)
+    intr = np.load(root / "intrinsics" / "wide.npy")
+    intr[:, 1] = intr[:, 3] / math.tan(math.radians(65.0))  # a 130 degree vertical view
+    np.save(root / "intrinsics" / "wide.npy", intr)
+    clips, skipped = convert_folder("et", root, frames=60)
+    assert not clips and skipped == {"out_of_frame": 1, "lens_out_of_range": 1}
+    raw = tmp_path / "raw"
+    write_et_clip(raw, "empty", *good, folders=("traj_raw", "char_raw"))
+    np.save(raw / "char_raw" / "empty.npy", np.zeros((n, 3)))
+    assert convert_folder("et", raw, frames=60)[1] == {"no_character": 1}
+
+
+def test_heading_held_while_standing_then_walking(tmp_path):
+    n, fps = 60, 30.0
+    local, lens, head, heading = known_shot(n, fps, walking=True)
+    head[:20] = head[20]  # stands for 20 frames, then walks off the way it faces
+    write_et_clip(tmp_path / "et", "a", local, lens, head, heading)
+    clips, _ = convert_folder("et", tmp_path / "et", frames=60, fps=30.0, source_fps=fps)
+    np.testing.assert_allclose(clips[0].track[:, 3], 0.0, atol=1e-9)  # one heading throughout
+    np.testing.assert_allclose(clips[0].local[:n], local, atol=1e-6)
+
+
+def test_six_digit_files_import_and_overwrite(tmp_path):
+    n, fps = 96, 24.0
+    local, lens, head, heading = known_shot(n, fps, walking=True)
+    write_et_clip(tmp_path / "et", "a", local, lens, head, heading)
+    pose = np.loadtxt(tmp_path / "et" / "traj" / "a.txt")
+    np.savetxt(tmp_path / "et" / "traj" / "a.txt", pose, fmt="%.6e")  # as E.T. writes them
+    import_dataset("et", tmp_path / "et", tmp_path / "o", frames=60)
+    with pytest.raises(InputError, match="not empty"):
+        import_dataset("et", tmp_path / "et", tmp_path / "o", frames=60)
+    result = import_dataset("et", tmp_path / "et", tmp_path / "o", frames=30, overwrite=True)
+    ds = load_dataset(tmp_path / "o")
+    assert result.converted == 1 and ds.frames == 30 and ds.fps == 3.0
+    k = np.arange(int(ds.length[0])) * 8  # 24 fps -> 3 fps
+    np.testing.assert_allclose(ds.local[0, : len(k)], local[k], atol=1e-4)
+
+
+def test_datadop_bad_shots_skipped(tmp_path):
+    n = 48
+    shot = known_shot(n, 24.0, walking=False, level_start=True)
+    root = tmp_path / "dd"
+    write_datadop_shot(root, "v", "good", *shot, 1.0)
+    write_datadop_shot(root, "v", "broken", *shot, 1.0)
+    path = root / "v" / f"broken{datadop.SUFFIX}"
+    path.write_text(path.read_text()[:-10])
+    write_datadop_shot(root, "v", "sheared", *shot, 1.0)
+    doc = json.loads((root / "v" / f"sheared{datadop.SUFFIX}").read_text())
+    doc["frames"][5]["transform_matrix"][0][1] += 0.2
+    (root / "v" / f"sheared{datadop.SUFFIX}").write_text(json.dumps(doc))
+    write_datadop_shot(root, "w", "nocap", *shot, 1.0)
+    (root / "w" / "nocap_caption.json").unlink()
+    seen = []
+    clips, skipped = convert_folder("datadop", root)
+    result = import_dataset("datadop", root, tmp_path / "o", on_skip=lambda c, e: seen.append(c))
+    assert [c.meta["source_clip"] for c in clips] == ["v/good"]
+    assert skipped == {"unreadable": 1, "not_rigid": 1, "no_caption": 1}
+    assert result.skipped == dict(skipped) and sorted(seen) == ["v/broken", "v/sheared", "w/nocap"]

@@ -38,6 +38,7 @@ commit 9ebd295; robincourant/DIRECTOR, commit 04b4954, its loaders of the same f
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -82,9 +83,11 @@ def _load(path: Path, what: str, text: bool = False):
         if text:
             return path.read_text(encoding="utf-8")
         if path.suffix == ".txt":
-            return np.loadtxt(path, dtype=np.float64, ndmin=2)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # an empty file: shape (0, 0), refused below
+                return np.loadtxt(path, dtype=np.float64, ndmin=2)
         return np.asarray(np.load(path, allow_pickle=False), np.float64)
-    except (OSError, ValueError, UnicodeDecodeError) as exc:
+    except (OSError, ValueError, TypeError, UnicodeDecodeError) as exc:
         raise SkipClip("unreadable", f"{what} {path.name}: {str(exc).splitlines()[0]}") from None
 
 
@@ -97,7 +100,7 @@ def read_clip(
     """One E.T. clip as a :class:`SourceClip` (module docstring); SkipClip if it cannot be."""
     traj_dir, char_dir = detect(folder) or PAIRS[0]
     poses = _load(folder / traj_dir / f"{clip}.txt", "poses")
-    if poses.shape[1] != 12:
+    if poses.shape[1] != 12 or len(poses) == 0:
         raise SkipClip("unreadable", f"poses have {poses.shape[1]} numbers per line, not 12")
     n = len(poses)
     char = _load(folder / char_dir / f"{clip}.npy", "character positions")
