@@ -237,3 +237,42 @@ def test_cli_grammar_default_film_paper_and_bad(tmp_path, capsys):
     )
     assert code == 2 and "unknown grammar 'movie'" in err and len(err.strip().splitlines()) == 1
     assert not bad.exists()
+
+
+def test_film_captions_keep_the_zero_shot_phrasings_held_out(film_set):
+    import importlib.util
+    from pathlib import Path
+
+    from cinecam.data.synthetic import film_templates
+
+    path = Path(__file__).with_name("test_synthetic_captions.py")
+    spec = importlib.util.spec_from_file_location("_captions_tests", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    tables = [getattr(film_templates, n) for n in dir(film_templates) if n.isupper()]
+    joined = "\n".join(module._training_strings(tables)).lower()
+    joined += "\n" + "\n".join(s.lower() for m in film_set.meta for s in m["sentences"])
+    for key in module.HELD_OUT_KEYS:
+        assert key not in joined, key
+
+
+def test_every_film_frame_is_exact_for_the_world_poses():
+    """The lead's world poses of (local, lens, track) put the head back at (px, py): every
+    framing is reachable by an upright camera, and film_geometry agrees with world_from_local."""
+    from cinecam.data.synthetic import film_geometry as fg
+    from cinecam.geometry.character import CharacterTrack, world_from_local
+
+    d = generate_sequences(900, seed=2, frames=30, grammar="film")
+    h = 1.8
+    for i in range(len(d.meta)):
+        track = d.track[i].astype(np.float64)
+        character = CharacterTrack(head=h * fg.head_in_shot(track), heading=track[:, 3])
+        lens = d.lens[i].astype(np.float64)
+        poses = world_from_local(
+            d.local[i], character, character_height=h, fov_deg=lens[:, 0], roll_deg=lens[:, 1]
+        )
+        np.testing.assert_allclose(
+            poses.position, h * fg.camera_in_shot(d.local[i], track), atol=1e-9
+        )
+        err = np.abs(poses.screen() - d.local[i, :, 3:5]).max()
+        assert err < 1e-4, (i, d.meta[i]["movement"], err)
