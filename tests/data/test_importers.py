@@ -215,7 +215,7 @@ def test_bad_folders_write_nothing(tmp_path):
     with pytest.raises(InputError, match="not an E.T. folder"):
         import_dataset("et", tmp_path / "empty", tmp_path / "o")
     write_et_clip(tmp_path / "et", "a", *known_shot(30, 24.0, walking=True))
-    with pytest.raises(InputError, match="not a DataDoP folder .*looks like a et folder"):
+    with pytest.raises(InputError, match="not a DataDoP folder .*looks like an E.T. folder"):
         import_dataset("datadop", tmp_path / "et", tmp_path / "o")
     with pytest.raises(InputError, match="no such folder"):
         import_dataset("et", tmp_path / "missing", tmp_path / "o")
@@ -228,6 +228,8 @@ def test_bad_folders_write_nothing(tmp_path):
     (tmp_path / "busy" / "notes.txt").write_text("x")
     with pytest.raises(InputError, match="not empty"):
         import_dataset("et", tmp_path / "et", tmp_path / "busy")
+    with pytest.raises(InputError, match="frames: 0 is outside"):  # settings are named first
+        import_dataset("et", tmp_path / "et", tmp_path / "busy", frames=0)
 
 
 # ----- DataDoP ----------------------------------------------------------------------------

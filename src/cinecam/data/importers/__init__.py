@@ -75,9 +75,12 @@ class ImportResult:
         )
 
 
+_LABELS = {"et": "an E.T.", "datadop": "a DataDoP"}
+
+
 def _detect_other(folder: Path, kind: str) -> str:
     other = [k for k, mod in KINDS.items() if k != kind and mod.detect(folder)]
-    return f"; it looks like a {other[0]} folder" if other else ""
+    return f"; it looks like {_LABELS[other[0]]} folder" if other else ""
 
 
 def iter_converted(
@@ -128,7 +131,7 @@ def iter_converted(
     check(folder.is_dir(), f"{folder}: no such folder")
     reader = KINDS[kind]
     if not reader.detect(folder):
-        label = {"et": "an E.T.", "datadop": "a DataDoP"}[kind]
+        label = _LABELS[kind]
         expect = {
             "et": "traj/ or traj_raw/ with <clip>.txt poses",
             "datadop": f"<VideoID>/<ShotID>{datadop.SUFFIX} files",
@@ -260,10 +263,10 @@ def import_dataset(
     check(isinstance(shard_size, int) and shard_size >= 1, f"shard size: {shard_size} must be >= 1")
     out_dir = Path(out_dir)
     check_name_length(out_dir, NAME_EXTRA)
-    _check_target(out_dir, overwrite)  # refused before any work
-    converted = iter_converted(
+    converted = iter_converted(  # settings and layout checked here, clips read lazily
         kind, folder, frames, fps, source_fps, character_height, subject_distance
     )
+    _check_target(out_dir, overwrite)  # refused before any work
     info = {
         "format": _FORMAT,
         "format_version": FORMAT_VERSION,

@@ -142,7 +142,7 @@ def check_finite(name: str, *arrays) -> None:
     """SkipClip("not_finite") if any array holds NaN or inf."""
     for a in arrays:
         if not np.all(np.isfinite(np.asarray(a, np.float64))):
-            raise SkipClip("not_finite", f"{name} holds NaN or infinite values")
+            raise SkipClip("not_finite", f"NaN or infinite values in {name}")
 
 
 def check_rigid(R: np.ndarray, name: str = "pose") -> None:
