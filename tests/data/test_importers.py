@@ -392,3 +392,16 @@ def test_datadop_bad_shots_skipped(tmp_path):
     assert [c.meta["source_clip"] for c in clips] == ["v/good"]
     assert skipped == {"unreadable": 1, "not_rigid": 1, "no_caption": 1}
     assert result.skipped == dict(skipped) and sorted(seen) == ["v/broken", "v/sheared", "w/nocap"]
+
+
+@pytest.mark.slow  # starts worker processes
+def test_workers_give_the_same_set(tmp_path):
+    _bad_clips(tmp_path / "et")
+    write_et_clip(tmp_path / "et", "good2", *known_shot(50, 24.0, walking=False))
+    one = import_dataset("et", tmp_path / "et", tmp_path / "o1", frames=60)
+    two = import_dataset("et", tmp_path / "et", tmp_path / "o2", frames=60, workers=2)
+    assert one.skipped == two.skipped and one.converted == two.converted == 2
+    a, b = load_dataset(tmp_path / "o1"), load_dataset(tmp_path / "o2")
+    assert a.meta == b.meta
+    for name in ("local", "lens", "track", "length"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))

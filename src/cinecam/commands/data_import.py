@@ -1,7 +1,8 @@
 """``cinecam data import``: convert a downloaded E.T. or DataDoP copy into a cinecam dataset.
 
 cinecam data import et DIR --out DATA [--frames 300] [--fps FPS] [--source-fps FPS]
-                                      [--character-height M] [--overwrite] [--no-progress]
+                                      [--character-height M] [--workers K] [--overwrite]
+                                      [--no-progress]
 cinecam data import datadop DIR --out DATA [--subject-distance H] ...
 
 Registered under ``cinecam data`` by :func:`add_import_parser`. Each skipped clip prints one
@@ -49,6 +50,7 @@ def add_import_parser(data_subparsers) -> None:
         help="DataDoP: the subject's distance from the first camera in character heights "
         "(the shot's unknown scale; default 1.0, a medium shot)",
     )
+    p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
     p.add_argument("--overwrite", action="store_true", help="replace a dataset in --out")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     p.set_defaults(func=run_import)
@@ -87,6 +89,7 @@ def run_import(args: argparse.Namespace) -> int:
             overwrite=args.overwrite,
             on_skip=on_skip,
             progress=progress,
+            workers=args.workers,
         )
     finally:
         for bar in bars:

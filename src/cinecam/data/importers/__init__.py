@@ -22,7 +22,9 @@ import shutil
 import tempfile
 from collections import Counter
 from collections.abc import Callable, Iterator
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
+from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
@@ -91,6 +93,7 @@ def iter_converted(
     source_fps: float | None = None,
     character_height: float = DEFAULT_CHARACTER_HEIGHT_M,
     subject_distance: float = datadop.SUBJECT_DISTANCE,
+    workers: int = 1,
 ) -> Iterator[tuple[str, ConvertedClip | SkipClip]]:
     """Convert every clip of a downloaded copy, one at a time, in clip-id order.
 
@@ -104,6 +107,7 @@ def iter_converted(
         character_height: E.T.: metres per character height (local units).
         subject_distance: DataDoP: the subject's distance from the first camera, character
             heights.
+        workers: processes converting clips (the output does not depend on it).
 
     Yields:
         (clip id, its :class:`ConvertedClip` or the :class:`SkipClip` that stopped it).
@@ -112,6 +116,7 @@ def iter_converted(
         InputError: bad settings or a folder not in the ``kind``'s layout (before any clip).
     """
     check(kind in KINDS, f"unknown dataset kind {kind!r} (expected {' or '.join(KINDS)})")
+    check(isinstance(workers, int) and workers >= 1, f"workers: {workers} must be >= 1")
     check(
         isinstance(frames, int) and 2 <= frames <= BASE_FRAMES,
         f"frames: {frames} is outside [2, {BASE_FRAMES}]",
@@ -138,22 +143,28 @@ def iter_converted(
         }[kind]
         raise InputError(f"{folder}: not {label} folder (no {expect}){_detect_other(folder, kind)}")
     options = {"source_fps": source_fps}
-    options.update(
-        {"character_height": character_height}
-        if kind == "et"
-        else {"subject_distance": subject_distance}
-    )
-    return _convert_each(reader.iter_clips(folder, **options), frames, fps)
+    if kind == "et":
+        options["character_height"] = character_height
+    else:
+        options.update(subject_distance=subject_distance, durations=datadop.read_durations(folder))
+    jobs = [(kind, folder, clip, options, frames, fps) for clip in reader.clip_ids(folder)]
+    if workers == 1 or len(jobs) < 2:
+        return map(_convert_one, jobs)
+    return _pooled(jobs, workers)
 
 
-def _convert_each(sources, frames: int, fps: float):
-    for clip_id, source in sources:
-        try:
-            if isinstance(source, SkipClip):
-                raise source
-            yield clip_id, convert_clip(source, frames, fps)
-        except SkipClip as exc:
-            yield clip_id, exc
+def _convert_one(job: tuple) -> tuple[str, ConvertedClip | SkipClip]:
+    """Worker: read and convert one clip."""
+    kind, folder, clip, options, frames, fps = job
+    try:
+        return clip, convert_clip(KINDS[kind].read_clip(folder, clip, **options), frames, fps)
+    except SkipClip as exc:
+        return clip, exc
+
+
+def _pooled(jobs: list, workers: int):
+    with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
+        yield from pool.map(_convert_one, jobs, chunksize=32)
 
 
 def convert_folder(kind: str, folder: str | os.PathLike, **kwargs) -> tuple[list, Counter]:
@@ -243,6 +254,7 @@ def import_dataset(
     shard_size: int = DEFAULT_SHARD_SIZE,
     on_skip: Callable[[str, SkipClip], None] | None = None,
     progress: Callable[[int], None] | None = None,
+    workers: int = 1,
 ) -> ImportResult:
     """Import a downloaded E.T. or DataDoP copy into a cinecam dataset folder (format v2).
 
@@ -264,7 +276,7 @@ def import_dataset(
     out_dir = Path(out_dir)
     check_name_length(out_dir, NAME_EXTRA)
     converted = iter_converted(  # settings and layout checked here, clips read lazily
-        kind, folder, frames, fps, source_fps, character_height, subject_distance
+        kind, folder, frames, fps, source_fps, character_height, subject_distance, workers
     )
     _check_target(out_dir, overwrite)  # refused before any work
     info = {

@@ -91,6 +91,9 @@ class SkipClip(Exception):
         self.reason = reason
         self.detail = detail
 
+    def __reduce__(self):  # picklable across worker processes
+        return (SkipClip, (self.reason, self.detail))
+
 
 @dataclass(frozen=True)
 class SourceClip:

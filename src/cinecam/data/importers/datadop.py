@@ -42,7 +42,6 @@ from __future__ import annotations
 import csv
 import json
 import math
-from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -219,13 +218,3 @@ def read_clip(
             "character_point": f"subject from {how}, {subject_distance:g} h from the first camera",
         },
     )
-
-
-def iter_clips(folder: Path, **kwargs) -> Iterator[tuple[str, object]]:
-    """(clip id, a SourceClip or the SkipClip that stops it) for every shot of the folder."""
-    durations = read_durations(folder)
-    for clip in clip_ids(folder):
-        try:
-            yield clip, read_clip(folder, clip, durations=durations, **kwargs)
-        except SkipClip as exc:
-            yield clip, exc

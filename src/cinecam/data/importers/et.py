@@ -39,7 +39,6 @@ commit 9ebd295; robincourant/DIRECTOR, commit 04b4954, its loaders of the same f
 from __future__ import annotations
 
 import warnings
-from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -143,12 +142,3 @@ def read_clip(
             "character_point": f"{char_dir}: hip centre + {HIP_TO_HEAD} h",
         },
     )
-
-
-def iter_clips(folder: Path, **kwargs) -> Iterator[tuple[str, object]]:
-    """(clip id, a SourceClip or the SkipClip that stops it) for every clip of the folder."""
-    for clip in clip_ids(folder):
-        try:
-            yield clip, read_clip(folder, clip, **kwargs)
-        except SkipClip as exc:
-            yield clip, exc
