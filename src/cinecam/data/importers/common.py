@@ -39,7 +39,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cinecam.errors import InputError
 from cinecam.geometry import (
     DEFAULT_CHARACTER_HEIGHT_M,
     FOV_LIMITS_DEG,
@@ -266,11 +265,7 @@ def convert_clip(clip: SourceClip, frames: int, fps: float) -> ConvertedClip:
     poses = WorldPoses(
         clip.position, matrix_to_quaternion(clip.rotation), clip.head, fov, clip.aspect
     )
-    track = CharacterTrack(clip.head, heading)
-    try:
-        local = local_from_world(poses, track, h)  # (N, 5)
-    except InputError as exc:  # pragma: no cover - the checks above cover its conditions
-        raise SkipClip("out_of_frame", str(exc)) from None
+    local = local_from_world(poses, CharacterTrack(clip.head, heading), h)  # (N, 5)
     lens = lens_from_world(poses)  # (N, 2)
     roll = lens[:, 1]
     if not ((roll > ROLL_LIMITS_DEG[0]) & (roll < ROLL_LIMITS_DEG[1])).all():
