@@ -16,7 +16,8 @@ name                   format                                       module
 .usda / .usdc          UsdGeom.Camera + character, centimetres      usd (needs usd-core)
 .chan                  Nuke / Houdini / Maya channels               chan
 \*transforms.json      nerfstudio camera-to-world + intrinsics      nerfstudio
-.kitti / \*.kitti.txt  KITTI / E.T. 3x4 poses, OpenCV camera axes   kitti
+.kitti / \*.kitti.txt  KITTI / E.T. 3x4 poses + per-frame K file     kitti
+.fbx                   camera + stand-in, one take, through Blender  fbx (needs Blender / bpy)
 =====================  ===========================================  ==========================
 
 ``BATCH_EXPORTERS`` holds the formats that store many trajectories in one file. Writers that need
@@ -65,6 +66,13 @@ _gltf = _lazy("cinecam.export.gltf", "write_gltf", "pygltflib")
 _usd = _lazy("cinecam.export.usd", "write_usd", "usd-core")
 _kitti = _lazy("cinecam.export.kitti", "write_kitti")
 
+
+def _check_fbx(path) -> None:
+    from cinecam.export.fbx import check_available
+
+    check_available(path)
+
+
 EXPORTERS: dict[str, Exporter] = {
     ".json": lambda traj, path: traj.save(path),
     ".npz": lambda traj, path: traj.save(path),
@@ -76,7 +84,10 @@ EXPORTERS: dict[str, Exporter] = {
     ".usdc": _usd,
     ".chan": _lazy("cinecam.export.chan", "write_chan"),
     ".kitti": _kitti,
+    ".fbx": _lazy("cinecam.export.fbx", "write_fbx"),
 }
+#: Checks run by :func:`exporter_for` before any work, for writers that need an outside program.
+PREFLIGHT: dict[str, Callable[[Path], None]] = {".fbx": _check_fbx}
 #: Name endings that select a writer before the plain extension does.
 NAME_EXPORTERS: dict[str, Exporter] = {
     "transforms.json": _lazy("cinecam.export.nerfstudio", "write_transforms"),
@@ -100,13 +111,39 @@ def format_key(path) -> str:
 
 
 def exporter_for(path) -> Exporter:
-    """The writer for ``path``'s name, or an :class:`InputError` listing the known ones."""
+    """The writer for ``path``'s name, or an :class:`InputError` listing the known ones.
+
+    Formats that need an outside program (FBX: Blender) are checked here too, so a command
+    fails in one line before it does any work when the program is missing.
+    """
     key = format_key(path)
     writer = NAME_EXPORTERS.get(key) or EXPORTERS.get(key)
     if writer is None:
         known = ", ".join([*sorted(EXPORTERS), *(f"*{e}" for e in sorted(NAME_EXPORTERS))])
         raise InputError(f"{path}: unknown output format '{Path(path).suffix}' (known: {known})")
+    if key in PREFLIGHT:
+        PREFLIGHT[key](Path(path))
     return writer
+
+
+def _kitti_companions(path) -> list[Path]:
+    from cinecam.export.kitti import intrinsics_path
+
+    return [intrinsics_path(path)]
+
+
+#: Formats that write files beside the named one: key -> (path -> the other paths).
+COMPANIONS: dict[str, Callable[[Path], list[Path]]] = {
+    ".kitti": _kitti_companions,
+    ".kitti.txt": _kitti_companions,
+}
+
+
+def output_files(path) -> list[Path]:
+    """Every file writing ``path`` creates: ``path`` and its format's companions (KITTI's
+    intrinsics). Commands check and lock all of them (:class:`cinecam.atomic.OutputSet`)."""
+    key = format_key(path)
+    return [Path(path), *(COMPANIONS[key](Path(path)) if key in COMPANIONS else [])]
 
 
 def write_trajectory(traj: Trajectory, path) -> None:
@@ -128,6 +165,19 @@ def write_trajectories(trajectories: Sequence[Trajectory], path) -> None:
             f"(use {', '.join(sorted(BATCH_EXPORTERS))})"
         )
     BATCH_EXPORTERS[key](trajectories, Path(path))
+
+
+def select_sample(trajectories: Sequence[Trajectory], sample: int, path) -> Trajectory:
+    """Sample ``sample`` of a file's trajectories, numbered FROM 1 (as every cinecam tool counts).
+
+    Raises:
+        InputError: one line when ``sample`` is not in 1 .. len(trajectories).
+    """
+    n = len(trajectories)
+    if isinstance(sample, bool) or not isinstance(sample, int) or not 1 <= sample <= n:
+        span = "only sample 1" if n == 1 else f"samples 1 to {n}"
+        raise InputError(f"--sample {sample}: {path} holds {span}")
+    return trajectories[sample - 1]
 
 
 def read_trajectories(path, **overrides) -> list[Trajectory]:
@@ -160,12 +210,16 @@ def read_trajectories(path, **overrides) -> list[Trajectory]:
 __all__ = [
     "BATCH_EXPORTERS",
     "EXPORTERS",
+    "COMPANIONS",
     "NAME_EXPORTERS",
+    "PREFLIGHT",
     "READABLE",
     "exporter_for",
     "format_key",
+    "output_files",
     "read_paper_text",
     "read_trajectories",
+    "select_sample",
     "write_paper_text",
     "write_trajectories",
     "write_trajectory",
