@@ -405,3 +405,21 @@ def test_workers_give_the_same_set(tmp_path):
     assert a.meta == b.meta
     for name in ("local", "lens", "track", "length"):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+
+
+def test_clip_list_selects_clips_in_its_order(tmp_path):
+    root = tmp_path / "et"
+    for name in ("a", "b", "c"):
+        write_et_clip(root, name, *known_shot(40, 24.0, walking=True), caption=f"Clip {name}.")
+    (tmp_path / "split.txt").write_text("c\n\na\nmissing\n../b\na\n")
+    result = import_dataset("et", root, tmp_path / "o", frames=60, clip_list=tmp_path / "split.txt")
+    ds = load_dataset(tmp_path / "o")
+    assert [m["source_clip"] for m in ds.meta] == ["c", "a"]
+    assert result.skipped == {"unreadable": 2}
+    assert ds.info["clip_list"] == str((tmp_path / "split.txt").resolve())
+    with pytest.raises(InputError, match="no such clip list"):
+        import_dataset("et", root, tmp_path / "o2", clip_list=tmp_path / "nope.txt")
+    (tmp_path / "empty.txt").write_text("\n")
+    with pytest.raises(InputError, match="the clip list is empty"):
+        import_dataset("et", root, tmp_path / "o2", clip_list=tmp_path / "empty.txt")
+    assert not (tmp_path / "o2").exists()

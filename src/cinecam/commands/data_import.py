@@ -1,7 +1,7 @@
 """``cinecam data import``: convert a downloaded E.T. or DataDoP copy into a cinecam dataset.
 
 cinecam data import et DIR --out DATA [--frames 300] [--fps FPS] [--source-fps FPS]
-                                      [--character-height M] [--workers K] [--overwrite]
+                                      [--character-height M] [--clips LIST] [--workers K] [--overwrite]
                                       [--no-progress]
 cinecam data import datadop DIR --out DATA [--subject-distance H] ...
 
@@ -50,6 +50,12 @@ def add_import_parser(data_subparsers) -> None:
         help="DataDoP: the subject's distance from the first camera in character heights "
         "(the shot's unknown scale; default 1.0, a medium shot)",
     )
+    p.add_argument(
+        "--clips",
+        metavar="LIST",
+        help="only the clip ids of this text file, one a line (e.g. E.T.'s "
+        "mixed_test_split.txt); default every clip of DIR",
+    )
     p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
     p.add_argument("--overwrite", action="store_true", help="replace a dataset in --out")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
@@ -90,6 +96,7 @@ def run_import(args: argparse.Namespace) -> int:
             on_skip=on_skip,
             progress=progress,
             workers=args.workers,
+            clip_list=args.clips,
         )
     finally:
         for bar in bars:

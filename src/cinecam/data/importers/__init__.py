@@ -94,6 +94,7 @@ def iter_converted(
     character_height: float = DEFAULT_CHARACTER_HEIGHT_M,
     subject_distance: float = datadop.SUBJECT_DISTANCE,
     workers: int = 1,
+    clip_list: str | os.PathLike | None = None,
 ) -> Iterator[tuple[str, ConvertedClip | SkipClip]]:
     """Convert every clip of a downloaded copy, one at a time, in clip-id order.
 
@@ -108,6 +109,10 @@ def iter_converted(
         subject_distance: DataDoP: the subject's distance from the first camera, character
             heights.
         workers: processes converting clips (the output does not depend on it).
+        clip_list: a text file of clip ids, one a line (a split file such as E.T.'s
+            ``mixed_test_split.txt`` or DataDoP's ``<VideoID>/<ShotID>`` lists): only those are
+            converted, in the file's order; a listed clip missing from the folder is skipped as
+            ``unreadable``. Default: every clip of the folder, sorted by id.
 
     Yields:
         (clip id, its :class:`ConvertedClip` or the :class:`SkipClip` that stopped it).
@@ -147,10 +152,24 @@ def iter_converted(
         options["character_height"] = character_height
     else:
         options.update(subject_distance=subject_distance, durations=datadop.read_durations(folder))
-    jobs = [(kind, folder, clip, options, frames, fps) for clip in reader.clip_ids(folder)]
+    ids = reader.clip_ids(folder) if clip_list is None else _read_clip_list(Path(clip_list))
+    jobs = [(kind, folder, clip, options, frames, fps) for clip in ids]
     if workers == 1 or len(jobs) < 2:
         return map(_convert_one, jobs)
     return _pooled(jobs, workers)
+
+
+def _read_clip_list(path: Path) -> list[str]:
+    """Clip ids of a list file, one a line (blank lines skipped, repeats dropped)."""
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except FileNotFoundError:
+        raise InputError(f"{path}: no such clip list") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"{path}: cannot read the clip list ({exc})") from None
+    ids = list(dict.fromkeys(x.strip() for x in lines if x.strip()))
+    check(bool(ids), f"{path}: the clip list is empty")
+    return ids
 
 
 def _convert_one(job: tuple) -> tuple[str, ConvertedClip | SkipClip]:
@@ -255,6 +274,7 @@ def import_dataset(
     on_skip: Callable[[str, SkipClip], None] | None = None,
     progress: Callable[[int], None] | None = None,
     workers: int = 1,
+    clip_list: str | os.PathLike | None = None,
 ) -> ImportResult:
     """Import a downloaded E.T. or DataDoP copy into a cinecam dataset folder (format v2).
 
@@ -262,6 +282,7 @@ def import_dataset(
     ``overwrite``, as for ``cinecam data generate``), ``shard_size`` (clips per shard; clips
     are converted and written a shard at a time, so memory does not grow with the set),
     ``on_skip(clip id, SkipClip)`` for each skipped clip and ``progress(clips read)``.
+    With ``clip_list``, dataset.json records it as ``clip_list``.
 
     dataset.json carries the loader's fields (``format_version`` 2, ``grammar`` "film": real
     film moves with lens, roll and moving characters), ``source`` (the kind), ``source_dir``,
@@ -276,7 +297,15 @@ def import_dataset(
     out_dir = Path(out_dir)
     check_name_length(out_dir, NAME_EXTRA)
     converted = iter_converted(  # settings and layout checked here, clips read lazily
-        kind, folder, frames, fps, source_fps, character_height, subject_distance, workers
+        kind,
+        folder,
+        frames,
+        fps,
+        source_fps,
+        character_height,
+        subject_distance,
+        workers,
+        clip_list,
     )
     _check_target(out_dir, overwrite)  # refused before any work
     info = {
@@ -285,6 +314,7 @@ def import_dataset(
         "grammar": "film",
         "source": kind,
         "source_dir": str(Path(folder).resolve()),
+        "clip_list": str(Path(clip_list).resolve()) if clip_list is not None else None,
         "frames": frames,
         "fps": float(fps) if fps is not None else fps_for(frames),
         "seed": None,

@@ -166,7 +166,9 @@ def read_clip(
     durations: dict | None = None,
 ) -> SourceClip:
     """One DataDoP shot as a :class:`SourceClip` (module docstring); SkipClip if it cannot be."""
-    video, shot = clip.split("/", 1)
+    video, _, shot = clip.partition("/")
+    if not (video and shot) or "/" in shot or video in (".", ".."):
+        raise SkipClip("unreadable", f"clip id {clip!r} is not <VideoID>/<ShotID>")
     base = folder / video
     path = base / f"{shot}{SUFFIX}"
     try:

@@ -16,7 +16,13 @@ commit 9ebd295; robincourant/DIRECTOR, commit 04b4954, its loaders of the same f
   ``Pinhole`` axes, and src/processing/alignment.py projects with ``K @ [R | t]`` and depth
   along +Z). Converted here with S = diag(1, -1, -1) (world: a half turn about X, +Y up) and
   F = diag(1, -1, -1) (camera: OpenCV -> glTF): R_cinecam = S R F, t_cinecam = S t.
-  Unit: metres (SLAHMR's SMPL bodies).
+  Unit: metres (SLAHMR's SMPL bodies). (DIRECTOR's statistics agree with a Y-down world:
+  configs/dataset/standardization/0300.yaml has the first camera at y -0.27 m from the hip
+  centre on average, i.e. above it.)
+* DIR is the downloaded ``et-data`` folder (DIRECTOR configs/config.yaml ``data_dir:
+  ./et-data``), whose split files (``mixed_train_split.txt``, ``mixed_test_split.txt``: one clip
+  id a line; ``{set_name}_{split}_split.txt`` in trajectory_dataset.py) can be passed as
+  ``--clips``.
 * ``DIR/char/<clip>.npy``: (N, 3) the character's centre per frame (DIRECTOR
   char_dataset.py reads ``char/``; ``char_raw/`` holds the unshifted ones). It is the midpoint
   of the SMPL hip vertices 808 and 4297, Kalman-smoothed (src/processing/cleaning.py,
@@ -97,6 +103,8 @@ def read_clip(
     character_height: float = DEFAULT_CHARACTER_HEIGHT_M,
 ) -> SourceClip:
     """One E.T. clip as a :class:`SourceClip` (module docstring); SkipClip if it cannot be."""
+    if not clip or "/" in clip or clip in (".", ".."):
+        raise SkipClip("unreadable", f"clip id {clip!r} is not a file name")
     traj_dir, char_dir = detect(folder) or PAIRS[0]
     poses = _load(folder / traj_dir / f"{clip}.txt", "poses")
     if poses.shape[1] != 12 or len(poses) == 0:
