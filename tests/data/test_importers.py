@@ -423,3 +423,38 @@ def test_clip_list_selects_clips_in_its_order(tmp_path):
     with pytest.raises(InputError, match="the clip list is empty"):
         import_dataset("et", root, tmp_path / "o2", clip_list=tmp_path / "empty.txt")
     assert not (tmp_path / "o2").exists()
+
+
+def test_et_fixture_projects_as_et_projects(tmp_path):
+    """The fixture's files, projected the way E.T.'s own code does (alignment.py: pixels =
+    K [R^T | -R^T t] X with OpenCV axes, image 2 cx x 2 cy), put the head where cinecam says."""
+    n = 30
+    local, lens, head, heading = known_shot(n, 24.0, walking=True)
+    write_et_clip(tmp_path, "a", local, lens, head, heading)
+    pose = np.loadtxt(tmp_path / "traj" / "a.txt").reshape(n, 3, 4)
+    fx, fy, cx, cy = np.load(tmp_path / "intrinsics" / "a.npy").T
+    hip = np.load(tmp_path / "char" / "a.npy")
+    head_et = hip + np.array([0.0, -et.HIP_TO_HEAD * H, 0.0])  # up is -Y in E.T.'s world
+    R, t = pose[:, :, :3], pose[:, :, 3]
+    pc = np.einsum("nji,nj->ni", R, head_et - t)  # camera coordinates, OpenCV
+    assert (pc[:, 2] > 0).all()  # in front: +Z
+    u = fx * pc[:, 0] / pc[:, 2] + cx
+    v = fy * pc[:, 1] / pc[:, 2] + cy
+    np.testing.assert_allclose((u - cx) / cx, local[:, 3], atol=1e-9)  # px: -1 left edge
+    np.testing.assert_allclose((v - cy) / cy, local[:, 4], atol=1e-9)  # py: -1 top edge
+
+
+def test_datadop_fixture_is_nerfstudio(tmp_path):
+    """The fixture's transform_matrix is camera-to-world with OpenGL axes: the head, in front,
+    is at camera z < 0 and projects with fl_y, cx, cy (y up) where cinecam says."""
+    n = 20
+    local, lens, head, heading = known_shot(n, 24.0, walking=False, level_start=True)
+    write_datadop_shot(tmp_path, "v", "s", local, lens, head, heading, 1.0)
+    doc = json.loads((tmp_path / "v" / f"s{datadop.SUFFIX}").read_text())
+    m = np.array([f["transform_matrix"] for f in doc["frames"]])
+    pc = np.einsum("nji,nj->ni", m[:, :3, :3], head - m[:, :3, 3])
+    assert (pc[:, 2] < 0).all()
+    u = doc["cx"] + doc["fl_x"] * pc[:, 0] / -pc[:, 2]
+    v = doc["cy"] - doc["fl_y"] * pc[:, 1] / -pc[:, 2]
+    np.testing.assert_allclose((u - doc["cx"]) / doc["cx"], local[:, 3], atol=1e-9)
+    np.testing.assert_allclose((v - doc["cy"]) / doc["cy"], local[:, 4], atol=1e-9)

@@ -16,8 +16,9 @@ trajectory_dataset.py, commit 66d2e8b, ``get_traj``):
   in the FIRST camera's frame (R_i' = R_0^T R_i, p_i' = R_0^T (p_i - p_0), as CLaTr's
   ``get_traj`` does with ``inverse(c2ws[0])``), whose +Y is taken as up: the assumption is
   that the first frame is level (no tilt, no roll); its pitch and roll are therefore 0.
-* Lens: fov_v = 2 atan(h / (2 fl_y)) from ``h`` and ``fl_y`` (pixels), aspect = w / h; one
-  lens for the whole shot.
+* Lens: fov_v = 2 atan(h / (2 fl_y)) from ``h`` and ``fl_y`` (pixels), aspect = (w / fl_x) /
+  (h / fl_y) (the ratio of the half-view tangents, w / h for square pixels); one lens for the
+  whole shot.
 * ``<ShotID>_caption.json``: ``{"Movement", "Detailed Interaction", "Concise Interaction"}``
   (the three levels, ``get_captions``). All three are kept in ``meta["captions"]``; the
   training sentences are the movement caption and the concise (directorial) one, each of which
@@ -184,11 +185,11 @@ def read_clip(
     if c2w.ndim != 3 or c2w.shape[1:] not in ((4, 4), (3, 4)) or len(c2w) == 0:
         raise SkipClip("unreadable", f"{path.name}: transform_matrix must be 4x4")
     h_px, fl_y = _number(data, "h", path.name), _number(data, "fl_y", path.name)
-    w_px = _number(data, "w", path.name)
+    w_px, fl_x = _number(data, "w", path.name), _number(data, "fl_x", path.name)
     check_finite("the camera poses", c2w)
-    check_finite("the intrinsics", [h_px, fl_y, w_px])
-    if h_px <= 0 or fl_y <= 0 or w_px <= 0:
-        raise SkipClip("unreadable", f"{path.name}: w, h and fl_y must be positive")
+    check_finite("the intrinsics", [h_px, fl_y, w_px, fl_x])
+    if min(h_px, fl_y, w_px, fl_x) <= 0:
+        raise SkipClip("unreadable", f"{path.name}: w, h, fl_x and fl_y must be positive")
     check_rigid(c2w[:, :3, :3])
     captions = _captions(base / f"{shot}_caption.json")
     sentences = [captions[k] for k in ("movement", "concise") if k in captions]
@@ -209,7 +210,7 @@ def read_clip(
         rotation=rotation,
         position=position,
         fov_deg=np.full(n, math.degrees(2.0 * math.atan(h_px / (2.0 * fl_y)))),
-        aspect=w_px / h_px,
+        aspect=w_px * fl_y / (h_px * fl_x),  # tan(half h fov) / tan(half v fov)
         head=np.repeat(head[None], n, 0),
         fps=fps,
         captions=captions,

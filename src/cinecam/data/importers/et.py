@@ -34,7 +34,8 @@ commit 9ebd295; robincourant/DIRECTOR, commit 04b4954, its loaders of the same f
   first pair is shifted so the first character position is the origin).
 * ``DIR/intrinsics/<clip>.npy``: (fx, fy, cx, cy) in pixels, (4,) or one row per frame
   (rerun_viz.py ``load_intrinsics``); the image is (2 cx) x (2 cy) pixels (rerun_viz.py and
-  alignment.py take width = 2 cx, height = 2 cy), so fov_v = 2 atan(cy / fy), aspect = cx / cy.
+  alignment.py take width = 2 cx, height = 2 cy), so fov_v = 2 atan(cy / fy) per frame and aspect = (cx / fx) / (cy / fy) of the first frame
+  (the ratio of the half-view tangents, = cx / cy for square pixels).
 * ``DIR/caption/<clip>.txt``: the caption (DIRECTOR configs/dataset/caption/caption.yaml
   ``raw_caption_dir: caption``), one text: the clip's one training sentence.
 * Frame rate: not stated in the release; :data:`ET_FPS` = 24 (the repositories' dynamics
@@ -127,8 +128,8 @@ def read_clip(
     if not caption:
         raise SkipClip("no_caption", "the caption file is empty")
     fx, fy, cx, cy = (np.broadcast_to(intr[:, j], (n,)) for j in range(4))
-    if (fy <= 0).any() or (cy <= 0).any() or (cx <= 0).any():
-        raise SkipClip("unreadable", "intrinsics must have positive fy, cx and cy")
+    if min(fx.min(), fy.min(), cx.min(), cy.min()) <= 0:
+        raise SkipClip("unreadable", "intrinsics must have positive fx, fy, cx and cy")
     m = poses.reshape(n, 3, 4)
     rotation = FLIP @ m[:, :, :3] @ FLIP  # (N, 3, 3) world +Y up, glTF camera axes
     position = m[:, :, 3] @ FLIP  # (N, 3) = (FLIP @ t) per row
@@ -139,7 +140,7 @@ def read_clip(
         rotation=rotation,
         position=position,
         fov_deg=np.degrees(2.0 * np.arctan(cy / fy)),
-        aspect=float(cx[0] / cy[0]),
+        aspect=float(cx[0] * fy[0] / (cy[0] * fx[0])),  # tan(half h fov) / tan(half v fov)
         head=head,
         fps=float(source_fps or ET_FPS),
         captions={"caption": caption},
