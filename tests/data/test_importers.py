@@ -458,3 +458,20 @@ def test_datadop_fixture_is_nerfstudio(tmp_path):
     v = doc["cy"] - doc["fl_y"] * pc[:, 1] / -pc[:, 2]
     np.testing.assert_allclose((u - doc["cx"]) / doc["cx"], local[:, 3], atol=1e-9)
     np.testing.assert_allclose((v - doc["cy"]) / doc["cy"], local[:, 4], atol=1e-9)
+
+
+def test_cinecam_data_import_and_stats_through_the_cli(tmp_path, capsys):
+    from cinecam.cli import main
+
+    _bad_clips(tmp_path / "et")
+    out = tmp_path / "o"
+    assert main(["data", "import", "et", str(tmp_path / "et"), "--out", str(out), "--frames", "60", "--no-progress"]) == 0  # fmt: skip
+    capsys.readouterr()
+    assert main(["data", "stats", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "imported from: et" in text and "unlabelled  1" in text
+    assert (
+        main(["data", "import", "datadop", str(tmp_path / "et"), "--out", str(tmp_path / "x")]) == 2
+    )
+    err = capsys.readouterr().err.strip()
+    assert "not a DataDoP folder" in err and "\n" not in err and not (tmp_path / "x").exists()

@@ -67,6 +67,10 @@ def register(subparsers) -> None:
     stats.add_argument("dir", help="dataset folder")
     stats.set_defaults(func=run_stats)
 
+    from cinecam.commands.data_import import add_import_parser
+
+    add_import_parser(sub)
+
 
 def _count(args) -> int:
     from cinecam.data.synthetic.generator import PRESETS
@@ -147,6 +151,7 @@ def run_stats(args: argparse.Namespace) -> int:
     print(
         f"sequences: {len(ds)}  frames: {ds.frames}  fps: {ds.fps:g}  seed: {ds.info.get('seed')}"
         f"  grammar: {ds.grammar}  format: {ds.info.get('format_version')}"
+        + (f"  imported from: {ds.info['source']}" if ds.info.get("source") else "")
     )
     print(f"total frames: {len(ds) * ds.frames}  mean motion frames: {ds.length.mean():.1f}")
     print(f"sentences: {n_sentences}  distinct sentences: {len(sentence_vocabulary(ds))}")
@@ -156,7 +161,7 @@ def run_stats(args: argparse.Namespace) -> int:
         f" deg  walking sequences: {int((abs(ds.track).max(axis=(1, 2)) > 0).sum())}"
     )
     print("moves:")
-    moves = Counter(m["movement"] for m in ds.meta)
+    moves = Counter(str(m.get("movement") or "unlabelled") for m in ds.meta)
     width = max(len(k) for k in moves)
     for name, count in sorted(moves.items()):
         print(f"  {name:<{width}}  {count}")
