@@ -23,8 +23,8 @@ def register(sub) -> None:
     p.add_argument("--out", required=True, help="run folder (stages, data, the model)")
     p.add_argument(
         "--data",
-        help="train on this dataset folder (it must match the recipe's data) "
-        "instead of making DIR/data",
+        help="train on this dataset folder instead of the recipe's one-part data (a synthetic "
+        "recipe's must match it; refused for a mix)",
     )
     p.add_argument(
         "--resume", action="store_true", help="continue the run in --out (finished stages are kept)"
@@ -49,6 +49,14 @@ def run(args: argparse.Namespace) -> int:
     if args.threads is not None and args.threads < 1:
         raise InputError(f"--threads must be >= 1, got {args.threads}")
     recipe = load_recipe(args.recipe)
+    init_file = None
+    if recipe.init is not None:  # a shipped name, run folder or file -> the model file
+        from cinecam.pipeline.loading import resolve_model_path
+
+        try:
+            init_file = resolve_model_path(recipe.init)
+        except InputError as exc:
+            raise InputError(f"{args.recipe}: init: {exc}") from None
     if args.threads:
         torch.set_num_threads(args.threads)
     bars: dict = {}
@@ -73,6 +81,7 @@ def run(args: argparse.Namespace) -> int:
             device=args.device,
             workers=args.threads or 1,
             progress=progress,
+            init_file=init_file,
         )
     finally:
         for bar in bars.values():

@@ -268,6 +268,48 @@ def load_dataset(folder: str | os.PathLike) -> CameraDataset:
     )
 
 
+def concat_datasets(datasets: Sequence[CameraDataset]) -> CameraDataset:
+    """The sequences of ``datasets`` one after another, in memory (nothing is written).
+
+    Every sequence's meta is a copy that gets ``"source"``: its own if it has one, else its
+    set's dataset.json ``source``, else ``"synthetic"``, so that a rule like ``source=et``
+    tells the parts apart. The parts must have the same frames and fps (one-line
+    :class:`InputError` otherwise). ``info`` holds ``count``, ``frames``, ``fps``, ``parts``
+    (each part's dataset.json) and ``grammar`` where every part has the same.
+    """
+    check(len(datasets) > 0, "concat_datasets needs at least one dataset")
+    first = datasets[0]
+    for k, ds in enumerate(datasets[1:], 2):
+        check(
+            ds.frames == first.frames and ds.fps == first.fps,
+            f"data part {k} has {ds.frames} frames at {ds.fps:g} fps, part 1 has "
+            f"{first.frames} frames at {first.fps:g} fps",
+        )
+    meta = [
+        {**m, "source": m.get("source") or ds.info.get("source") or "synthetic"}
+        for ds in datasets
+        for m in ds.meta
+    ]
+    grammars = {ds.grammar for ds in datasets}
+    info = {
+        "count": len(meta),
+        "frames": first.frames,
+        "fps": first.fps,
+        "parts": [dict(ds.info) for ds in datasets],
+        **({"grammar": grammars.pop()} if len(grammars) == 1 else {}),
+    }
+    return CameraDataset(
+        local=np.concatenate([ds.local for ds in datasets]),  # (N, F, 5)
+        length=np.concatenate([ds.length for ds in datasets]),
+        meta=meta,
+        frames=first.frames,
+        fps=first.fps,
+        info=info,
+        lens=np.concatenate([ds.lens for ds in datasets]),  # (N, F, 2)
+        track=np.concatenate([ds.track for ds in datasets]),  # (N, F, 4)
+    )
+
+
 def sentence_vocabulary(dataset: CameraDataset) -> list[str]:
     """Sorted distinct sentences of a dataset (the trainer embeds each once)."""
     return sorted({s for sentences in dataset.sentences for s in sentences})

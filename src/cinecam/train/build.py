@@ -44,7 +44,7 @@ from cinecam.train.loop import (
     start_distributed,
     training_device,
 )
-from cinecam.train.recipe import Recipe, with_text_dim
+from cinecam.train.recipe import DataSpec, MixSpec, PathSpec, Recipe, with_text_dim
 
 RECIPE_COPY = "recipe.yaml"
 
@@ -87,8 +87,8 @@ def check_run_folder(recipe: Recipe, out: Path, resume: bool) -> None:
         )
 
 
-def check_dataset(data_dir: Path, recipe: Recipe) -> None:
-    """A given dataset must be the one the recipe's ``data`` makes (count, seed, frames,
+def check_dataset(data_dir: Path, spec: DataSpec) -> None:
+    """A given dataset must be the one the synthetic ``spec`` makes (count, seed, frames,
     grammar; a set without a grammar is a paper set)."""
     info_path = data_dir / "dataset.json"
     if not info_path.is_file():
@@ -97,7 +97,6 @@ def check_dataset(data_dir: Path, recipe: Recipe) -> None:
         info = json.loads(info_path.read_text())
     except (OSError, json.JSONDecodeError):
         raise InputError(f"{info_path}: not valid JSON") from None
-    spec = recipe.data
     info.setdefault("grammar", "paper")
     for key, want in (
         ("count", spec.sequences),
@@ -112,13 +111,12 @@ def check_dataset(data_dir: Path, recipe: Recipe) -> None:
             )
 
 
-def check_conditions(data_dir: Path, recipe: Recipe) -> None:
+def check_conditions(meta: list[dict], recipe: Recipe) -> None:
     """Every stage's ``oversample`` and ``path_only`` conditions must match some sequence of
-    the dataset (a typo would otherwise train on nothing), checked before any stage runs."""
-    from cinecam.data.dataset import load_dataset
+    the training data (``meta``: one dict per sequence; a typo would otherwise train on
+    nothing), checked before any stage runs."""
     from cinecam.train.batching import condition_mask, sequence_weights
 
-    meta = load_dataset(data_dir).meta
     for stage in recipe.stages:
         tc = stage.config.train
         try:
@@ -129,15 +127,14 @@ def check_conditions(data_dir: Path, recipe: Recipe) -> None:
             raise InputError(f"{recipe.path}: stage {stage.name!r}: {exc}") from None
 
 
-def make_data(recipe: Recipe, data_dir: Path, workers: int = 1) -> None:
-    """Generate the recipe's dataset into ``data_dir`` unless a complete one matching it is
+def make_data(spec: DataSpec, data_dir: Path, workers: int = 1) -> None:
+    """Generate the synthetic ``spec`` into ``data_dir`` unless a complete one matching it is
     there (a partial one, from a killed run, is replaced)."""
     from cinecam.data.synthetic.generator import write_dataset
 
     if (data_dir / "dataset.json").is_file():
-        check_dataset(data_dir, recipe)
+        check_dataset(data_dir, spec)
         return
-    spec = recipe.data
     write_dataset(
         data_dir,
         spec.sequences,
@@ -147,6 +144,135 @@ def make_data(recipe: Recipe, data_dir: Path, workers: int = 1) -> None:
         overwrite=True,
         grammar=spec.grammar,
     )
+
+
+def data_parts(recipe: Recipe, out: Path, data=None) -> list[tuple[DataSpec | None, Path]]:
+    """The recipe's data as ``(synthetic spec or None, folder)`` parts, in order: a synthetic
+    part made by the run goes to DIR/data (one part) or DIR/data-k (the k-th of a mix); a
+    folder part (spec None) is read where it is. ``data`` (``--data``) replaces a one-part
+    recipe's folder (a synthetic spec's set must match it); a mix refuses it."""
+    spec = recipe.data
+    if isinstance(spec, MixSpec):
+        if data is not None:
+            raise InputError(
+                f"--data replaces a one-part recipe's data; {recipe.path} mixes "
+                f"{len(spec.parts)} parts (name the folders in its data: mix)"
+            )
+        return [
+            (None, Path(p.path)) if isinstance(p, PathSpec) else (p, out / f"data-{k}")
+            for k, p in enumerate(spec.parts)
+        ]
+    if isinstance(spec, PathSpec):
+        return [(None, Path(data if data is not None else spec.path))]
+    if data is not None:
+        check_dataset(Path(data), spec)
+        return [(spec, Path(data))]
+    return [(spec, out / "data")]
+
+
+def _folder_sets(recipe: Recipe, parts, given: bool) -> dict[Path, object]:
+    """The datasets of the parts read where they are (folders, and ``--data``), loaded and
+    checked against the config's frames before anything is written."""
+    from cinecam.data.dataset import load_dataset
+
+    frames = recipe.final.config.denoiser.frames
+    sets = {}
+    for spec, folder in parts:
+        if spec is not None and not given:
+            continue
+        ds = load_dataset(folder)
+        if ds.frames != frames:
+            raise InputError(
+                f"{folder}: dataset has {ds.frames}-frame sequences, the recipe's config "
+                f"{recipe.config} trains {frames}-frame models"
+            )
+        sets[folder] = ds
+    return sets
+
+
+def _sha256(path: Path) -> str:
+    import hashlib
+
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def data_card(recipe: Recipe, parts, sets: dict) -> str | dict:
+    """The card's ``data``: the ``cinecam data generate`` command of a synthetic set; for a
+    folder ``{"path", "source" (its dataset.json's, "synthetic" if none), "count",
+    "dataset_sha256" (of its dataset.json)}``; for a mix ``{"mix": [entry, ...]}``."""
+
+    def entry(spec, folder):
+        if spec is not None:
+            return spec.command()
+        info = sets[folder].info
+        return {
+            "path": str(folder),
+            "source": info.get("source", "synthetic"),
+            "count": info["count"],
+            "dataset_sha256": _sha256(folder / "dataset.json"),
+        }
+
+    entries = [entry(spec, folder) for spec, folder in parts]
+    if isinstance(recipe.data, MixSpec):
+        return {"mix": entries}
+    if isinstance(recipe.data, DataSpec):
+        return recipe.data.command()
+    return entries[0]
+
+
+def init_model(recipe: Recipe, init_file, encoder_id: str):
+    """The model file ``init`` names and its standards ``(normaliser, text_mean, text_std)``,
+    checked against the recipe before anything is written: its network and diffusion must be
+    the first stage's (a 6-channel model may be grown by ``hold_channel``; ``keyframes_in_null``
+    may differ) and its text encoder the run's. ``(None, None)`` without ``init``."""
+    import dataclasses
+
+    from cinecam.model.checkpoint import load_checkpoint
+
+    if recipe.init is None:
+        return None, None
+    path = Path(init_file if init_file is not None else recipe.init)
+    if not path.is_file():
+        raise InputError(
+            f"init {recipe.init}: no such model file (`cinecam train` also takes a shipped "
+            "model name or a run folder)"
+        )
+    ck = load_checkpoint(path)
+    first = recipe.stages[0].config
+    mine = dataclasses.replace(first.denoiser, keyframes_in_null=False)
+    theirs = dataclasses.replace(ck.config.denoiser, keyframes_in_null=False)
+    if mine.hold_channel and not theirs.hold_channel:
+        theirs = dataclasses.replace(theirs, channels=7, hold_channel=True)
+    if theirs.hold_channel and not mine.hold_channel:
+        raise InputError(
+            f"init {recipe.init}: the model has the hold channel; give the first stage "
+            "hold_channel: true"
+        )
+    if mine != theirs or ck.config.diffusion != first.diffusion:
+        field = next(
+            (
+                f.name
+                for f in dataclasses.fields(mine)
+                if getattr(mine, f.name) != getattr(theirs, f.name)
+            ),
+            "diffusion",
+        )
+        raise InputError(
+            f"init {recipe.init}: the model is config {ck.config.name}'s network, the recipe's "
+            f"config {recipe.config} has another ({field}); fine-tune it with config "
+            f"{ck.config.name}"
+        )
+    if ck.text_encoder_id != encoder_id:
+        raise InputError(
+            f"init {recipe.init}: the model reads text encoder {ck.text_encoder_id}, the recipe "
+            f"embeds with {encoder_id} (give the recipe the model's text_encoder)"
+        )
+    standards = (ck.normaliser, ck.text_mean.numpy(), ck.text_std.numpy())
+    return path, standards
 
 
 def _stage_seconds(path: Path) -> float:
@@ -164,12 +290,13 @@ def build_model(
     cache=None,
     log: Callable[[str], None] | None = None,
     progress: Callable[[str, int, int, float], None] | None = None,
+    init_file: str | Path | None = None,
 ) -> BuildResult:
     """Run ``recipe`` into run folder ``out`` (layout in the module docstring).
 
     Args:
-        data: a dataset folder to train on instead of making DIR/data (it must match the
-            recipe's ``data``).
+        data: a dataset folder replacing a one-part recipe's data (a synthetic recipe's
+            must match its ``data``); refused for a mix.
         resume: continue the run in ``out`` (required when it is not empty).
         device: as :func:`cinecam.train.loop.training_device`.
         max_steps: stop after this many optimiser steps in this call, over all stages
@@ -178,6 +305,8 @@ def build_model(
         cache: the :class:`~cinecam.text.cache.EmbeddingCache` (default: the user's).
         log: called with progress lines; progress: called after each step with
             (stage, step, stage's last step, loss).
+        init_file: the model file of the recipe's ``init`` (``cinecam train`` resolves a
+            shipped name or run folder to it); None = ``init`` read as a file path.
 
     A second call on the same run folder while one runs is refused in one line (a lock file
     ``.DIR.lock`` beside the folder, taken over when its process has died).
@@ -185,37 +314,49 @@ def build_model(
     out = Path(out)
     check_run_folder(recipe, out, resume)
     if int(os.environ.get("RANK", "0")) != 0:  # under torchrun, process 0 holds the lock
-        return _build(recipe, out, data, resume, device, max_steps, workers, cache, log, progress)
+        return _build(
+            recipe, out, data, resume, device, max_steps, workers, cache, log, progress, init_file
+        )
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError(f"{out}: cannot create the folder ({exc.strerror})") from None
     with PathLock(out, "training in"):
         check_run_folder(recipe, out, resume)  # again: another run may have started meanwhile
-        return _build(recipe, out, data, resume, device, max_steps, workers, cache, log, progress)
+        return _build(
+            recipe, out, data, resume, device, max_steps, workers, cache, log, progress, init_file
+        )
 
 
-def _build(recipe, out, data, resume, device, max_steps, workers, cache, log, progress):
+def _build(recipe, out, data, resume, device, max_steps, workers, cache, log, progress, init_file):
     """:func:`build_model` once the run folder is checked (and locked)."""
+    from cinecam.data.dataset import load_dataset
     from cinecam.text import get_encoder
 
     log = log or (lambda msg: None)
     dev = training_device(device)
-    if data is not None:
-        check_dataset(Path(data), recipe)
-        check_conditions(Path(data), recipe)
+    parts = data_parts(recipe, out, data)
+    sets = _folder_sets(recipe, parts, given=data is not None)
     encoder = get_encoder(recipe.text_encoder, path=recipe.text_encoder_path)
     recipe = with_text_dim(recipe, encoder.dim)
+    init_path, standards = init_model(recipe, init_file, encoder.id)
+    if len(sets) == len(parts):  # nothing to generate: check the rules before writing
+        check_conditions(_training_set(parts, sets).meta, recipe)
     rank, _ = start_distributed(dev)
-    data_dir = Path(data) if data is not None else out / "data"
     if rank == 0:
         out.mkdir(parents=True, exist_ok=True)
         if not (out / RECIPE_COPY).is_file():
             atomic_write_bytes(out / RECIPE_COPY, Path(recipe.path).read_bytes())
-        if data is None:
-            make_data(recipe, data_dir, workers)
-            check_conditions(data_dir, recipe)
+        for spec, folder in parts:
+            if folder not in sets:
+                make_data(spec, folder, workers)
     barrier()
+    for _, folder in parts:
+        if folder not in sets:
+            sets[folder] = load_dataset(folder)
+    dataset = _training_set(parts, sets)
+    check_conditions(dataset.meta, recipe)
+    card_data = data_card(recipe, parts, sets)
     budget = max_steps
     seconds: dict[str, float] = {}
     for stage in recipe.stages:
@@ -238,8 +379,12 @@ def _build(recipe, out, data, resume, device, max_steps, workers, cache, log, pr
             continue
         if budget is not None and budget <= 0:
             return BuildResult(False, stage.name, _step(ckpt))
-        prepared = prepare_data(data_dir, stage.config, encoder=encoder, cache=cache)
+        prepared = prepare_data(
+            dataset, stage.config, encoder=encoder, cache=cache, standards=standards
+        )
         init = out / stage.init / CHECKPOINT_NAME if stage.init else None
+        if init is None and stage is recipe.stages[0]:
+            init = init_path  # the recipe's init model (None: fresh weights)
         trainer = Trainer(
             stage.config, prepared, folder, resume=resume, log=log, init_from=init, device=device
         )
@@ -261,7 +406,8 @@ def _build(recipe, out, data, resume, device, max_steps, workers, cache, log, pr
         seconds[stage.name] = round(trainer.elapsed, 2)
     model = out / f"{recipe.name}.safetensors"
     if rank == 0:
-        write_model(recipe, out, seconds, dev, encoder.id)
+        init_card = {"name": recipe.init, "sha256": _sha256(init_path)} if init_path else None
+        write_model(recipe, out, seconds, dev, encoder.id, card_data, init_card)
     barrier()
     return BuildResult(True, recipe.final.name, recipe.final.steps, model)
 
@@ -280,12 +426,32 @@ def _step(ckpt: Path) -> int:
     return int(read_metadata(ckpt)["step"]) if ckpt.is_file() else 0
 
 
-def write_model(recipe: Recipe, out: Path, seconds: dict[str, float], device, encoder_id) -> Path:
+def _training_set(parts, sets: dict):
+    """The dataset the stages train on: the one part, or the parts concatenated."""
+    from cinecam.data.dataset import concat_datasets
+
+    if len(parts) == 1:
+        return sets[parts[0][1]]
+    return concat_datasets([sets[folder] for _, folder in parts])
+
+
+def write_model(
+    recipe: Recipe,
+    out: Path,
+    seconds: dict[str, float],
+    device,
+    encoder_id,
+    data=None,
+    init=None,
+) -> Path:
     """DIR/<name>.safetensors (the last stage's EMA weights, no optimiser; the card in its
-    header) and then DIR/<name>.json (the card), each atomically."""
+    header) and then DIR/<name>.json (the card), each atomically; ``data`` and ``init`` as
+    :func:`~cinecam.train.card.model_card` takes them."""
     import torch
 
-    card = model_card(recipe, out, seconds, str(device), torch.get_num_threads(), encoder_id)
+    card = model_card(
+        recipe, out, seconds, str(device), torch.get_num_threads(), encoder_id, data, init
+    )
     path = out / f"{recipe.name}.safetensors"
     with atomic_path(out / f"{recipe.name}.json") as card_tmp:
         card_tmp.write_text(json.dumps(card, indent=2) + "\n")

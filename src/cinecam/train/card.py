@@ -1,7 +1,9 @@
 """The model card a recipe run writes beside its weights: fields only, no narrative.
 
-Fields: name, frames, config, data (the ``cinecam data generate`` command), recipe (its path)
-and recipe_sha256, training_command, steps (optimiser steps over every stage), stages (one
+Fields: name, frames, config, data (the ``cinecam data generate`` command of a synthetic set;
+a folder's ``{path, source, count, dataset_sha256}``; a mix's ``{"mix": [...]}``), init (a
+fine-tuned model's start: ``{name, sha256}`` of the model file; its first stage's ``from`` is
+``"init"``), recipe (its path) and recipe_sha256, training_command, steps (optimiser steps over every stage), stages (one
 entry per stage: :func:`stage_entry`), train_seconds (their sum), machine, device, threads,
 text_encoder (the encoder id), sampling (the recipe's mapping, as-is, when it has one).
 ``metrics`` is left to whoever evaluates the model.
@@ -92,15 +94,22 @@ def model_card(
     device: str,
     threads: int,
     text_encoder_id: str,
+    data: str | dict | None = None,
+    init: dict | None = None,
 ) -> dict:
     """The card of the model ``recipe`` built into run folder ``out``; ``stage_seconds`` maps
-    each stage to its training time (seconds)."""
+    each stage to its training time (seconds); ``data``: the trained data's entry
+    (:func:`cinecam.train.build.data_card`; None: the synthetic recipe's command); ``init``:
+    ``{name, sha256}`` of the model the first stage started from."""
     stages = [stage_entry(st, stage_seconds.get(st.name, 0.0)) for st in recipe.stages]
+    if init is not None:
+        stages[0]["from"] = "init"
     card = {
         "name": recipe.name,
         "frames": recipe.final.config.denoiser.frames,
         "config": recipe.config,
-        "data": recipe.data.command(),
+        "data": data if data is not None else recipe.data.command(),
+        **({"init": dict(init)} if init is not None else {}),
         "recipe": recipe.path,
         "recipe_sha256": recipe.sha256,
         "training_command": f"cinecam train --recipe {recipe.path} --out {out}",

@@ -61,17 +61,28 @@ class PreparedData:
     path_mask: np.ndarray | None = None  # (N,) where the path-shape loss applies (None: all)
 
 
-def prepare_data(data_dir: str | Path, cfg: RunConfig, encoder=None, cache=None) -> PreparedData:
-    """Load a generated dataset, fit the normaliser, embed each distinct sentence once."""
-    from cinecam.data.dataset import load_dataset
+def prepare_data(
+    data_dir, cfg: RunConfig, encoder=None, cache=None, standards=None
+) -> PreparedData:
+    """Load a dataset, fit the normaliser, embed each distinct sentence once.
+
+    Args:
+        data_dir: a dataset folder, or a loaded :class:`~cinecam.data.dataset.CameraDataset`
+            (a recipe's mix of parts, :func:`~cinecam.data.dataset.concat_datasets`).
+        standards: ``(normaliser, text_mean (E,), text_std (E,))`` to use instead of fitting
+            them on this data (fine-tuning a model keeps the feature and text scales its
+            weights learnt); None = fit them here.
+    """
+    from cinecam.data.dataset import CameraDataset, load_dataset
     from cinecam.text import get_encoder
     from cinecam.text.cache import EmbeddingCache
     from cinecam.text.clauses import condition_clauses
 
-    ds = load_dataset(data_dir)
+    ds = data_dir if isinstance(data_dir, CameraDataset) else load_dataset(data_dir)
     if ds.frames != cfg.denoiser.frames:
+        where = "the recipe's data" if isinstance(data_dir, CameraDataset) else data_dir
         raise InputError(
-            f"{data_dir}: sequences have {ds.frames} frames, config {cfg.name} trains "
+            f"{where}: sequences have {ds.frames} frames, config {cfg.name} trains "
             f"{cfg.denoiser.frames}-frame models (generate the data with --frames {cfg.denoiser.frames})"
         )
     encoder = encoder or get_encoder(cfg.text_encoder)
@@ -88,8 +99,13 @@ def prepare_data(data_dir: str | Path, cfg: RunConfig, encoder=None, cache=None)
     for i, cs in enumerate(clauses):
         index[i, : len(cs)] = [lookup[c] for c in cs]
     raw = np.asarray(cache.encode(encoder, vocabulary), dtype=np.float32)  # (V, E)
-    mean, std = standardisation(raw)
-    normaliser = Normaliser.fit(ds.local)
+    if standards is None:
+        mean, std = standardisation(raw)
+        normaliser = Normaliser.fit(ds.local)
+    else:
+        normaliser, mean, std = standards
+        mean = np.asarray(mean, np.float32)
+        std = np.asarray(std, np.float32)
     feats = model_features(ds.local, normaliser, cfg.denoiser.hold_channel)  # (N, T, 6 or 7)
     features = torch.as_tensor(feats, dtype=torch.float32)
     return PreparedData(

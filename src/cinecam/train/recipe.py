@@ -8,6 +8,7 @@ A recipe (read with ``yaml.safe_load``; every key is checked, an unknown one is 
     data: {preset: paper, seed: 0}   # `cinecam data generate`: preset or sequences, seed (0),
                                      # frames (default and only value: the config's),
                                      # grammar (paper, the default here, or film)
+    init: cinecam-60              # optional: the first stage starts from this model (below)
     text_encoder: minilm          # optional, default the config's; text_encoder_path: optional
     sampling: {guidance: 2.0}     # optional, copied as-is into the model card
     stages:
@@ -36,6 +37,26 @@ An ``average`` stage holds only ``name`` and ``average``: a mapping of two or mo
 stages to positive weights (normalised to sum 1), or a list of them (equal weights). It
 averages their generation (EMA) weights (:func:`cinecam.model.checkpoint.average_checkpoints`).
 
+The ``data`` forms:
+
+- ``{preset|sequences, seed, frames, grammar}``: a synthetic set, generated into DIR/data.
+- ``{path: DIR}``: an existing dataset folder (``cinecam data import``'s, or any generated
+  one; a relative path is read from the current folder). Its frames must be the config's.
+- ``{mix: [PART, PART, ...]}``: two or more parts of the forms above, concatenated in memory
+  (:func:`cinecam.data.dataset.concat_datasets`); the k-th part (from 0), when synthetic, is
+  generated into DIR/data-k. Every sequence's meta has ``source`` (``et``, ``datadop`` or
+  ``synthetic``), so a stage weights a part with ``oversample: ["source=et:3"]`` (each E.T.
+  sequence drawn three times as often as a synthetic one).
+
+``cinecam train --data DIR`` replaces a one-part recipe's data; a mix is refused.
+
+``init: MODEL`` (a shipped model name, a model / checkpoint ``.safetensors`` file or a run
+folder; resolved by ``cinecam train``) fine-tunes: the first stage starts from the model's
+generation (EMA) weights instead of fresh ones, and every stage keeps the model's feature
+normaliser and text standardisation (its weights' scales) instead of fitting new ones on the
+data. The model's network must be the recipe config's (a 6-channel model may be grown by
+``hold_channel``), and its text encoder the recipe's.
+
 Inheritance: a training stage starts with every setting of its parent stage (the model
 switches and the TrainConfig fields; ``stop_at`` is never inherited), and the keys it states
 replace them. A stage with fresh weights starts from the named config's settings. An average
@@ -55,8 +76,18 @@ from pathlib import Path
 from cinecam.errors import InputError
 from cinecam.model.config import RunConfig, TrainConfig, get_config, train_value_problem
 
-TOP_KEYS = ("name", "config", "data", "text_encoder", "text_encoder_path", "sampling", "stages")
+TOP_KEYS = (
+    "name",
+    "config",
+    "data",
+    "init",
+    "text_encoder",
+    "text_encoder_path",
+    "sampling",
+    "stages",
+)
 DATA_KEYS = ("preset", "sequences", "seed", "frames", "grammar")
+DATA_FORMS = ("path", "mix", *DATA_KEYS)
 MODEL_SWITCHES = ("hold_channel", "keyframes_in_null", "text_clauses")
 TRAIN_FIELDS = tuple(f.name for f in dataclasses.fields(TrainConfig))
 STAGE_KEYS = ("name", "from", "average", "stop_at", *MODEL_SWITCHES, *TRAIN_FIELDS)
@@ -81,6 +112,20 @@ class DataSpec:
         size = f"--preset {self.preset}" if self.preset else f"--sequences {self.sequences}"
         line = f"cinecam data generate {size} --seed {self.seed} --frames {self.frames}"
         return f"{line} --grammar {self.grammar}"
+
+
+@dataclass(frozen=True)
+class PathSpec:
+    """An existing dataset folder a recipe trains on (``data: {path: DIR}``)."""
+
+    path: str
+
+
+@dataclass(frozen=True)
+class MixSpec:
+    """Parts concatenated for training (``data: {mix: [...]}``), two or more."""
+
+    parts: tuple[DataSpec | PathSpec, ...]
 
 
 @dataclass(frozen=True)
@@ -119,13 +164,15 @@ class Recipe:
 
     name: str
     config: str
-    data: DataSpec
+    data: DataSpec | PathSpec | MixSpec
     stages: tuple[Stage, ...]
     text_encoder: str
     text_encoder_path: str | None
     sampling: dict | None
     path: str
     sha256: str
+    #: the model the first stage starts from (``init``: a name, file or run folder); None
+    init: str | None = None
 
     def stage(self, name: str) -> Stage:
         return next(s for s in self.stages if s.name == name)
@@ -186,7 +233,12 @@ def parse_recipe(raw, path: str = "<recipe>", sha256: str = "") -> Recipe:
     sampling = raw.get("sampling")
     if sampling is not None and not isinstance(sampling, dict):
         raise InputError(f"sampling must be a mapping, got {sampling!r}")
-    data = _data_spec(raw["data"], base.denoiser.frames)
+    data = _data(raw["data"], base.denoiser.frames)
+    init = raw.get("init")
+    if init is not None and (not isinstance(init, str) or not init.strip()):
+        raise InputError(
+            f"init must name a model (a shipped name, file or run folder), got {init!r}"
+        )
     stages = _stages(raw["stages"], base)
     return Recipe(
         name=name,
@@ -198,6 +250,7 @@ def parse_recipe(raw, path: str = "<recipe>", sha256: str = "") -> Recipe:
         sampling=dict(sampling) if sampling is not None else None,
         path=path,
         sha256=sha256,
+        init=init,
     )
 
 
@@ -213,11 +266,52 @@ def _whole(v, at_least: int) -> bool:
     return isinstance(v, int) and not isinstance(v, bool) and v >= at_least
 
 
+def _data(raw, frames: int) -> DataSpec | PathSpec | MixSpec:
+    """The recipe's ``data``: a synthetic set, a folder, or a mix of them."""
+    if not isinstance(raw, dict):
+        raise InputError(f"data must be a mapping like {{preset: paper, seed: 0}}, got {raw!r}")
+    if "mix" not in raw:
+        return _data_part(raw, frames, "data: ")
+    if len(raw) > 1:
+        other = next(k for k in raw if k != "mix")
+        raise InputError(f"data: mix lists the parts; {other!r} goes inside a part")
+    parts = raw["mix"]
+    if not isinstance(parts, list) or len(parts) < 2:
+        raise InputError(f"data: mix must list two or more parts, got {parts!r}")
+    out = []
+    for k, part in enumerate(parts):
+        where = f"data: mix part {k + 1}: "
+        if not isinstance(part, dict):
+            raise InputError(f"{where}must be a mapping like {{path: DIR}}, got {part!r}")
+        if "mix" in part:
+            raise InputError(f"{where}a mix cannot hold a mix")
+        out.append(_data_part(part, frames, where))
+    return MixSpec(tuple(out))
+
+
+def _data_part(raw: dict, frames: int, where: str) -> DataSpec | PathSpec:
+    """One synthetic spec or ``{path: DIR}``; ``where`` prefixes the errors."""
+    _check_keys(raw, DATA_FORMS, where)
+    if "path" in raw:
+        other = sorted(set(raw) - {"path"})
+        if other:
+            raise InputError(
+                f"{where}give either path or a synthetic set (preset or sequences, ...), "
+                f"not both (path with {other[0]!r})"
+            )
+        p = raw["path"]
+        if not isinstance(p, str) or not p.strip():
+            raise InputError(f"{where}path must be a dataset folder, got {p!r}")
+        return PathSpec(p)
+    try:
+        return _data_spec(raw, frames)
+    except InputError as exc:
+        raise InputError(f"{where}{str(exc).removeprefix('data: ')}") from None
+
+
 def _data_spec(raw, frames: int) -> DataSpec:
     from cinecam.data.synthetic.generator import PRESETS
 
-    if not isinstance(raw, dict):
-        raise InputError(f"data must be a mapping like {{preset: paper, seed: 0}}, got {raw!r}")
     _check_keys(raw, DATA_KEYS, "data: ")
     preset, n = raw.get("preset"), raw.get("sequences")
     if (preset is None) == (n is None):
