@@ -243,28 +243,26 @@ def init_model(recipe: Recipe, init_file, encoder_id: str):
         )
     ck = load_checkpoint(path)
     first = recipe.stages[0].config
-    mine = dataclasses.replace(first.denoiser, keyframes_in_null=False)
-    theirs = dataclasses.replace(ck.config.denoiser, keyframes_in_null=False)
-    if mine.hold_channel and not theirs.hold_channel:
-        theirs = dataclasses.replace(theirs, channels=7, hold_channel=True)
-    if theirs.hold_channel and not mine.hold_channel:
-        raise InputError(
-            f"init {recipe.init}: the model has the hold channel; give the first stage "
-            "hold_channel: true"
-        )
-    if mine != theirs or ck.config.diffusion != first.diffusion:
-        field = next(
-            (
-                f.name
-                for f in dataclasses.fields(mine)
-                if getattr(mine, f.name) != getattr(theirs, f.name)
-            ),
-            "diffusion",
-        )
+    loose = ("keyframes_in_null", "hold_channel", "channels")
+    mine, theirs = first.denoiser, ck.config.denoiser
+    field = next(
+        (
+            f.name
+            for f in dataclasses.fields(mine)
+            if f.name not in loose and getattr(mine, f.name) != getattr(theirs, f.name)
+        ),
+        None if ck.config.diffusion == first.diffusion else "diffusion",
+    )
+    if field is not None:
         raise InputError(
             f"init {recipe.init}: the model is config {ck.config.name}'s network, the recipe's "
             f"config {recipe.config} has another ({field}); fine-tune it with config "
             f"{ck.config.name}"
+        )
+    if theirs.hold_channel and not mine.hold_channel:
+        raise InputError(
+            f"init {recipe.init}: the model has the hold channel; give the first stage "
+            "hold_channel: true"
         )
     if ck.text_encoder_id != encoder_id:
         raise InputError(
