@@ -245,3 +245,20 @@ def test_init_with_another_config_is_refused(tmp_path, small_set, capsys, monkey
     assert "init cinecam-60: the model" in err[0] and "config cpu60" in err[0], err[0]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r.yaml"]
     assert model.is_file()
+
+
+def test_the_example_fine_tuning_recipe_fits_the_shipped_model():
+    """recipes/examples/finetune-on-imported.yaml: a folder, and cinecam-60's network and
+    text encoder (init_model's checks pass; a mismatch would be refused in one line)."""
+    from cinecam.model.checkpoint import read_metadata
+    from cinecam.pipeline.loading import resolve_model_path
+    from cinecam.train.build import init_model
+    from cinecam.train.recipe import PathSpec, with_text_dim
+
+    recipe = load_recipe(ROOT / "recipes" / "examples" / "finetune-on-imported.yaml")
+    assert recipe.data == PathSpec("data/et") and recipe.init == "cinecam-60"
+    model = resolve_model_path("cinecam-60")
+    encoder = read_metadata(model)["text_encoder_id"]
+    path, (normaliser, mean, std) = init_model(with_text_dim(recipe, 384), model, encoder)
+    assert path == model and mean.shape == std.shape == (384,)
+    assert recipe.stages[0].config.train.lr < 1e-4 and recipe.stages[0].steps <= 5000

@@ -3,12 +3,15 @@
 Layout of a run folder DIR::
 
     DIR/recipe.yaml              a byte copy of the recipe (its sha256 names the run)
-    DIR/data/                    the dataset, made from the recipe's ``data`` (unless given)
+    DIR/data/                    the dataset, made from the recipe's synthetic ``data``
+                                 (unless given; a ``path`` set is read where it is)
+    DIR/data-K/                  the K-th part of a ``mix``, when synthetic (from 0)
     DIR/<stage>/checkpoint.safetensors, loss.jsonl, config.json   one folder per stage
     DIR/<name>.safetensors       the model: the last stage's EMA weights, the card in its header
     DIR/<name>.json              the model card (:mod:`cinecam.train.card`)
 
-A training stage starts from its parent's checkpoint (its EMA weights) or fresh; an average
+A training stage starts from its parent's checkpoint (its EMA weights) or fresh (the first
+stage of a recipe with ``init``: from that model's, :func:`init_model`); an average
 stage writes the weighted mean of its members' EMA weights as its checkpoint. Resuming
 (``resume=True``) skips the stages whose checkpoint has reached their last step, continues
 the one that stopped (the Trainer's exact resume), and refuses a folder made from another
