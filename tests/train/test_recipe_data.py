@@ -16,6 +16,7 @@ from cinecam.cli import main as cli_main
 from cinecam.data.dataset import concat_datasets, load_dataset
 from cinecam.data.importers import import_dataset
 from cinecam.data.synthetic.generator import write_dataset
+from cinecam.errors import InputError
 from cinecam.model.checkpoint import export_for_inference, load_checkpoint
 from cinecam.train.batching import TrainingBatcher
 from cinecam.train.build import build_model
@@ -262,3 +263,17 @@ def test_the_example_fine_tuning_recipe_fits_the_shipped_model():
     path, (normaliser, mean, std) = init_model(with_text_dim(recipe, 384), model, encoder)
     assert path == model and mean.shape == std.shape == (384,)
     assert recipe.stages[0].config.train.lr < 1e-4 and recipe.stages[0].steps <= 5000
+
+
+def test_resume_refuses_a_folder_whose_data_changed(tmp_path, embedding_cache):
+    data = tmp_path / "set"
+    write_dataset(data, 20, seed=4, frames=60)
+    recipe = load_recipe(recipe_file(tmp_path, f"{{path: {data}}}"))
+    out = tmp_path / "run"
+    assert not build_model(recipe, out, max_steps=1, cache=embedding_cache).finished
+    assert json.loads((out / "inputs.json").read_text())["data"]["count"] == 20
+    write_dataset(data, 21, seed=4, frames=60, overwrite=True)
+    with pytest.raises(InputError, match="other contents of its data"):
+        build_model(recipe, out, resume=True, cache=embedding_cache)
+    write_dataset(data, 20, seed=4, frames=60, overwrite=True)  # the same set again: resumes
+    assert build_model(recipe, out, resume=True, cache=embedding_cache).finished

@@ -6,6 +6,7 @@ Layout of a run folder DIR::
     DIR/data/                    the dataset, made from the recipe's synthetic ``data``
                                  (unless given; a ``path`` set is read where it is)
     DIR/data-K/                  the K-th part of a ``mix``, when synthetic (from 0)
+    DIR/inputs.json              what it read from outside (a ``path`` set, the ``init`` model)
     DIR/<stage>/checkpoint.safetensors, loss.jsonl, config.json   one folder per stage
     DIR/<name>.safetensors       the model: the last stage's EMA weights, the card in its header
     DIR/<name>.json              the model card (:mod:`cinecam.train.card`)
@@ -50,6 +51,9 @@ from cinecam.train.loop import (
 from cinecam.train.recipe import DataSpec, MixSpec, PathSpec, Recipe, with_text_dim
 
 RECIPE_COPY = "recipe.yaml"
+#: what a run read from outside its folder (a ``path`` set's card entry, the ``init`` model's
+#: name and sha256), written by its first call; a resume on other data or weights is refused
+INPUTS_RECORD = "inputs.json"
 
 
 @dataclass
@@ -343,11 +347,19 @@ def _build(recipe, out, data, resume, device, max_steps, workers, cache, log, pr
     init_path, standards = init_model(recipe, init_file, encoder.id)
     if len(sets) == len(parts):  # nothing to generate: check the rules before writing
         check_conditions(_training_set(parts, sets).meta, recipe)
+    card_data = data_card(recipe, parts, sets)
+    init_card = {"name": recipe.init, "sha256": _sha256(init_path)} if init_path else None
+    inputs = None
+    if init_card is not None or any(spec is None for spec, _ in parts):
+        inputs = {"data": card_data, "init": init_card}
+        _check_inputs(out / INPUTS_RECORD, inputs)
     rank, _ = start_distributed(dev)
     if rank == 0:
         out.mkdir(parents=True, exist_ok=True)
         if not (out / RECIPE_COPY).is_file():
             atomic_write_bytes(out / RECIPE_COPY, Path(recipe.path).read_bytes())
+        if inputs is not None and not (out / INPUTS_RECORD).is_file():
+            atomic_write_bytes(out / INPUTS_RECORD, (json.dumps(inputs, indent=2) + "\n").encode())
         for spec, folder in parts:
             if folder not in sets:
                 make_data(spec, folder, workers)
@@ -357,7 +369,6 @@ def _build(recipe, out, data, resume, device, max_steps, workers, cache, log, pr
             sets[folder] = load_dataset(folder)
     dataset = _training_set(parts, sets)
     check_conditions(dataset.meta, recipe)
-    card_data = data_card(recipe, parts, sets)
     budget = max_steps
     seconds: dict[str, float] = {}
     for stage in recipe.stages:
@@ -407,7 +418,6 @@ def _build(recipe, out, data, resume, device, max_steps, workers, cache, log, pr
         seconds[stage.name] = round(trainer.elapsed, 2)
     model = out / f"{recipe.name}.safetensors"
     if rank == 0:
-        init_card = {"name": recipe.init, "sha256": _sha256(init_path)} if init_path else None
         write_model(recipe, out, seconds, dev, encoder.id, card_data, init_card)
     barrier()
     return BuildResult(True, recipe.final.name, recipe.final.steps, model)
@@ -425,6 +435,22 @@ def _check_encoder(ckpt: Path, encoder_id: str) -> None:
 
 def _step(ckpt: Path) -> int:
     return int(read_metadata(ckpt)["step"]) if ckpt.is_file() else 0
+
+
+def _check_inputs(record: Path, inputs: dict) -> None:
+    """A resumed run must read the data folders and init model its first call read."""
+    if not record.is_file():
+        return
+    try:
+        theirs = json.loads(record.read_text())
+    except (OSError, json.JSONDecodeError):
+        raise InputError(f"{record}: not valid JSON") from None
+    for key, what in (("data", "its data"), ("init", "its init model")):
+        if not isinstance(theirs, dict) or theirs.get(key) != inputs[key]:
+            raise InputError(
+                f"{record.parent}: the run started on other contents of {what} "
+                f"({record.name} differs); train into a new folder"
+            )
 
 
 def _training_set(parts, sets: dict):
