@@ -55,7 +55,9 @@ folder; resolved by ``cinecam train``) fine-tunes: the first stage starts from t
 generation (EMA) weights instead of fresh ones, and every stage keeps the model's feature
 normaliser and text standardisation (its weights' scales) instead of fitting new ones on the
 data. The model's network must be the recipe config's (a 6-channel model may be grown by
-``hold_channel``), and its text encoder the recipe's.
+``hold_channel``; a model with the hold channel needs ``hold_channel: true``), and its text
+encoder the recipe's. The card records ``init`` (name, sha256) and a folder's dataset.json
+sha256; DIR/inputs.json keeps them, and a resume on other contents is refused.
 
 Inheritance: a training stage starts with every setting of its parent stage (the model
 switches and the TrainConfig fields; ``stop_at`` is never inherited), and the keys it states
