@@ -74,7 +74,9 @@ def test_tiny_recipe_runs_end_to_end_and_resumes_to_the_same_weights(
         {"stage": "branch-a", "weight": 0.25},
         {"stage": "branch-b", "weight": 0.75},
     ]
-    assert card["data"] == "cinecam data generate --sequences 120 --seed 3 --frames 60 --grammar paper"
+    assert (
+        card["data"] == "cinecam data generate --sequences 120 --seed 3 --frames 60 --grammar paper"
+    )
     assert card["recipe_sha256"] == __import__("hashlib").sha256(recipe.read_bytes()).hexdigest()
     assert card["training_command"] == f"cinecam train --recipe {recipe} --out {full}"
     assert card["sampling"] == {"guidance": 1.5, "steps": 4}
