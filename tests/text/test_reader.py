@@ -1,0 +1,306 @@
+"""The prompt reader (issue 43): free film language in, an honest structured reading out.
+
+:data:`DEV_PROMPTS` is the reader's development set: the prompts its rules were tuned on. The
+held-out benchmark (benchmarks/prompts/heldout.yaml, scored by benchmarks/reader.py) is never
+used here, and a test checks that no development prompt is one of its prompts.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import pytest
+
+from cinecam.errors import InputError
+from cinecam.text.reader import GRAMMARS, NOT_BY_MODEL, Reading, read_prompt
+
+ROOT = Path(__file__).resolve().parents[2]
+
+#: (prompt, the properties it names), canonical names of cinecam.text.lexicon: the examples
+#: quoted in issues 42 and 43 (the held-out benchmark quotes them too: they are public).
+ISSUE_EXAMPLES = [
+    ("push in on her face", {"movement": ("push_in",), "scale_end": "close_up"}),
+    ("Move in closer on his face", {"movement": ("push_in",), "scale_end": "close_up"}),
+    ("Lower the camera down to his feet level", {"movement": ("pedestal_down",), "angle": "low"}),
+    ("Stay in place and rotate to keep the actor in view", {"movement": ("pan",)}),
+    ("dolly in on her face", {"movement": ("push_in",), "scale_end": "close_up"}),
+    ("truck left past him", {"movement": ("truck_left",)}),
+    ("tilt up from his feet to his face", {"movement": ("tilt_up",)}),
+    ("zoom in", {"movement": ("zoom_in",)}),
+    (
+        "dutch angle close-up",
+        {"movement": ("static",), "scale_start": "close_up", "roll_deg": 15.0},
+    ),
+    ("bird's eye view, top shot", {"movement": ("static",), "angle": "top_shot"}),
+    ("a full 360 around the hero", {"movement": ("orbit",), "amount": "full"}),
+    ("handheld following shot behind him", {"movement": ("follow",), "handheld": True}),
+    ("we go around her", {"movement": ("orbit",)}),
+    ("truck right and push in", {"movement": ("truck_right", "push_in")}),
+    ("don't move the camera", {"movement": ("static",)}),
+    ("move in closer", {"movement": ("push_in",)}),
+    ("no zoom", {"movement": ("static",), "negated": ("zoom in",)}),
+    ("a quarter turn", {"movement": ("orbit",), "amount": "quarter"}),
+    ("all the way around", {"movement": ("orbit",), "amount": "full"}),
+    ("to her eyes", {"scale_start": "extreme_close_up"}),
+]
+#: The development prompts: written for tuning the rules, none of them in the benchmark.
+DEV_PROMPTS = [
+    ("a quarter turn around him", {"movement": ("orbit",), "amount": "quarter"}),
+    ("go all the way round her", {"movement": ("orbit",), "amount": "full"}),
+    ("push in to her eyes", {"movement": ("push_in",), "scale_end": "extreme_close_up"}),
+    ("pan right over 4 seconds", {"movement": ("pan_right",), "seconds": 4.0}),
+    ("no zoom, dolly in", {"movement": ("push_in",), "negated": ("zoom in",)}),
+    (
+        "The camera looks straight at the actor, neither up nor down.",
+        {"movement": ("static",), "angle": "eye_level"},
+    ),
+    # crew jargon
+    (
+        "dolly out from an mcu to a wide",
+        {"movement": ("pull_out",), "scale_start": "medium_close_up", "scale_end": "long"},
+    ),
+    ("crab right", {"movement": ("truck_right",)}),
+    ("pedestal up", {"movement": ("pedestal_up",)}),
+    ("jib down", {"movement": ("pedestal_down",)}),
+    ("crane up high over her", {"movement": ("pedestal_up",)}),
+    (
+        "arc counterclockwise around the actor",
+        {"movement": ("orbit",), "direction": "counter_clockwise"},
+    ),
+    (
+        "orbit to the left, a half turn",
+        {"movement": ("orbit",), "direction": "clockwise", "amount": "half"},
+    ),
+    ("dolly zoom", {"movement": ("dolly_zoom",)}),
+    ("dolly out and zoom in together", {"movement": ("dolly_zoom_out",)}),
+    ("canted close up", {"movement": ("static",), "roll_deg": 15.0}),
+    ("dutch angle of 20 degrees", {"movement": ("static",), "roll_deg": 20.0}),
+    ("ots shot from her right", {"view_start": "right_back"}),
+    ("ECU", {"movement": ("static",), "scale_start": "extreme_close_up"}),
+    ("MCU at eye level", {"scale_start": "medium_close_up", "angle": "eye_level"}),
+    ("CU from a high angle", {"scale_start": "close_up", "angle": "high"}),
+    ("extreme long shot, low angle", {"scale_start": "extreme_long", "angle": "low"}),
+    ("worm's eye shot of the tower guard", {"angle": "worms_eye"}),
+    ("overhead shot", {"angle": "top_shot"}),
+    ("tilt down slowly", {"movement": ("tilt_down",), "speed": "slow"}),
+    ("roll left", {"movement": ("roll_left",)}),
+    ("the camera rolls clockwise", {"movement": ("roll_right",)}),
+    ("track alongside him on his right", {"movement": ("track_alongside_right",)}),
+    ("lead her as she walks", {"movement": ("lead",)}),
+    ("he walks by the camera", {"movement": ("walk_past",)}),
+    ("zoom out to an extreme wide", {"movement": ("zoom_out",), "scale_end": "extreme_long"}),
+    ("on a 50mm lens", {"focal_mm": 50.0}),
+    ("shot with a 100 mm lens, close-up", {"focal_mm": 100.0, "scale_start": "close_up"}),
+    # first person, imperatives, run-ons, punctuation
+    (
+        "we pull back slowly from his face to a long shot",
+        {
+            "movement": ("pull_out",),
+            "speed": "slow",
+            "scale_start": "close_up",
+            "scale_end": "long",
+        },
+    ),
+    ("PUSH IN FAST", {"movement": ("push_in",), "speed": "fast"}),
+    (
+        "push in slowly low angle from behind she is on the left of the frame",
+        {
+            "movement": ("push_in",),
+            "speed": "slow",
+            "angle": "low",
+            "view_start": "back",
+            "screen_x": "left",
+        },
+    ),
+    ("orbit;clockwise;fast", {"movement": ("orbit",), "direction": "clockwise", "speed": "fast"}),
+    ("go up", {"movement": ("pedestal_up",)}),
+    ("come down to her", {"movement": ("pedestal_down",)}),
+    ("head towards him", {"movement": ("push_in",)}),
+    ("get away from her", {"movement": ("pull_out",)}),
+    ("rise up from a low angle", {"movement": ("pedestal_up",), "angle": "low"}),
+    (
+        "circle him slowly, he is centred",
+        {"movement": ("orbit",), "speed": "slow", "screen_x": "center"},
+    ),
+    (
+        "the man is on the right of the screen, his head near the top of the frame",
+        {"screen_x": "right", "screen_y": "top"},
+    ),
+    ("lots of headroom", {"screen_y": "bottom"}),
+    ("a 3 second hold on her", {"movement": ("static",), "seconds": 3.0}),
+    ("a five second shot", {"seconds": 5.0}),
+    # negation
+    ("do not pan, tilt up", {"movement": ("tilt_up",), "negated": ("pan",)}),
+    ("the camera doesn't move", {"movement": ("static",)}),
+    ("no camera movement, medium shot", {"movement": ("static",), "scale_start": "medium"}),
+    ("without zooming, push in", {"movement": ("push_in",)}),
+    # compounds
+    ("crane up while orbiting her", {"movement": ("pedestal_up", "orbit")}),
+    ("pull back and tilt down on him", {"movement": ("pull_out", "tilt_down")}),
+    ("truck left then dolly in", {"movement": ("truck_left", "push_in")}),
+]
+
+
+def _check(reading: Reading, expect: dict) -> list[str]:
+    return [
+        f"{k}: {getattr(reading, k)!r} != {v!r}"
+        for k, v in expect.items()
+        if getattr(reading, k) != v
+    ]
+
+
+@pytest.mark.parametrize(
+    "prompt, expect", ISSUE_EXAMPLES + DEV_PROMPTS, ids=[p for p, _ in ISSUE_EXAMPLES + DEV_PROMPTS]
+)
+def test_dev_prompts(prompt, expect):
+    reading = read_prompt(prompt, grammar="film" if _film_available() else "paper")
+    assert not _check(reading, expect), reading.summary()
+
+
+def _film_available() -> bool:
+    try:
+        import cinecam.data.synthetic.film_templates  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def test_dev_prompts_are_not_benchmark_prompts():
+    yaml = pytest.importorskip("yaml")
+    bench = yaml.safe_load((ROOT / "benchmarks/prompts/heldout.yaml").read_text())
+    texts = {e["text"].lower() for part in ("prompts", "out_of_scope") for e in bench[part]}
+    assert not texts & {p.lower() for p, _ in DEV_PROMPTS}
+    assert texts & {p.lower() for p, _ in ISSUE_EXAMPLES} <= {p.lower() for p, _ in ISSUE_EXAMPLES}
+
+
+def test_the_comma_does_not_cut_a_fact_apart():
+    r = read_prompt(
+        "The camera shoots the actor head on, at eye level, neither up nor down, push in"
+    )
+    assert r.angle == "eye_level" and r.movement == ("push_in",) and r.view_start == "front"
+    assert read_prompt("at the actor, neither up nor down").angle == "eye_level"
+
+
+def test_no_move_named_is_a_still_camera():
+    for prompt in ("a medium shot of her", "low angle", "banana spaceship"):
+        assert read_prompt(prompt).movement == ("static",)
+
+
+@pytest.mark.parametrize(
+    "prompt, term",
+    [
+        ("banana spaceship", "banana spaceship"),
+        ("pan left, purple giraffe", "purple giraffe"),
+        ("orbit the blorf", "blorf"),
+    ],
+)
+def test_unknown_words_are_reported_as_ignored(prompt, term):
+    r = read_prompt(prompt)
+    assert term in r.ignored
+    assert any(term in line for line in r.summary())
+
+
+@pytest.mark.parametrize(
+    "prompt, term",
+    [
+        ("rack focus onto the door", "rack focus"),
+        ("a dolly in with a focus pull", "focus pull"),
+        ("a two shot of them", "two shot"),
+        ("slow motion close up", "slow motion"),
+        ("use a 500mm lens", "500 mm lens"),
+        ("hold for 45 seconds", "45 seconds"),
+        ("dutch angle of 100 degrees", "100 degrees"),
+    ],
+)
+def test_film_terms_it_cannot_do_are_reported(prompt, term):
+    r = read_prompt(prompt)
+    assert any(term in u for u in r.unsupported), r.unsupported
+    assert any(line.startswith("not supported yet:") and term in line for line in r.summary())
+
+
+@pytest.mark.parametrize(
+    "prompt, move",
+    [
+        ("zoom in", "zoom in"),
+        ("truck left", "truck left"),
+        ("tilt up", "tilt up"),
+        ("a vertigo shot", "dolly zoom"),
+        ("roll right", "roll right"),
+        ("follow him", "follow"),
+        ("handheld close-up", "handheld"),
+        ("top shot of her", "top shot"),
+        ("on an 85mm lens", "85 mm lens"),
+    ],
+)
+def test_paper_grammar_reports_the_moves_its_models_cannot_make(prompt, move):
+    r = read_prompt(prompt, grammar="paper")
+    assert any(u.startswith(NOT_BY_MODEL) and move in u for u in r.unsupported), r.unsupported
+    assert any(line.startswith(NOT_BY_MODEL) for line in r.summary())
+
+
+def test_paper_compound_keeps_one_move_and_reports_the_other():
+    r = read_prompt("truck right and push in", grammar="paper")
+    assert r.movement == ("truck_right", "push_in")
+    assert r.clauses[0] == "The camera pushes in on the character."
+    assert NOT_BY_MODEL + "truck right" in r.unsupported
+
+
+def test_paper_clauses_are_caption_sentences():
+    from cinecam.data.synthetic.captions import read_sentence
+
+    r = read_prompt(
+        "slowly dolly in from a long shot to a close up, low angle, from behind, "
+        "she is frame left, over 5 seconds",
+        grammar="paper",
+    )
+    props = ["movement", "angle", "scale", "view", "screen_x", "velocity", "duration"]
+    assert len(r.clauses) == len(props)
+    wants = ["push_in", "low", "long->close_up", "back", "left", "slow", "5"]
+    for clause, prop, want in zip(r.clauses, props, wants):
+        assert want in read_sentence(prop, clause), (prop, clause)
+
+
+def test_paper_pan_and_orbit_state_their_direction():
+    from cinecam.data.synthetic.captions import read_sentence
+
+    r = read_prompt("pan left, wide", grammar="paper")
+    assert read_sentence("direction", r.clauses[1]) == {"left"}
+    assert r.clauses[2] == "It starts on a long shot."
+    r = read_prompt("orbit her clockwise a quarter turn from the front", grammar="paper")
+    assert read_sentence("direction", r.clauses[1]) == {"clockwise"}
+    assert read_sentence("view", r.clauses[2]) == {"front->right"}
+
+
+def test_reading_to_dict_and_summary():
+    import json
+
+    r = read_prompt("slow push in on her face over 3 seconds, banana spaceship, rack focus")
+    d = json.loads(json.dumps(r.to_dict()))
+    assert d["movement"] == ["push_in"] and d["speed"] == "slow" and d["seconds"] == 3.0
+    lines = r.summary()
+    assert lines[0].startswith("reading: push in")
+    assert lines[1] == "ignored: 'banana spaceship'"
+    assert lines[2] == "not supported yet: rack focus"
+
+
+@pytest.mark.parametrize("bad", ["", " ,. ;", 7, None])
+def test_empty_or_non_text_prompt(bad):
+    with pytest.raises(InputError, match="prompt"):
+        read_prompt(bad)
+
+
+def test_unknown_grammar():
+    with pytest.raises(InputError, match="grammar"):
+        read_prompt("pan left", grammar="western")
+    assert GRAMMARS == ("paper", "film")
+
+
+def test_reading_is_fast():
+    prompts = [p for p, _ in DEV_PROMPTS]
+    read_prompt(prompts[0])
+    t0 = time.perf_counter()
+    for p in prompts:
+        read_prompt(p)
+    per_prompt = (time.perf_counter() - t0) / len(prompts)
+    assert per_prompt < 0.05, f"{per_prompt * 1000:.1f} ms a prompt"
