@@ -304,3 +304,58 @@ def test_reading_is_fast():
         read_prompt(p)
     per_prompt = (time.perf_counter() - t0) / len(prompts)
     assert per_prompt < 0.05, f"{per_prompt * 1000:.1f} ms a prompt"
+
+
+# -- the vocabulary ----------------------------------------------------------------------------
+
+
+def test_every_term_is_used_by_its_example_and_read():
+    import re
+
+    from cinecam.text import lexicon as lx
+    from cinecam.text.reader import normalise
+
+    for term in lx.TERMS:
+        text = " ".join(normalise(term.example))
+        assert any(re.search(rf"(?<!\S)(?:{p})(?!\S)", text) for p in term.patterns), term.term
+    for verb in lx.VERBS:
+        words = normalise(verb.example)
+        assert any(re.fullmatch(verb.forms, w) for w in words), verb.term
+        assert read_prompt(verb.example).movement != ("static",), verb.example
+
+
+def test_vocabulary_examples_are_not_benchmark_prompts():
+    yaml = pytest.importorskip("yaml")
+    from cinecam.text import lexicon as lx
+
+    bench = yaml.safe_load((ROOT / "benchmarks/prompts/heldout.yaml").read_text())
+    texts = {e["text"].lower() for part in ("prompts", "out_of_scope") for e in bench[part]}
+    assert not texts & {e.example.lower() for e in (*lx.TERMS, *lx.VERBS)}
+
+
+def test_vocabulary_doc_matches_the_lexicon():
+    from cinecam.text.lexicon import vocabulary_markdown
+
+    assert (ROOT / "docs" / "VOCABULARY.md").read_text() == vocabulary_markdown(), (
+        "docs/VOCABULARY.md is stale: cinecam vocabulary --markdown > docs/VOCABULARY.md"
+    )
+
+
+def test_vocabulary_command_lists_every_group(capsys):
+    import argparse
+
+    from cinecam.commands import vocabulary
+    from cinecam.text.lexicon import GROUPS, TERMS
+
+    parser = argparse.ArgumentParser()
+    vocabulary.register(parser.add_subparsers())
+    args = parser.parse_args(["vocabulary"])
+    assert args.func(args) == 0
+    out = capsys.readouterr().out
+    for group in GROUPS:
+        assert f"{group}:\n" in out
+    for term in TERMS:
+        assert term.term in out and term.example in out
+    args = parser.parse_args(["vocabulary", "--markdown"])
+    assert args.func(args) == 0
+    assert capsys.readouterr().out == (ROOT / "docs" / "VOCABULARY.md").read_text()

@@ -335,7 +335,8 @@ def _ignored(tk: _Tokens) -> list[str]:
     """Runs of tokens no rule claimed that are not grammar or the character."""
     runs, run = [], []
     for k, tok in enumerate(tk.tokens):
-        unknown = not tk.claimed[k] and tok not in lx.FILLER_WORDS and tok not in _BOUNDARY
+        word = tok.removesuffix("'s")
+        unknown = not tk.claimed[k] and word not in lx.FILLER_WORDS and tok not in _BOUNDARY
         if unknown:
             run.append(tok)
         elif run and (tok in _BOUNDARY or tk.claimed[k] or tok not in ("and", "of", "the")):
@@ -437,6 +438,8 @@ def read_prompt(text: str, grammar: str = "paper") -> Reading:
     for base in ("pan", "truck", "tilt", "roll", "dolly_zoom", "track_alongside"):
         if base in moves and any(m.startswith(base + "_") for m in moves):
             moves.remove(base)
+    if "follow" in moves and moves.index("follow") > 0:  # "pan left to follow him"
+        moves.remove("follow")
     if "track_alongside" in moves or any(m.startswith("track_alongside") for m in moves):
         moves = [m for m in moves if m != "follow"]
     # a dolly and an opposite zoom together are a dolly zoom
