@@ -139,6 +139,60 @@ DEV_PROMPTS = [
     ("crane up while orbiting her", {"movement": ("pedestal_up", "orbit")}),
     ("pull back and tilt down on him", {"movement": ("pull_out", "tilt_down")}),
     ("truck left then dolly in", {"movement": ("truck_left", "push_in")}),
+    # second round of development prompts
+    ("sweep the camera to the right as she runs", {"movement": ("pan_right",)}),
+    (
+        "orbit 180 degrees around the boxer from his front",
+        {"movement": ("orbit",), "amount": "half", "view_start": "front"},
+    ),
+    ("circle around him twice", {"movement": ("orbit",), "unsupported": ("twice",)}),
+    (
+        "zoom slowly into a tight close up",
+        {"movement": ("zoom_in",), "speed": "slow", "scale_end": "close_up"},
+    ),
+    ("dolly zoom in on the detective", {"movement": ("dolly_zoom_in",)}),
+    ("roll the frame clockwise by 30 degrees", {"movement": ("roll_right",), "roll_deg": 30.0}),
+    ("field of view of 30 degrees, static", {"movement": ("static",), "fov_deg": 30.0}),
+    ("a shot from directly overhead", {"angle": "top_shot", "ignored": ()}),
+    ("the camera trails her as she walks away", {"movement": ("follow",), "ignored": ()}),
+    ("i need a fast whip pan left", {"movement": ("pan_left",), "speed": "fast"}),
+    (
+        "camera at eye level, off to the actor's right, not moving",
+        {"movement": ("static",), "angle": "eye_level", "view_start": "right", "ignored": ()},
+    ),
+    (
+        "the camera moves from her back to her front",
+        {"movement": ("orbit",), "view_start": "back", "view_end": "front"},
+    ),
+    (
+        "extreme close up on his eyes then pull back to a full shot",
+        {"movement": ("pull_out",), "scale_start": "extreme_close_up", "scale_end": "long"},
+    ),
+    (
+        "we back away from the old lady at a brisk pace",
+        {"movement": ("pull_out",), "speed": "fast", "ignored": ()},
+    ),
+    (
+        "a crash zoom into her eyes",
+        {"movement": ("zoom_in",), "speed": "fast", "scale_end": "extreme_close_up"},
+    ),
+    (
+        "start wide and end in a close up as we dolly forward",
+        {"movement": ("push_in",), "scale_start": "long", "scale_end": "close_up"},
+    ),
+    (
+        "the camera slowly creeps toward the actor until we see only his eyes",
+        {"movement": ("push_in",), "speed": "slow", "scale_end": "extreme_close_up"},
+    ),
+    ("crab right while pushing in", {"movement": ("truck_right", "push_in")}),
+    ("arc left while craning up", {"movement": ("orbit", "pedestal_up"), "direction": "clockwise"}),
+    ("over his right shoulder, medium shot", {"view_start": "right_back", "scale_start": "medium"}),
+    (
+        "no panning and no zooming, only a slow push",
+        {"movement": ("push_in",), "speed": "slow", "negated": ("pan", "zoom in")},
+    ),
+    ("let him walk by while the camera holds still", {"movement": ("walk_past",)}),
+    ("we walk beside her on her right as she jogs", {"movement": ("track_alongside_right",)}),
 ]
 
 
@@ -359,3 +413,28 @@ def test_vocabulary_command_lists_every_group(capsys):
     args = parser.parse_args(["vocabulary", "--markdown"])
     assert args.func(args) == 0
     assert capsys.readouterr().out == (ROOT / "docs" / "VOCABULARY.md").read_text()
+
+
+def test_film_clauses_are_the_film_captions():
+    ft = pytest.importorskip("cinecam.data.synthetic.film_templates")
+    from cinecam.text.reader_clauses import fill
+
+    cases = {
+        "truck right and push in": "truck_push_in_right",
+        "zoom in": "zoom_in",
+        "dutch angle close-up": "dutch",
+        "bird's eye view": "top_shot",
+        "pull out and tilt down": "pull_out_tilt_down",
+        "roll left": "roll_left",
+    }
+    for prompt, fine in cases.items():
+        r = read_prompt(prompt, grammar="film")
+        assert r.clauses[0] == fill(ft.FILM_MOVEMENT_PHRASES[fine][0]), prompt
+        assert not r.unsupported, r.unsupported
+    r = read_prompt("handheld, orbit her clockwise a half turn", grammar="film")
+    assert r.clauses[:2] == (
+        "The camera orbits a half turn around the character clockwise.",
+        fill(ft.HANDHELD_PHRASES[0]),
+    )
+    r = read_prompt("push in and pan left", grammar="film")
+    assert NOT_BY_MODEL + "pan left (with push in)" in r.unsupported

@@ -162,7 +162,7 @@ VERBS: tuple[Verb, ...] = (
         "moves",
         "pan / swivel / swing / pivot / turn / rotate (left, right)",
         r"pan(?:s|ning|ned)?|swivel(?:s|ling|led|ing|ed)?|swing(?:s|ing)?|pivot(?:s|ing|ed)?"
-        r"|turn(?:s|ing|ed)?|rotat(?:e|es|ing|ed)|spin(?:s|ning)?",
+        r"|turn(?:s|ing|ed)?|rotat(?:e|es|ing|ed)|spin(?:s|ning)?|sweep(?:s|ing)?",
         {None: "pan", "left": "pan_left", "right": "pan_right", "around": "orbit"},
         "pan left to follow him",
     ),
@@ -267,18 +267,18 @@ TERMS: tuple[Term, ...] = (
     ),
     _t(
         "moves",
-        "whip pan / swish pan",
-        "move",
-        "pan_fast",
-        [r"whip pan(?:s|ning)?|swish pan(?:s|ning)?"],
+        "whip pan / swish pan (fast)",
+        "speed",
+        "fast",
+        [r"whip(?= pan)|swish(?= pan)"],
         "whip pan right to the door",
     ),
     _t(
         "moves",
         "crash zoom / snap zoom (fast)",
-        "move",
-        "zoom_in_fast",
-        [r"crash zoom(?:s|ing)?|snap zoom(?:s|ing)?"],
+        "speed",
+        "fast",
+        [r"crash(?= zoom)|snap(?= zoom)"],
         "a crash zoom on the hero",
     ),
     _t("moves", "punch in", "move", "zoom_in", [r"punch(?:es|ing)? in"], "punch in on the singer"),
@@ -288,10 +288,26 @@ TERMS: tuple[Term, ...] = (
         "move",
         "dolly_zoom",
         [
-            r"dolly zoom|vertigo(?: effect| shot| zoom)?|zolly|contra zoom|trombone shot"
+            r"dolly zoom(?! in| out)|vertigo(?: effect| shot| zoom)?|zolly|contra zoom|trombone shot"
             r"|hitchcock zoom"
         ],
         "vertigo effect on the man",
+    ),
+    _t(
+        "moves",
+        "dolly zoom in (push in, zoom out)",
+        "move",
+        "dolly_zoom_in",
+        [r"dolly zoom in(?:wards?)?"],
+        "a dolly zoom in on the hero",
+    ),
+    _t(
+        "moves",
+        "dolly zoom out (pull out, zoom in)",
+        "move",
+        "dolly_zoom_out",
+        [r"dolly zoom out(?:wards?)?"],
+        "a dolly zoom out from the hero",
     ),
     _t(
         "moves",
@@ -359,7 +375,7 @@ TERMS: tuple[Term, ...] = (
         "a quarter turn / 90 degrees",
         "amount",
         "quarter",
-        [r"(?:a )?quarter(?: turn| circle| orbit| of the way| way)?|90 degrees?|ninety degrees?"],
+        [r"quarter(?: turn| circle| orbit| of the way| way)?|90 degrees?|ninety degrees?"],
         "a quarter turn around the woman, to the right",
     ),
     _t(
@@ -368,7 +384,7 @@ TERMS: tuple[Term, ...] = (
         "amount",
         "half",
         [
-            r"(?:a )?half(?: turn| circle| orbit| a circle| way)?|halfway|half way"
+            r"half(?: turn| circle| orbit| a circle| way)?|halfway|half way"
             r"|180(?: degrees?)?|one hundred and eighty degrees?"
         ],
         "go halfway around the actor",
@@ -379,7 +395,7 @@ TERMS: tuple[Term, ...] = (
         "amount",
         "full",
         [
-            r"all the way a?round|(?:a )?full(?: 360| circle| turn| orbit| revolution)?"
+            r"all the way a?round|full(?: 360| circle| turn| orbit| revolution)?"
             r"|360(?: degrees?)?|complete (?:circle|turn|orbit)"
         ],
         "orbit a full circle around the man",
@@ -525,7 +541,7 @@ TERMS: tuple[Term, ...] = (
         "top_shot",
         [
             r"top (?:down )?shot|top down|bird's eye(?: view| shot)?|birds eye(?: view| shot)?"
-            r"|birdseye|overhead(?: shot)?|god's eye(?: view)?|gods eye(?: view)?"
+            r"|birdseye|(?:directly |straight )?overhead(?: shot)?|god's eye(?: view)?|gods eye(?: view)?"
             r"|(?:looking|look|looks) straight down(?: at| on)?|straight down"
         ],
         "a top shot of the man",
@@ -550,7 +566,9 @@ TERMS: tuple[Term, ...] = (
         "front",
         [
             r"from (?:the )?front|front(?:al)? view|frontal(?: shot)?|head on|face on|facing the camera"
-            r"|in front of " + _PERSON + r"|from straight ahead"
+            r"|in front of "
+            + _PERSON
+            + r"|from straight ahead|(?:from |to |in )?(?:his|her|their) front"
         ],
         "a frontal shot of the boy",
     ),
@@ -560,7 +578,9 @@ TERMS: tuple[Term, ...] = (
         "view",
         "back",
         [
-            r"from (?:directly )?behind|behind " + _PERSON + r"|from the (?:back|rear)"
+            r"from (?:directly )?behind|behind "
+            + _PERSON
+            + r"|from (?:the|his|her|their) (?:back|rear)"
             r"|(?:back|rear) view|the back of (?:his|her|their) head"
         ],
         "the camera is behind him, static",
@@ -622,7 +642,7 @@ TERMS: tuple[Term, ...] = (
         "side",
         "left",
         [
-            r"(?:from|on) (?:the |his |her |their )?left(?: side| profile)?|left (?:side|profile)"
+            r"(?:from|on|off to) (?:the |his |her |their |the \w+'s )?left(?: side| profile)?|left (?:side|profile)"
             r"(?: view)?|side on from the left|in left profile"
         ],
         "shot from the left side",
@@ -633,7 +653,7 @@ TERMS: tuple[Term, ...] = (
         "side",
         "right",
         [
-            r"(?:from|on) (?:the |his |her |their )?right(?: side| profile)?|right (?:side|profile)"
+            r"(?:from|on|off to) (?:the |his |her |their |the \w+'s )?right(?: side| profile)?|right (?:side|profile)"
             r"(?: view)?|side on from the right|in right profile"
         ],
         "we see him from the right, side on",
@@ -731,7 +751,8 @@ TERMS: tuple[Term, ...] = (
         "fov",
         None,
         [
-            r"(?P<n>\d+(?:\.\d+)?) degrees? (?:field of view|fov|lens)|fov (?:of )?(?P<m>\d+(?:\.\d+)?)"
+            r"(?P<n>\d+(?:\.\d+)?) degrees? (?:field of view|fov|lens)"
+            r"|(?:field of view|fov) (?:of )?(?P<m>\d+(?:\.\d+)?)(?: degrees?)?"
         ],
         "a 30 degree field of view, static",
     ),
@@ -793,7 +814,9 @@ TERMS: tuple[Term, ...] = (
         "fast / quick / rapid / swift / brisk",
         "speed",
         "fast",
-        [r"fast|faster|quick(?:ly)?|rapid(?:ly)?|swift(?:ly)?|brisk(?:ly)?|hurried(?:ly)?|speedy"],
+        [
+            r"(?:at a )?(?:brisk|quick|fast|rapid|hurried) pace|fast|faster|quick(?:ly)?|rapid(?:ly)?|swift(?:ly)?|brisk(?:ly)?|hurried(?:ly)?|speedy"
+        ],
         "pan left quickly",
     ),
     _t(
@@ -812,7 +835,9 @@ TERMS: tuple[Term, ...] = (
         "slow / gentle / gradual / unhurried",
         "speed",
         "slow",
-        [r"slow(?:ly)?|gentl[ey]|gradual(?:ly)?|leisurely|unhurried|nice and slow|sluggish"],
+        [
+            r"(?:at a )?(?:slow|gentle|leisurely|relaxed|lazy) pace|slow(?:ly)?|gentl[ey]|gradual(?:ly)?|leisurely|unhurried|nice and slow|sluggish"
+        ],
         "slow push in on her",
     ),
     # -- duration ------------------------------------------------------------------------------
@@ -873,6 +898,14 @@ TERMS: tuple[Term, ...] = (
         "depth of field",
         [r"(?:shallow |deep )?depth of field|bokeh|shallow focus|deep focus|out of focus|focus"],
         "a close-up with bokeh",
+    ),
+    _t(
+        "not supported yet",
+        "twice / more than one full turn",
+        "unsupported",
+        "more than one turn",
+        [r"twice|two (?:full )?(?:turns|circles|orbits|times around)|(?:\w+ )?times around"],
+        "orbit the woman twice",
     ),
     _t(
         "not supported yet",
@@ -984,7 +1017,7 @@ FILLER_WORDS = frozenset(
     they them their himself herself themselves someone character subject person actor actress
     man woman girl boy kid child hero heroine villain soldier detective dancer runner boxer
     skater guy lady figure protagonist talent player old young lonely who what when where
-    that's there's it's which past see sees seen watch walk walks walking comes forward""".split()
+    that's there's it's which past see sees seen watch walk walks walking comes forward run runs running jog jogs jogging away only get need head sits sit stands stand way""".split()
 )
 
 

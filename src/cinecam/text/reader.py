@@ -284,6 +284,7 @@ def _verb_facts(tk: _Tokens) -> list[_Fact]:
         if found is None:
             move = verb.moves.get(None)
             if move is None:  # "move", "go" alone: a camera move of no known kind
+                tk.claim(i, i + 1)
                 facts.append(_Fact("generic", None, i, i + 1))
                 continue
             tk.claim(i, i + 1)
@@ -328,6 +329,7 @@ def _negate(facts: list[_Fact], tk: _Tokens) -> None:
             nxt.negated = True
             if nxt.kind == "generic":  # "don't move": a still camera
                 nxt.kind, nxt.value, nxt.negated = "static", "static", False
+                tk.claim(nxt.start, nxt.end)
             break
 
 
@@ -428,10 +430,6 @@ def read_prompt(text: str, grammar: str = "paper") -> Reading:
     moves: list[str] = []
     for f in kinds.get("move", []):
         name = str(f.value)
-        if name == "pan_fast":
-            name, speed = "pan", speed or "fast"
-        if name == "zoom_in_fast":
-            name, speed = "zoom_in", speed or "fast"
         if name not in moves:
             moves.append(name)
     # "pan" said twice: "whip pan left" gives pan (from the phrase) and pan_left (the verb)
@@ -530,6 +528,9 @@ def read_prompt(text: str, grammar: str = "paper") -> Reading:
             view_start = str(f.value)
         elif view_end is None and f.value != view_start:
             view_end = str(f.value)
+    if view_end and moves == ["static"]:  # "from her back to her front": going around her
+        moves = ["orbit"]
+        direction = direction or turn
     # -- lens, roll, duration
     focal_mm = fov_deg = roll_deg = None
     for f in kinds.get("focal_mm", []) + kinds.get("fov", []):
@@ -547,8 +548,9 @@ def read_prompt(text: str, grammar: str = "paper") -> Reading:
             )
             fov_deg = round(fov, 2)
     extra_ignored = []
-    if "dutch" in kinds:
-        roll_deg = float(kinds["dutch"][0].value)
+    rolling = any(m.startswith("roll") for m in moves)
+    if "dutch" in kinds or (rolling and "degrees" in kinds):
+        roll_deg = float(kinds["dutch"][0].value) if "dutch" in kinds else None
         for f in kinds.get("degrees", []):
             roll_deg = float(f.value)
     else:

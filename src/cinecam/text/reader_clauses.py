@@ -193,7 +193,7 @@ def _paper(r: dict) -> tuple[list[str], list[str]]:
     if r["roll_deg"] is not None:
         limits.append(NOT_BY_MODEL + "a dutch angle (roll)")
     at = LABEL_FRAMES[name] if name else LABEL_FRAMES["static"]
-    if r["scale_end"] and at.get("scale_end") != "end":
+    if r["scale_end"] and at.get("scale_end") != "end" and name is not None:
         limits.append(NOT_BY_MODEL + f"a change of framing during a {_words(kept or 'static')}")
         r = {**r, "scale_end": None}
     out += property_clauses(r, at, moving=name not in (None, "static"))
@@ -222,13 +222,11 @@ def _film(r: dict) -> tuple[list[str], list[str]]:
     phrases = ft.FILM_MOVEMENT_PHRASES.get(fine)
     if phrases is None:
         limits.append(NOT_BY_MODEL + f"{_words(fine)} without a direction")
-    elif fine in ("orbit", "orbit_boom_up"):
-        if r["direction"] and (r["amount"] or fine == "orbit_boom_up"):
-            dirs = ft.ORBIT_DIRECTION_WORDS[r["direction"]][0]
-            amt = ft.AMOUNT_WORDS[r["amount"]][0] if r["amount"] else ""
-            out.append(fill(phrases[0], amt=amt, dir=dirs).replace("  ", " "))
-        else:
-            out.append(fill(tp.MOVEMENT_PHRASES["orbit"][1]))
+    elif fine in ("orbit", "orbit_boom_up"):  # a way or an amount not said is left out
+        dirs = ft.ORBIT_DIRECTION_WORDS[r["direction"]][0] if r["direction"] else ""
+        amt = ft.AMOUNT_WORDS[r["amount"]][0] if r["amount"] else ""
+        text = fill(phrases[0], amt=amt, dir=dirs)
+        out.append(re.sub(r"\s+([,.])", r"\1", re.sub(r"\s{2,}", " ", text)).replace(",.", "."))
     else:
         out.append(fill(phrases[0]))
     if r["handheld"]:
