@@ -116,7 +116,7 @@ DEV_PROMPTS = [
     ("orbit;clockwise;fast", {"movement": ("orbit",), "direction": "clockwise", "speed": "fast"}),
     ("go up", {"movement": ("pedestal_up",)}),
     ("come down to her", {"movement": ("pedestal_down",)}),
-    ("head towards him", {"movement": ("push_in",)}),
+    ("inch towards him", {"movement": ("push_in",)}),
     ("get away from her", {"movement": ("pull_out",)}),
     ("rise up from a low angle", {"movement": ("pedestal_up",), "angle": "low"}),
     (

@@ -77,6 +77,18 @@ def _t(group, term, kind, value, patterns, example) -> Term:
 
 _PERSON = r"(?:him|her|them|the \w+|his \w+|her \w+)"
 
+
+def _diagonal(names: str) -> str:
+    """A three-quarter view's phrases: "from the front left", "a left front view", "a front-left
+    three-quarter angle", "three quarter view from her front left"."""
+    owner = r"(?:(?:a|the|her|his|their|the \w+'s) )?"
+    return (
+        rf"(?:from )?{owner}(?:{names})(?: three quarter)?(?: view| side| angle)?"
+        rf"|three quarter (?:view |angle )?from {owner}(?:{names})"
+        + (rf"|from behind on the {names.split()[-1]}" if names.startswith("back") else "")
+    )
+
+
 # ---------------------------------------------------------------------------------------------
 # Direction words after a verb: class -> regex alternatives (normalised text).
 PARTICLES: dict[str, str] = {
@@ -97,7 +109,7 @@ VERBS: tuple[Verb, ...] = (
         "move / go / come / travel / drift / glide / ease / creep / inch / get / head",
         r"mov(?:e|es|ing|ed)|go(?:es|ing)?|went|com(?:e|es|ing)|travel(?:s|ling|ing|led)?"
         r"|drift(?:s|ing|ed)?|glid(?:e|es|ing)|eas(?:e|es|ing)|creep(?:s|ing)?|inch(?:es|ing)?"
-        r"|get(?:s|ting)?|head(?:s|ing)?|bring(?:s|ing)?|step(?:s|ping)?|float(?:s|ing)?",
+        r"|get(?:s|ting)?|bring(?:s|ing)?|step(?:s|ping)?|float(?:s|ing)?",
         {
             "in": "push_in",
             "out": "pull_out",
@@ -163,7 +175,14 @@ VERBS: tuple[Verb, ...] = (
         "pan / swivel / swing / pivot / turn / rotate (left, right)",
         r"pan(?:s|ning|ned)?|swivel(?:s|ling|led|ing|ed)?|swing(?:s|ing)?|pivot(?:s|ing|ed)?"
         r"|turn(?:s|ing|ed)?|rotat(?:e|es|ing|ed)|spin(?:s|ning)?|sweep(?:s|ing)?",
-        {None: "pan", "left": "pan_left", "right": "pan_right", "around": "orbit"},
+        {
+            None: "pan",
+            "left": "pan_left",
+            "right": "pan_right",
+            "around": "orbit",
+            "clockwise": "orbit",
+            "counterclockwise": "orbit",
+        },
         "pan left to follow him",
     ),
     Verb(
@@ -402,6 +421,14 @@ TERMS: tuple[Term, ...] = (
     ),
     _t(
         "amounts and turning directions",
+        "seen from above (how a turning way is seen)",
+        "known",
+        None,
+        [r"(?:as )?seen from above|(?:as )?viewed from above"],
+        "orbit the man clockwise, seen from above",
+    ),
+    _t(
+        "amounts and turning directions",
         "clockwise",
         "turn",
         "clockwise",
@@ -507,7 +534,10 @@ TERMS: tuple[Term, ...] = (
         "high angle / from above / looking down on",
         "angle",
         "high",
-        [r"high(?: angle)?(?: shot)?|from above|looking down (?:on|at)|look(?:s|ing)? down"],
+        [
+            r"high(?: angle)?(?: shot)?|from above|looking down (?:on|at)|look(?:s|ing)? down"
+            r"|(?:placed |starts )?above " + _PERSON + r"(?: ,)?(?: looking down)?"
+        ],
         "a high angle on the actor",
     ),
     _t(
@@ -522,7 +552,8 @@ TERMS: tuple[Term, ...] = (
             + _PERSON
             + r"|level with "
             + _PERSON
-            + r"|neutral angle"
+            + r"|neutral angle|level with (?:his|her|their|the \w+'s) eyes"
+            r"|(?:at )?(?:his|her|their|the \w+'s) eye height"
         ],
         "eye level, pan left",
     ),
@@ -531,7 +562,10 @@ TERMS: tuple[Term, ...] = (
         "low angle / from below / looking up at",
         "angle",
         "low",
-        [r"low(?: angle)?(?: shot)?|from below|looking up (?:at|to)|look(?:s|ing)? up at"],
+        [
+            r"low(?: angle)?(?: shot)?|from below|looking up (?:at|to)|look(?:s|ing)? up at"
+            r"|(?:placed |starts )?below " + _PERSON + r"(?: ,)?(?: looking up)?"
+        ],
         "a low angle close-up",
     ),
     _t(
@@ -568,7 +602,7 @@ TERMS: tuple[Term, ...] = (
             r"from (?:the )?front|front(?:al)? view|frontal(?: shot)?|head on|face on|facing the camera"
             r"|in front of "
             + _PERSON
-            + r"|from straight ahead|(?:from |to |in )?(?:his|her|their) front"
+            + r"|from straight ahead|(?:from |to |in )?(?:his|her|their) front|(?:round )?to (?:the|a) front(?:al)?(?: view)?"
         ],
         "a frontal shot of the boy",
     ),
@@ -580,7 +614,7 @@ TERMS: tuple[Term, ...] = (
         [
             r"from (?:directly )?behind|behind "
             + _PERSON
-            + r"|from (?:the|his|her|their) (?:back|rear)"
+            + r"|from (?:the|his|her|their) (?:back|rear)|(?:round )?to (?:the|a|his|her|their) (?:back|rear)(?: view)?"
             r"|(?:back|rear) view|the back of (?:his|her|their) head"
         ],
         "the camera is behind him, static",
@@ -590,10 +624,7 @@ TERMS: tuple[Term, ...] = (
         "from the front left / left front three-quarter",
         "view",
         "left_front",
-        [
-            r"(?:from )?(?:(?:the|her|his|their) )?(?:front left|left front)(?: three quarter)?"
-            r"|three quarter (?:view )?from (?:the |her |his )?(?:front left|left front)"
-        ],
+        [_diagonal("front left|left front")],
         "from his front left, medium shot",
     ),
     _t(
@@ -601,8 +632,8 @@ TERMS: tuple[Term, ...] = (
         "from the front right / right front three-quarter",
         "view",
         "right_front",
-        [r"(?:from )?(?:(?:the|her|his|their) )?(?:front right|right front)(?: three quarter)?"],
-        "front right three-quarter angle on him",
+        [_diagonal("front right|right front")],
+        "a right front three quarter view of the man",
     ),
     _t(
         "views",
@@ -610,11 +641,11 @@ TERMS: tuple[Term, ...] = (
         "view",
         "left_back",
         [
-            r"(?:from )?(?:(?:the|her|his|their) )?(?:back left|left back|left rear|rear left)"
-            r"|behind (?:and )?(?:to )?(?:the |his |her )?left|behind (?:his|her|their) left shoulder"
-            r"|(?:over )?(?:his|her|their|the) left shoulder"
+            _diagonal("back left|left back|left rear|rear left")
+            + r"|behind (?:and )?(?:to )?(?:the |his |her )?left|behind (?:his|her|their) left shoulder"
+            r"|(?:over )?(?:his|her|their|the|the \w+'s) left shoulder"
         ],
-        "from behind and to the left, medium shot",
+        "behind and to the left of the man",
     ),
     _t(
         "views",
@@ -622,11 +653,11 @@ TERMS: tuple[Term, ...] = (
         "view",
         "right_back",
         [
-            r"(?:from )?(?:(?:the|her|his|their) )?(?:back right|right back|right rear|rear right)"
-            r"|behind (?:and )?(?:to )?(?:the |his |her )?right"
-            r"|behind (?:his|her|their) right shoulder|(?:over )?(?:his|her|their|the) right shoulder"
+            _diagonal("back right|right back|right rear|rear right")
+            + r"|behind (?:and )?(?:to )?(?:the |his |her )?right"
+            r"|behind (?:his|her|their) right shoulder|(?:over )?(?:his|her|their|the|the \w+'s) right shoulder"
         ],
-        "the camera is behind her right shoulder, static",
+        "over the man's right shoulder",
     ),
     _t(
         "views",
@@ -643,7 +674,7 @@ TERMS: tuple[Term, ...] = (
         "left",
         [
             r"(?:from|on|off to) (?:the |his |her |their |the \w+'s )?left(?: side| profile)?|left (?:side|profile)"
-            r"(?: view)?|side on from the left|in left profile"
+            r"(?: view)?|side on from the left|in left profile|(?:an? )?left view"
         ],
         "shot from the left side",
     ),
@@ -654,7 +685,7 @@ TERMS: tuple[Term, ...] = (
         "right",
         [
             r"(?:from|on|off to) (?:the |his |her |their |the \w+'s )?right(?: side| profile)?|right (?:side|profile)"
-            r"(?: view)?|side on from the right|in right profile"
+            r"(?: view)?|side on from the right|in right profile|(?:an? )?right view"
         ],
         "we see him from the right, side on",
     ),
@@ -677,6 +708,8 @@ TERMS: tuple[Term, ...] = (
             r"|center)|(?:on|in|at|to|toward|towards) the left(?: side| third| half| edge)?"
             r"(?: of (?:the )?(?:frame|screen|picture|image|shot|composition))|left third"
             r"|left weighted|(?:is|sits|stands|framed|placed|put \w+) (?:on the )?left"
+            r"|(?:keep|frame|put|place|compose|position)s? (?:him|her|them|the \w+) (?:on |to |toward |towards )?(?:the )?left"
+            r"|off cent(?:re|er) to the left|left of cent(?:re|er)"
         ],
         "he sits frame left",
     ),
@@ -690,6 +723,8 @@ TERMS: tuple[Term, ...] = (
             r"|center)|(?:on|in|at|to|toward|towards) the right(?: side| third| half| edge)?"
             r"(?: of (?:the )?(?:frame|screen|picture|image|shot|composition))|right third"
             r"|right weighted|(?:is|sits|stands|framed|placed|put \w+) (?:on the )?right"
+            r"|(?:keep|frame|put|place|compose|position)s? (?:him|her|them|the \w+) (?:on |to |toward |towards )?(?:the )?right"
+            r"|off cent(?:re|er) to the right|right of cent(?:re|er)"
         ],
         "long lens, she is frame right",
     ),
@@ -700,6 +735,9 @@ TERMS: tuple[Term, ...] = (
         "center",
         [
             r"(?:dead |horizontally )?(?:centred|centered|center|centre)(?: of (?:the )?frame)?"
+            r"|(?:centred|centered) left to right|(?:at )?the horizontal (?:centre|center|middle)"
+            r"(?: of (?:the )?(?:frame|screen|image))?|in the (?:horizontal )?cent(?:re|er) of the frame(?: ,)? left to right"
+            r"|in the central third(?: ,)? left to right|neither left nor right(?: in the frame)?"
             r"|in the (?:middle|center|centre)(?: of (?:the )?(?:frame|screen|picture|image))?"
         ],
         "keep the actor centred",
@@ -733,7 +771,12 @@ TERMS: tuple[Term, ...] = (
         "vertically centred / mid-height",
         "screen_y",
         "middle",
-        [r"vertically (?:centred|centered)|mid height|halfway up(?: the frame)?"],
+        [
+            r"vertically (?:centred|centered)|(?:at )?mid height|halfway up(?: the frame)?"
+            r"|(?:centred|centered) top to bottom|in the middle of the (?:frame|screen|image)(?: ,)? vertically"
+            r"|(?:at )?the vertical middle(?: of (?:the )?(?:frame|screen|image))?"
+            r"|level with the frame's midline|headroom is balanced"
+        ],
         "he is vertically centred",
     ),
     # -- lens ----------------------------------------------------------------------------------
@@ -825,7 +868,8 @@ TERMS: tuple[Term, ...] = (
         "speed",
         "normal",
         [
-            r"(?:at )?(?:a )?(?:normal|regular|moderate|medium|average) (?:speed|pace)|steadily"
+            r"(?:at )?(?:a |an )?(?:normal|regular|moderate|medium|average|steady|even|measured) (?:speed|pace)"
+            r"|steadily|steady|moderate|measured|regular|normal|ordinary paced|neither fast nor slow"
             r"|at a steady pace|moderately"
         ],
         "pan left at normal speed",
@@ -836,7 +880,7 @@ TERMS: tuple[Term, ...] = (
         "speed",
         "slow",
         [
-            r"(?:at a )?(?:slow|gentle|leisurely|relaxed|lazy) pace|slow(?:ly)?|gentl[ey]|gradual(?:ly)?|leisurely|unhurried|nice and slow|sluggish"
+            r"(?:at a )?(?:slow|gentle|leisurely|relaxed|lazy) pace|slow(?:ly)?|gentl[ey]|gradual(?:ly)?|leisurely|unhurried|nice and slow|sluggish|relaxed|at a relaxed pace|lingering"
         ],
         "slow push in on her",
     ),
@@ -870,8 +914,8 @@ TERMS: tuple[Term, ...] = (
         "steadicam / gimbal / smooth",
         "smooth",
         None,
-        [r"steadicam|steady ?cam|gimbal|smooth(?:ly)?|steady"],
-        "a smooth steadicam pan",
+        [r"steadicam|steady ?cam|gimbal|smooth(?:ly)?"],
+        "a smooth steadicam pan left",
     ),
     # -- negation --------------------------------------------------------------------------------
     _t(
@@ -1017,7 +1061,7 @@ FILLER_WORDS = frozenset(
     they them their himself herself themselves someone character subject person actor actress
     man woman girl boy kid child hero heroine villain soldier detective dancer runner boxer
     skater guy lady figure protagonist talent player old young lonely who what when where
-    that's there's it's which past see sees seen watch walk walks walking comes forward run runs running jog jogs jogging away only get need head sits sit stands stand way""".split()
+    that's there's it's which past see sees seen watch walk walks walking comes forward run runs running jog jogs jogging away only get need head sits sit stands stand way shoots shoot shooting films film filming frames sees changes change switches switch opens open opening begins lasts last takes runs roughly around about or so appears placed remains stays us""".split()
 )
 
 

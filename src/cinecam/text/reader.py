@@ -263,8 +263,10 @@ def _particle(tk: _Tokens, i: int, keys) -> tuple[str, int, int] | None:
                     best = (key, a, b)
         if best:
             return best
-        if any(rx.match(tk.tokens[k]) for _, rx in _VERB_RX):
-            return None
+        if any(rx.match(tk.tokens[k]) and None in v.moves for v, rx in _VERB_RX):
+            return (
+                None  # another move's verb (a bare "go" / "move" is no stop: "the pan goes left")
+            )
     return None
 
 
@@ -281,6 +283,9 @@ def _verb_facts(tk: _Tokens) -> list[_Fact]:
         if "orbit" in verb.moves.values() and verb.moves.get(None) == "orbit":
             keys += ["left", "right", "clockwise", "counterclockwise", "around"]
         found = _particle(tk, i, keys) if keys else None
+        if found is None and "clockwise" in verb.moves and i + 1 < len(tk.tokens):
+            if tk.tokens[i + 1] in ("clockwise", "cw", "counterclockwise", "ccw"):
+                found = ("clockwise", i + 1, i + 1)  # the turn word is its own fact
         if found is None:
             move = verb.moves.get(None)
             if move is None:  # "move", "go" alone: a camera move of no known kind
@@ -294,8 +299,13 @@ def _verb_facts(tk: _Tokens) -> list[_Fact]:
         tk.claim(i, i + 1)
         tk.claim(a, b)
         move = verb.moves.get(key, verb.moves.get(None))
+        if move in ("truck_left", "truck_right", "pan_left", "pan_right") and (
+            "around" in tk.tokens[b : b + 2]
+        ):
+            move = "orbit"  # "travels to its right around him", "rotates rightwards around her"
+            tk.claim(b, b + 1 + tk.tokens[b : b + 2].index("around"))
         facts.append(_Fact("move", move, i, b))
-        if move == "orbit" and key in ("left", "right", "clockwise", "counterclockwise"):
+        if move == "orbit" and key in ("left", "right", "clockwise", "counterclockwise") and b > a:
             turn = {"left": "clockwise", "clockwise": "clockwise"}.get(key, "counter_clockwise")
             facts.append(_Fact("turn", turn, a, b))
         if key == "around" and tk.tokens[a] == "all":
@@ -356,7 +366,7 @@ def _ignored(tk: _Tokens) -> list[str]:
 def _marker(tk: _Tokens, fact: _Fact) -> str | None:
     """ "start" / "end" when the words just before a framing or view say which end of the shot
     it is ("from a wide" / "to a close-up", "end up in front"), else None."""
-    before = tk.tokens[max(0, fact.start - 4) : fact.start]
+    before = tk.tokens[max(0, fact.start - 4) : fact.start + 1]
     for tok in reversed(before):
         if tok in ("from", "starting", "start", "starts", "begin", "begins", "opening"):
             return "start"
@@ -432,12 +442,13 @@ def read_prompt(text: str, grammar: str = "paper") -> Reading:
         name = str(f.value)
         if name not in moves:
             moves.append(name)
+    for reason in ("follow", "walk_past"):  # "pan left to follow him", "pans as he walks by"
+        if reason in moves and moves.index(reason) > 0:
+            moves.remove(reason)
     # "pan" said twice: "whip pan left" gives pan (from the phrase) and pan_left (the verb)
     for base in ("pan", "truck", "tilt", "roll", "dolly_zoom", "track_alongside"):
         if base in moves and any(m.startswith(base + "_") for m in moves):
             moves.remove(base)
-    if "follow" in moves and moves.index("follow") > 0:  # "pan left to follow him"
-        moves.remove("follow")
     if "track_alongside" in moves or any(m.startswith("track_alongside") for m in moves):
         moves = [m for m in moves if m != "follow"]
     # a dolly and an opposite zoom together are a dolly zoom
@@ -528,7 +539,7 @@ def read_prompt(text: str, grammar: str = "paper") -> Reading:
             view_start = str(f.value)
         elif view_end is None and f.value != view_start:
             view_end = str(f.value)
-    if view_end and moves == ["static"]:  # "from her back to her front": going around her
+    if view_end and moves == ["static"] and any(_marker(tk, f) == "end" for f in views):
         moves = ["orbit"]
         direction = direction or turn
     # -- lens, roll, duration
