@@ -438,3 +438,51 @@ def test_film_clauses_are_the_film_captions():
     )
     r = read_prompt("push in and pan left", grammar="film")
     assert NOT_BY_MODEL + "pan left (with push in)" in r.unsupported
+
+
+# -- the captions typed as one string ----------------------------------------------------------
+_PAPER_CLASS = {"pan_left": "pan", "pan_right": "pan", "pedestal_up": "boom_up"}
+_PAPER_CLASS["pedestal_down"] = "boom_down"
+
+
+def _descriptions(n: int = 200, seed: int = 77):
+    from cinecam.data.synthetic.generator import generate_sequences
+
+    return generate_sequences(n, seed=seed, frames=60).meta
+
+
+def test_caption_descriptions_typed_as_one_string_read_back_to_their_labels():
+    right, total = {}, {}
+    for m in _descriptions():
+        r = read_prompt(" ".join(m["sentences"]))
+        got = {
+            "angle": r.angle,
+            "scale_start": r.scale_start,
+            "view_start": r.view_start,
+            "screen_x": r.screen_x,
+            "screen_y": r.screen_y,
+            "velocity": r.speed,
+        }
+        if m["movement"] != "static":  # a static caption may say "follows him" (a tracking view)
+            got["movement"] = _PAPER_CLASS.get(r.movement[0], r.movement[0])
+        if m["movement"] in ("push_in", "pull_out"):
+            got["scale_end"] = r.scale_end
+        if m["movement"] == "orbit":
+            got["direction"] = r.direction
+        for k, v in got.items():
+            total[k] = total.get(k, 0) + 1
+            right[k] = right.get(k, 0) + (v == m[k])
+    low = {k: f"{right[k]}/{total[k]}" for k in total if right[k] < 0.98 * total[k]}
+    assert not low, low
+
+
+def test_paper_clauses_of_a_caption_description_are_caption_sentences():
+    from cinecam.data.synthetic.captions import read_sentence
+
+    props = ("movement", "direction", "angle", "scale", "view", "screen_x", "screen_y")
+    props += ("velocity", "duration")
+    for m in _descriptions(60, seed=5):
+        r = read_prompt(" ".join(m["sentences"]), grammar="paper")
+        assert not r.unsupported, r.unsupported
+        for clause in r.clauses:
+            assert clause.startswith("to ") or any(read_sentence(p, clause) for p in props), clause

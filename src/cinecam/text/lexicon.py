@@ -1061,7 +1061,8 @@ FILLER_WORDS = frozenset(
     they them their himself herself themselves someone character subject person actor actress
     man woman girl boy kid child hero heroine villain soldier detective dancer runner boxer
     skater guy lady figure protagonist talent player old young lonely who what when where
-    that's there's it's which past see sees seen watch walk walks walking comes forward run runs running jog jogs jogging away only get need head sits sit stands stand way shoots shoot shooting films film filming frames sees changes change switches switch opens open opening begins lasts last takes runs roughly around about or so appears placed remains stays us""".split()
+    that's there's it's which past see sees seen watch walk walks walking comes forward run runs running jog jogs jogging away only get need head sits sit stands stand way shoots shoot shooting films film filming frames sees changes change switches switch opens open opening begins lasts last takes runs roughly around about or so appears placed remains stays us motion first viewed horizontally vertically neutral round "
+    "tightens widens spot pace towards toward rightwards leftwards""".split()
 )
 
 

@@ -324,6 +324,29 @@ def _verb_facts(tk: _Tokens) -> list[_Fact]:
     return facts
 
 
+_TO_SIDE = re.compile(r"(?:round )?to the (left|right)(?: side| profile)?(?!\S)")
+
+
+def _view_change_facts(tk: _Tokens, facts: list[_Fact]) -> list[_Fact]:
+    """ "from the front left to the right": a side after a view that starts "from" is the view
+    it ends on, not a pan or a truck to the right."""
+    out = []
+    for f in facts:
+        if (
+            f.kind not in ("view", "side")
+            or f.end >= len(tk.tokens)
+            or "from" not in (tk.tokens[max(0, f.start - 1) : f.start + 1])
+        ):
+            continue
+        m = _TO_SIDE.match(tk.text, tk.starts[f.end])
+        if m:
+            i, j = tk.span(m.start(), m.end())
+            if tk.free(i, j):
+                tk.claim(i, j)
+                out.append(_Fact("view", m.group(1), i, j))
+    return out
+
+
 def _negate(facts: list[_Fact], tk: _Tokens) -> None:
     """Step 4: a negation cancels the next fact (within 3 tokens, same clause)."""
     ordered = sorted(facts, key=lambda f: f.start)
@@ -418,6 +441,7 @@ def read_prompt(text: str, grammar: str = "paper") -> Reading:
         raise InputError(f"prompt {text[:40]!r}: is empty; describe the shot in words")
     tk = _Tokens(tokens)
     facts = _term_facts(tk)
+    facts += _view_change_facts(tk, facts)
     facts += _verb_facts(tk)
     _negate(facts, tk)
     facts.sort(key=lambda f: f.start)
