@@ -157,11 +157,22 @@ def compare_routes(items: list[tuple[str, tuple[str, ...]]], retrieval) -> dict:
     return out
 
 
-def dev_prompts() -> list[tuple[str, tuple[str, ...]]]:
+def _dev_module():
     sys.path.insert(0, str(HERE.parent / "tests" / "text"))
-    from test_reader import DEV_PROMPTS, ISSUE_EXAMPLES
+    import test_reader
 
-    return [(p, e["movement"]) for p, e in ISSUE_EXAMPLES + DEV_PROMPTS if "movement" in e]
+    return test_reader
+
+
+def issue_examples() -> list[tuple[str, dict]]:
+    """The prompts quoted in issues 42 and 43 (the benchmark quotes some of them too)."""
+    return _dev_module().ISSUE_EXAMPLES
+
+
+def dev_prompts() -> list[tuple[str, tuple[str, ...]]]:
+    """The reader's development prompts with a movement (tests/text/test_reader.py)."""
+    mod = _dev_module()
+    return [(p, e["movement"]) for p, e in mod.ISSUE_EXAMPLES + mod.DEV_PROMPTS if "movement" in e]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -207,6 +218,13 @@ def main(argv: list[str] | None = None) -> int:
     result["reading"]["prompts_fully_right"] = {
         "right": sum(per_prompt), "of": len(per_prompt),
         "pct": round(100 * sum(per_prompt) / len(per_prompt), 1),
+    }  # fmt: skip
+    issue = {p.lower() for p, _ in issue_examples()}
+    rest = [e for e in bench["prompts"] if e["text"].lower() not in issue]
+    k = sum(property_right("movement", e["movement"], read_prompt(e["text"])) for e in rest)
+    result["reading"]["movement_without_issue_examples"] = {
+        "right": k, "of": len(rest), "pct": round(100 * k / len(rest), 1),
+        "ci95": wilson(k, len(rest)),
     }  # fmt: skip
     terms = [(e["text"], t) for e in bench["out_of_scope"] for t in e.get("report", [])]
     missed_terms = [f"{t!r} in {p!r}" for p, t in terms if not reported(t, read_prompt(p))]

@@ -486,3 +486,24 @@ def test_paper_clauses_of_a_caption_description_are_caption_sentences():
         assert not r.unsupported, r.unsupported
         for clause in r.clauses:
             assert clause.startswith("to ") or any(read_sentence(p, clause) for p in props), clause
+
+
+@pytest.mark.slow
+def test_reader_benchmark(tmp_path):
+    import json
+    import sys
+
+    sys.path.insert(0, str(ROOT))
+    from benchmarks import reader as bench
+
+    out = tmp_path / "reader.json"
+    assert bench.main(["--no-retrieval", "--out", str(out)]) == 0
+    result = json.loads(out.read_text())
+    assert result["reading"]["movement"]["of"] >= 200
+    assert result["reading"]["movement"]["pct"] >= 90.0
+    assert result["out_of_scope"]["terms"] >= 40
+    assert result["speed_ms_per_prompt"]["max"] < 100.0
+    assert (
+        result["routes_heldout"]["reader"]["movement_pct"]
+        > (result["routes_heldout"]["clause_route"]["movement_pct"])
+    )
