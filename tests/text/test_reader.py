@@ -507,3 +507,13 @@ def test_reader_benchmark(tmp_path):
         result["routes_heldout"]["reader"]["movement_pct"]
         > (result["routes_heldout"]["clause_route"]["movement_pct"])
     )
+
+
+def test_symbols_are_reported_and_strict_raises():
+    r = read_prompt("push in 🎬 #")
+    assert r.movement == ("push_in",) and r.ignored == ("🎬", "#")
+    with pytest.raises(InputError, match="ignored"):
+        r.check_strict()
+    with pytest.raises(InputError, match="rack focus"):
+        read_prompt("rack focus, push in").check_strict()
+    read_prompt("slow push in on her face").check_strict()  # nothing to report

@@ -429,6 +429,14 @@ TERMS: tuple[Term, ...] = (
     ),
     _t(
         "amounts and turning directions",
+        "starts out / ends up (which end of the shot)",
+        "known",
+        None,
+        [r"start(?:s|ing)? out|end(?:s|ing)? up|winds? up|finish(?:es|ing)? up"],
+        "it starts out from the front and ends up behind him",
+    ),
+    _t(
+        "amounts and turning directions",
         "clockwise",
         "turn",
         "clockwise",
@@ -848,7 +856,7 @@ TERMS: tuple[Term, ...] = (
         "N degrees (a dutch angle's roll)",
         "degrees",
         None,
-        [r"(?:of |at |by )?(?P<n>\d+(?:\.\d+)?) degrees?"],
+        [r"(?:of |at |by )?(?P<n>-?\d+(?:\.\d+)?) degrees?"],
         "a dutch angle of 20 degrees",
     ),
     # -- speed ---------------------------------------------------------------------------------
@@ -1056,13 +1064,13 @@ FILLER_WORDS = frozenset(
     shall want like need just really very quite bit slightly little all also same time now
     again still more much some way keep keeps kept make makes stay stays staying shot shots
     camera cameras cam lens frame framed framing picture image screen view angle move movement
-    take begin begins start starts starting end ends ending finish finishes until till up down
-    left right out back off along across one real actually instead she he her him his hers
+    take begin begins start starts starting end ends ending finish finishes until till
+    along across one real actually instead she he her him his hers
     they them their himself herself themselves someone character subject person actor actress
     man woman girl boy kid child hero heroine villain soldier detective dancer runner boxer
     skater guy lady figure protagonist talent player old young lonely who what when where
-    that's there's it's which past see sees seen watch walk walks walking comes forward run runs running jog jogs jogging away only get need head sits sit stands stand way shoots shoot shooting films film filming frames sees changes change switches switch opens open opening begins lasts last takes runs roughly around about or so appears placed remains stays us motion first viewed horizontally vertically neutral round "
-    "tightens widens spot pace towards toward rightwards leftwards""".split()
+    that's there's it's which past see sees seen watch walk walks walking comes forward run runs running jog jogs jogging away only get need head sits sit stands stand way shoots shoot shooting films film filming frames sees changes change switches switch opens open opening begins lasts last takes runs roughly around about or so appears placed remains stays us motion first viewed horizontally vertically neutral round
+    tightens widens spot pace towards toward rightwards leftwards""".split()
 )
 
 

@@ -108,6 +108,13 @@ class Reading:
         """JSON-ready dict of every field (tuples as lists)."""
         return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
 
+    def check_strict(self) -> None:
+        """Raise :class:`~cinecam.errors.InputError` (one line) when anything was ignored or is
+        not supported (``cinecam generate --strict``)."""
+        problems = [f"ignored {w!r}" for w in self.ignored] + list(self.unsupported)
+        if problems:
+            raise InputError(f"prompt {self.text[:40]!r}: " + "; ".join(problems))
+
     def summary(self) -> list[str]:
         """The lines ``cinecam generate`` prints: "reading: ...", then "ignored: ..." and
         "not supported yet: ..." when there is any."""
@@ -160,14 +167,28 @@ def normalise(text: str) -> list[str]:
     "4 sec" is "4 seconds", "360°" is "360 degrees", every counter-clockwise spelling is
     "counterclockwise".
     """
+    return re.findall(_TOKEN, normalise_text(text))
+
+
+def normalise_text(text: str) -> str:
+    """``text`` lower case with the rewrites of :func:`normalise`, before tokenising."""
     t = text.lower().replace("\u2019", "'").replace("\u2018", "'").replace("`", "'")
     t = t.replace("°", " degrees ").replace("\u2013", "-").replace("\u2014", " , ")
     t = re.sub(r"(?<=[^\W_])-(?=[^\W_])", " ", t)
     t = re.sub(r"(\d)\s*mm\b", r"\1 mm", t)
     t = re.sub(r"(\d)\s*(?:s|sec|secs|seconds?)\b", r"\1 seconds", t)
     t = re.sub(r"\b(?:counter|anti)\s*clockwise\b", "counterclockwise", t)
-    t = re.sub(r"\bi\s*'\s*d\b", "i'd", t)
-    return re.findall(r"\d+(?:\.\d+)?|[^\W\d_]+(?:'[^\W\d_]+)*|[.,;:!?()\"/&+]", t)
+    return re.sub(r"\bi\s*'\s*d\b", "i'd", t)
+
+
+_TOKEN = r"(?:(?<=\s)-|^-)?\d+(?:\.\d+)?|[^\W\d_]+(?:'[^\W\d_]+)*|[.,;:!?()\"/&+]"
+
+
+def _symbols(text: str) -> list[str]:
+    """Characters the tokens leave out that are neither spaces nor hyphens nor apostrophes
+    (emoji, "#", "*"): reported as ignored."""
+    rest = re.sub(_TOKEN, " ", normalise_text(text))
+    return [c for c in re.sub(r"[\s\-'_]", "", rest)]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -187,7 +208,26 @@ def _compile(pattern: str) -> re.Pattern:
     return re.compile(rf"(?<!\S)(?:{pattern})(?!\S)")
 
 
-_TERM_RX = [(term, [_compile(p) for p in term.patterns]) for term in lx.TERMS]
+def _alternatives(pattern: str) -> list[str]:
+    """The top-level alternatives of a regex (a regex takes the first that matches, the
+    reader wants the longest: each is matched on its own)."""
+    parts, depth, start, k = [], 0, 0, 0
+    while k < len(pattern):
+        c = pattern[k]
+        if c == "\\":
+            k += 2
+            continue
+        depth += c in "([" and 1 or (c in ")]" and -1 or 0)
+        if c == "|" and depth == 0:
+            parts.append(pattern[start:k])
+            start = k + 1
+        k += 1
+    return [*parts, pattern[start:]]
+
+
+_TERM_RX = [
+    (term, [_compile(a) for p in term.patterns for a in _alternatives(p)]) for term in lx.TERMS
+]
 _VERB_RX = [(verb, re.compile(rf"(?:{verb.forms})$")) for verb in lx.VERBS]
 _PARTICLE_RX = {k: _compile(p) for k, p in lx.PARTICLES.items()}
 _AROUND = next(t for t, _ in _TERM_RX if t.kind == "around")
@@ -570,7 +610,7 @@ def read_prompt(text: str, grammar: str = "paper") -> Reading:
     focal_mm = fov_deg = roll_deg = None
     for f in kinds.get("focal_mm", []) + kinds.get("fov", []):
         mm = float(f.value) if f.kind == "focal_mm" else None
-        fov = _fov(mm) if mm is not None else float(f.value)
+        fov = _fov(mm) if mm is not None and mm > 0 else float(f.value) if mm is None else 180.0
         if not _FOV_LIMITS[0] < fov < _FOV_LIMITS[1]:
             what = f"{mm:g} mm lens" if mm is not None else f"{fov:g} degree field of view"
             unsupported.append(f"{what} (field of view outside 5-120 degrees)")
@@ -615,7 +655,7 @@ def read_prompt(text: str, grammar: str = "paper") -> Reading:
         phrase = " ".join(tk.tokens[f.start : f.end])
         if phrase not in unsupported:
             unsupported.append(phrase)
-    ignored = _ignored(tk) + extra_ignored
+    ignored = _ignored(tk) + extra_ignored + _symbols(text)
 
     reading = dict(
         text=text,
