@@ -139,6 +139,27 @@ DEV_PROMPTS = [
     ("crane up while orbiting her", {"movement": ("pedestal_up", "orbit")}),
     ("pull back and tilt down on him", {"movement": ("pull_out", "tilt_down")}),
     ("truck left then dolly in", {"movement": ("truck_left", "push_in")}),
+    # third round
+    ("the camera pushes in tight on her", {"movement": ("push_in",), "scale_end": "close_up"}),
+    ("a sweeping crane move upwards", {"movement": ("pedestal_up",)}),
+    (
+        "static wide, she walks past from left to right",
+        {"movement": ("walk_past",), "scale_start": "long"},
+    ),
+    ("pan from left to right", {"movement": ("pan_right",)}),
+    ("truck from right to left", {"movement": ("truck_left",)}),
+    ("reverse tracking shot in front of him", {"movement": ("lead",)}),
+    (
+        "close-up, the face is on the right third",
+        {"scale_start": "close_up", "screen_x": "right", "ignored": ()},
+    ),
+    ("the horizon tilts as we roll left", {"movement": ("roll_left",), "ignored": ()}),
+    ("a dutch angle of minus 10 degrees", {"roll_deg": -10.0}),
+    ("rotate the camera 90 degrees around him", {"movement": ("orbit",), "amount": "quarter"}),
+    ("go around to his back", {"movement": ("orbit",), "view_start": None, "view_end": "back"}),
+    ("a low, wide shot from the ground", {"angle": "low", "scale_start": "long"}),
+    ("slowly zoom back", {"movement": ("zoom_out",), "speed": "slow"}),
+    ("it lasts about five seconds, pull out", {"movement": ("pull_out",), "seconds": 5.0}),
     # second round of development prompts
     ("sweep the camera to the right as she runs", {"movement": ("pan_right",)}),
     (

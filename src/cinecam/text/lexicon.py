@@ -174,7 +174,7 @@ VERBS: tuple[Verb, ...] = (
         "moves",
         "pan / swivel / swing / pivot / turn / rotate (left, right)",
         r"pan(?:s|ning|ned)?|swivel(?:s|ling|led|ing|ed)?|swing(?:s|ing)?|pivot(?:s|ing|ed)?"
-        r"|turn(?:s|ing|ed)?|rotat(?:e|es|ing|ed)|spin(?:s|ning)?|sweep(?:s|ing)?",
+        r"|turn(?:s|ing|ed)?|rotat(?:e|es|ing|ed)|spin(?:s|ning)?|sweeps?",
         {
             None: "pan",
             "left": "pan_left",
@@ -355,6 +355,22 @@ TERMS: tuple[Term, ...] = (
             r"|in front of " + _PERSON + r" as (?:he|she|they) (?:walks?|comes?|moves?)"
         ],
         "we walk backwards in front of him",
+    ),
+    _t(
+        "moves",
+        "reverse tracking shot / tracking backwards (leading)",
+        "move",
+        "lead",
+        [r"reverse tracking(?: shot)?|track(?:s|ing)? backwards? (?:in front of|ahead of)"],
+        "a reverse tracking shot of the woman",
+    ),
+    _t(
+        "moves",
+        "from left to right / from right to left (the way a pan or truck goes)",
+        "sweep",
+        None,
+        [r"from (?:the )?(?P<a>left|right) (?:side )?to (?:the )?(?P<b>left|right)(?: side)?"],
+        "truck from right to left",
     ),
     _t(
         "moves",
@@ -544,7 +560,7 @@ TERMS: tuple[Term, ...] = (
         "high",
         [
             r"high(?: angle)?(?: shot)?|from above|looking down (?:on|at)|look(?:s|ing)? down"
-            r"|(?:placed |starts )?above " + _PERSON + r"(?: ,)?(?: looking down)?"
+            r"|(?:placed |starts |is )above " + _PERSON + r"(?: ,)?(?: looking down)?"
         ],
         "a high angle on the actor",
     ),
@@ -572,7 +588,7 @@ TERMS: tuple[Term, ...] = (
         "low",
         [
             r"low(?: angle)?(?: shot)?|from below|looking up (?:at|to)|look(?:s|ing)? up at"
-            r"|(?:placed |starts )?below " + _PERSON + r"(?: ,)?(?: looking up)?"
+            r"|(?:placed |starts |is )below " + _PERSON + r"(?: ,)?(?: looking up)?"
         ],
         "a low angle close-up",
     ),
@@ -715,7 +731,7 @@ TERMS: tuple[Term, ...] = (
             r"(?:frame|screen|camera) left|left of (?:the )?(?:frame|screen|picture|image|centre"
             r"|center)|(?:on|in|at|to|toward|towards) the left(?: side| third| half| edge)?"
             r"(?: of (?:the )?(?:frame|screen|picture|image|shot|composition))|left third"
-            r"|left weighted|(?:is|sits|stands|framed|placed|put \w+) (?:on the )?left"
+            r"|left weighted|(?:is|sits|stands|framed|placed|put \w+) (?:on the )?left(?: third| side| half)?"
             r"|(?:keep|frame|put|place|compose|position)s? (?:him|her|them|the \w+) (?:on |to |toward |towards )?(?:the )?left"
             r"|off cent(?:re|er) to the left|left of cent(?:re|er)"
         ],
@@ -730,7 +746,7 @@ TERMS: tuple[Term, ...] = (
             r"(?:frame|screen|camera) right|right of (?:the )?(?:frame|screen|picture|image|centre"
             r"|center)|(?:on|in|at|to|toward|towards) the right(?: side| third| half| edge)?"
             r"(?: of (?:the )?(?:frame|screen|picture|image|shot|composition))|right third"
-            r"|right weighted|(?:is|sits|stands|framed|placed|put \w+) (?:on the )?right"
+            r"|right weighted|(?:is|sits|stands|framed|placed|put \w+) (?:on the )?right(?: third| side| half)?"
             r"|(?:keep|frame|put|place|compose|position)s? (?:him|her|them|the \w+) (?:on |to |toward |towards )?(?:the )?right"
             r"|off cent(?:re|er) to the right|right of cent(?:re|er)"
         ],
@@ -758,7 +774,7 @@ TERMS: tuple[Term, ...] = (
         [
             r"high in (?:the )?(?:frame|shot|picture|image)|(?:at|near) the top(?: of (?:the )?"
             r"(?:frame|screen|picture|image))?|upper (?:third|part|half)|top of (?:the )?frame"
-            r"|(?:little|no) headroom"
+            r"|(?:little|no) head ?room"
         ],
         "a close-up with his head high in the frame",
     ),
@@ -770,7 +786,7 @@ TERMS: tuple[Term, ...] = (
         [
             r"low in (?:the )?(?:frame|shot|picture|image)|(?:at|near) the bottom(?: of (?:the )?"
             r"(?:frame|screen|picture|image))?|lower (?:third|part|half)|bottom of (?:the )?frame"
-            r"|(?:lots of|plenty of|much) (?:headroom|room above)(?: (?:his|her|their) head)?"
+            r"|(?:lots of|plenty of|much) (?:head ?room|room above)(?: (?:his|her|their) head)?"
         ],
         "her face low in frame, static",
     ),
@@ -850,6 +866,14 @@ TERMS: tuple[Term, ...] = (
             r"|(?:tilted|slanted|crooked) (?:horizon|frame)"
         ],
         "a dutch angle on the villain",
+    ),
+    _t(
+        "roll",
+        "the horizon tilts / tips",
+        "known",
+        None,
+        [r"(?:the )?horizon (?:tilts|tips|slants|turns|rolls)"],
+        "roll left, the horizon tilts",
     ),
     _t(
         "roll",
@@ -1070,7 +1094,7 @@ FILLER_WORDS = frozenset(
     man woman girl boy kid child hero heroine villain soldier detective dancer runner boxer
     skater guy lady figure protagonist talent player old young lonely who what when where
     that's there's it's which past see sees seen watch walk walks walking comes forward run runs running jog jogs jogging away only get need head sits sit stands stand way shoots shoot shooting films film filming frames sees changes change switches switch opens open opening begins lasts last takes runs roughly around about or so appears placed remains stays us motion first viewed horizontally vertically neutral round
-    tightens widens spot pace towards toward rightwards leftwards""".split()
+    tightens widens spot pace towards toward rightwards leftwards slight use using put""".split()
 )
 
 

@@ -178,6 +178,7 @@ def normalise_text(text: str) -> str:
     t = re.sub(r"(\d)\s*mm\b", r"\1 mm", t)
     t = re.sub(r"(\d)\s*(?:s|sec|secs|seconds?)\b", r"\1 seconds", t)
     t = re.sub(r"\b(?:counter|anti)\s*clockwise\b", "counterclockwise", t)
+    t = re.sub(r"\bminus\s+(?=\d)", " -", t)
     return re.sub(r"\bi\s*'\s*d\b", "i'd", t)
 
 
@@ -280,7 +281,9 @@ def _term_facts(tk: _Tokens) -> list[_Fact]:
         tk.claim(i, j)
         value = term.value
         groups = {k: v for k, v in m.groupdict().items() if v is not None}
-        if groups:
+        if term.kind == "sweep":
+            value = groups["b"] if groups["a"] != groups["b"] else None
+        elif groups:
             value = _number(next(iter(groups.values())))
         facts.append(_Fact(term.kind, value, i, j))
     return facts
@@ -426,10 +429,10 @@ def _ignored(tk: _Tokens) -> list[str]:
 # 5. the reading
 
 
-def _marker(tk: _Tokens, fact: _Fact) -> str | None:
+def _marker(tk: _Tokens, fact: _Fact, window: int = 4) -> str | None:
     """ "start" / "end" when the words just before a framing or view say which end of the shot
     it is ("from a wide" / "to a close-up", "end up in front"), else None."""
-    before = tk.tokens[max(0, fact.start - 4) : fact.start + 1]
+    before = tk.tokens[max(0, fact.start - window) : fact.start + 1]
     for tok in reversed(before):
         if tok in ("from", "starting", "start", "starts", "begin", "begins", "opening"):
             return "start"
@@ -509,6 +512,10 @@ def read_prompt(text: str, grammar: str = "paper") -> Reading:
     for reason in ("follow", "walk_past"):  # "pan left to follow him", "pans as he walks by"
         if reason in moves and moves.index(reason) > 0:
             moves.remove(reason)
+    sweep = first("sweep")  # "pan from left to right"
+    for base in ("pan", "truck"):
+        if sweep and base in moves:
+            moves[moves.index(base)] = f"{base}_{sweep}"
     # "pan" said twice: "whip pan left" gives pan (from the phrase) and pan_left (the verb)
     for base in ("pan", "truck", "tilt", "roll", "dolly_zoom", "track_alongside"):
         if base in moves and any(m.startswith(base + "_") for m in moves):
@@ -556,8 +563,9 @@ def read_prompt(text: str, grammar: str = "paper") -> Reading:
     # -- framings, targets, angle
     primary = moves[0]
     scale_start = scale_end = None
+    closing_ends = {m.end for m in kinds.get("move", []) if m.value in ("push_in", "zoom_in")}
     for f in kinds.get("scale", []):
-        where = _marker(tk, f)
+        where = _marker(tk, f) or ("end" if f.start in closing_ends else None)
         if where == "end" and scale_end is None:
             scale_end = str(f.value)
         elif where != "end" and scale_start is None:
@@ -597,13 +605,13 @@ def read_prompt(text: str, grammar: str = "paper") -> Reading:
     views += [_Fact("view", s.value, s.start, s.end) for s in sides]
     views.sort(key=lambda f: f.start)
     for f in views:
-        if _marker(tk, f) == "end" and view_end is None and view_start is not None:
+        if _marker(tk, f, window=1) == "end" and view_end is None:
             view_end = str(f.value)
         elif view_start is None:
             view_start = str(f.value)
         elif view_end is None and f.value != view_start:
             view_end = str(f.value)
-    if view_end and moves == ["static"] and any(_marker(tk, f) == "end" for f in views):
+    if view_end and moves == ["static"] and any(_marker(tk, f, window=1) == "end" for f in views):
         moves = ["orbit"]
         direction = direction or turn
     # -- lens, roll, duration

@@ -133,6 +133,8 @@ def property_clauses(r: dict, at: dict, moving: bool) -> list[str]:
     elif s0 and at.get("scale_start"):
         out.append(fill(tp.SCALE_START_PHRASES[0], np=np0))
     v0, v1 = r["view_start"], r["view_end"]
+    if v1 and not v0 and at.get("view_end") == "end":  # the end only: "to the back."
+        out.append(f"to {tp.VIEW_WORDS[v1][1][0]}.")
     if v0 and at.get("view_start"):
         if v1 and at.get("view_end") == "end":
             vf0, vf1 = tp.VIEW_WORDS[v0][0][0], tp.VIEW_WORDS[v1][0][0]
