@@ -538,3 +538,21 @@ def test_symbols_are_reported_and_strict_raises():
     with pytest.raises(InputError, match="rack focus"):
         read_prompt("rack focus, push in").check_strict()
     read_prompt("slow push in on her face").check_strict()  # nothing to report
+
+
+def test_film_caption_descriptions_read_back_to_their_moves():
+    pytest.importorskip("cinecam.data.synthetic.film")
+    from cinecam.data.synthetic.generator import generate_sequences
+    from cinecam.text.reader_clauses import FILM_NAME
+
+    compound = {fine: tuple(sorted(moves)) for moves, fine in FILM_NAME.items()}
+    still = {"dutch": "static", "top_shot": "static", "worms_eye": "static"}
+    wrong = []
+    for m in generate_sequences(200, seed=91, frames=60, grammar="film").meta:
+        r = read_prompt(" ".join(m["sentences"]), grammar="film")
+        move = m["movement"]
+        want = compound.get(move) or (still.get(move, move),)
+        got = tuple(sorted(r.movement)) if move in compound else r.movement
+        if got != want or r.unsupported or r.handheld != bool(m.get("handheld")):
+            wrong.append((move, r.summary()))
+    assert len(wrong) <= 2, wrong[:5]

@@ -351,7 +351,7 @@ TERMS: tuple[Term, ...] = (
         "move",
         "lead",
         [
-            r"(?:walk|move|go)(?:s|ing)? backwards? (?:in front of|ahead of)"
+            r"(?:walk(?:s|ing)?|mov(?:e|es|ing)|go(?:es|ing)?) backwards? (?:in front of|ahead of)"
             r"|in front of " + _PERSON + r" as (?:he|she|they) (?:walks?|comes?|moves?)"
         ],
         "we walk backwards in front of him",

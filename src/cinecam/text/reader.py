@@ -327,8 +327,18 @@ def _verb_facts(tk: _Tokens) -> list[_Fact]:
             keys += ["left", "right", "clockwise", "counterclockwise", "around"]
         found = _particle(tk, i, keys) if keys else None
         if found is None and "clockwise" in verb.moves and i + 1 < len(tk.tokens):
-            if tk.tokens[i + 1] in ("clockwise", "cw", "counterclockwise", "ccw"):
-                found = ("clockwise", i + 1, i + 1)  # the turn word is its own fact
+            nxt = tk.tokens[i + 1]
+            if nxt in (
+                "clockwise",
+                "cw",
+                "counterclockwise",
+                "ccw",
+            ):  # the turn word is its own fact
+                found = (
+                    "clockwise" if nxt in ("clockwise", "cw") else "counterclockwise",
+                    i + 1,
+                    i + 1,
+                )
         if found is None:
             move = verb.moves.get(None)
             if move is None:  # "move", "go" alone: a camera move of no known kind
@@ -512,6 +522,8 @@ def read_prompt(text: str, grammar: str = "paper") -> Reading:
     for reason in ("follow", "walk_past"):  # "pan left to follow him", "pans as he walks by"
         if reason in moves and moves.index(reason) > 0:
             moves.remove(reason)
+    if "walk_past" in moves:  # "walks past the camera, which pans with him"
+        moves = [m for m in moves if not m.startswith("pan")]
     sweep = first("sweep")  # "pan from left to right"
     for base in ("pan", "truck"):
         if sweep and base in moves:
