@@ -556,3 +556,12 @@ def test_film_caption_descriptions_read_back_to_their_moves():
         if got != want or r.unsupported or r.handheld != bool(m.get("handheld")):
             wrong.append((move, r.summary()))
     assert len(wrong) <= 2, wrong[:5]
+
+
+def test_model_clauses_are_cut_as_the_models_captions_were():
+    r = read_prompt("dolly in from a wide to a close up, slowly", grammar="paper")
+    assert r.model_clauses("sentences") == list(r.clauses)
+    assert r.model_clauses("transitions")[1:3] == [
+        "The camera moves from a long shot.",
+        "to a close-up.",
+    ]

@@ -30,5 +30,5 @@ def run(args) -> int:
         print(f"{group}:")
         width = max(len(term) for term, _ in entries)
         for term, example in entries:
-            print(f"  {term:<{width}}  e.g. \"{example}\"")
+            print(f'  {term:<{width}}  e.g. "{example}"')
     return 0

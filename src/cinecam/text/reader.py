@@ -108,6 +108,14 @@ class Reading:
         """JSON-ready dict of every field (tuples as lists)."""
         return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
 
+    def model_clauses(self, mode: str) -> list[str]:
+        """The condition sentences for a model of clause ``mode`` (``text.clauses.CLAUSE_MODES``):
+        :attr:`clauses`, each cut as the model's training captions were ("transitions": "The
+        camera moves from a long shot." / "to a close-up.")."""
+        from cinecam.text.clauses import cut_sentence
+
+        return [part for clause in self.clauses for part in cut_sentence(clause, mode)]
+
     def check_strict(self) -> None:
         """Raise :class:`~cinecam.errors.InputError` (one line) when anything was ignored or is
         not supported (``cinecam generate --strict``)."""
