@@ -32,6 +32,7 @@ COMMAND_MODULES = [
     "cinecam.commands.data",
     "cinecam.commands.train",
     "cinecam.commands.generate",
+    "cinecam.commands.vocabulary",
     "cinecam.commands.evaluate",
     "cinecam.commands.blend",
     "cinecam.commands.sequence",
