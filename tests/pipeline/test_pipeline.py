@@ -187,7 +187,30 @@ def test_trim_padding_cuts_after_the_motion(pipe, tmp_path, monkeypatch, embeddi
     assert shot.n_frames == trimmed[0].n_frames
     # the file and the summary say how the front end read the prompt: the model's clauses
     assert shot.extra["clauses"] == pipe.prompt_clauses("The camera pushes in fast.")
-    assert f"read as: {' | '.join(shot.extra['clauses'])}\n" in printed
+    assert f"conditioned on: {' | '.join(shot.extra['clauses'])}\n" in printed
+    # ... and the prompt reader's reading, saved in the file
+    assert printed.startswith("reading: push in; speed fast\n")
+    assert shot.extra["reading"]["movement"] == ["push_in"]
+
+
+def test_cli_reading_reports_strict_refuses_and_a_dutch_angle_rolls(pipe, tmp_path, capsys):
+    from cinecam.cli import main as cli_main
+    from cinecam.data.trajectory import load_trajectories
+
+    out = tmp_path / "a.json"
+    base = ["-o", str(out), "--steps", "2", "--model", pipe.source]
+    assert cli_main(["generate", "zoom in on her, banana spaceship", *base]) == 0
+    printed = capsys.readouterr().out
+    assert "ignored: 'banana spaceship'" in printed
+    assert "not supported by this model: zoom in" in printed
+    out.unlink()
+    assert cli_main(["generate", "zoom in on her", "--strict", *base]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "zoom in" in err and "\n" not in err and not out.exists()
+    assert cli_main(["generate", "dutch angle close-up, the camera pushes in", *base]) == 0
+    traj = load_trajectories(out)[0]
+    assert traj.lens is not None and np.all(traj.rolls == traj.extra["reading"]["roll_deg"])
+    assert traj.rolls[0] != 0 and np.abs(traj.world().screen() - traj.local[:, 3:5]).max() < 1e-9
 
 
 def test_blend_endpoints_match_prompts(pipe):

@@ -4,7 +4,7 @@ they say.
 Property: a wrong-typed argument is a one-line :class:`InputError` that names the argument, what
 it must be and what was given, before any sampling; a prompt's clauses beyond the model's slots
 and a prompt with no word of the captions' camera language are a :class:`PromptWarning` (one line
-on the CLI's stderr) and generation goes on; what ``read as:`` prints is what the model reads.
+on the CLI's stderr) and generation goes on; what ``conditioned on:`` prints is what the model reads.
 """
 
 from __future__ import annotations
@@ -143,8 +143,8 @@ def test_clauses_beyond_the_slots_warn_and_read_as_lists_what_the_model_reads(
         + ["-o", str(tmp_path / "o.json")]
     )
     cap = capsys.readouterr()
-    read_as = [line for line in cap.out.splitlines() if line.startswith("read as:")]
-    assert code == 0 and read_as == ["read as: " + " | ".join(clauses[:slots])]
+    read_as = [line for line in cap.out.splitlines() if line.startswith("conditioned on:")]
+    assert code == 0 and read_as == ["conditioned on: " + " | ".join(clauses[:slots])]
     err = [line for line in cap.err.splitlines() if line.strip()]
     assert len(err) == 1 and "warning" in err[0] and "dropped 2" in err[0], err
 
@@ -158,7 +158,9 @@ def test_prompt_with_nothing_readable_refused(pipe, tmp_path, capsys, prompt):
         out = tmp_path / "o.json"
         code = cli_main(["generate", prompt, "--model", str(pipe.source), "-o", str(out)])
         err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
-        assert code == 2 and len(err) == 1 and "no letters" in err[0], err
+        # the CLI's prompt reader refuses it first, in its own words
+        assert code == 2 and len(err) == 1, err
+        assert "no letters" in err[0] or "describe the shot in words" in err[0], err
         assert not out.exists()
 
 

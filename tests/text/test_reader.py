@@ -305,13 +305,19 @@ def test_film_terms_it_cannot_do_are_reported(prompt, term):
         ("follow him", "follow"),
         ("handheld close-up", "handheld"),
         ("top shot of her", "top shot"),
-        ("on an 85mm lens", "85 mm lens"),
     ],
 )
 def test_paper_grammar_reports_the_moves_its_models_cannot_make(prompt, move):
     r = read_prompt(prompt, grammar="paper")
     assert any(u.startswith(NOT_BY_MODEL) and move in u for u in r.unsupported), r.unsupported
     assert any(line.startswith(NOT_BY_MODEL) for line in r.summary())
+
+
+@pytest.mark.parametrize("prompt", ["on an 85mm lens", "dutch angle close-up"])
+def test_a_held_lens_or_dutch_angle_is_not_reported(prompt):
+    """The pipeline holds them on every frame (``lens=``), so any model can honour them."""
+    r = read_prompt(prompt, grammar="paper")
+    assert not r.unsupported and (r.fov_deg is not None or r.roll_deg is not None)
 
 
 def test_paper_compound_keeps_one_move_and_reports_the_other():

@@ -75,6 +75,11 @@ def register(sub) -> None:
         action="store_true",
         help="cut each sample where its motion ends (drop the detected static padding)",
     )
+    p.add_argument(
+        "--strict",
+        action="store_true",
+        help="refuse a prompt with words the reader does not understand or the model cannot make",
+    )
     add_keyframe_args(p, "the first frame", "the last frame")
     p.add_argument(
         "--keyframes",
@@ -356,6 +361,31 @@ def requested_frames(args, model_frames: int | None) -> int | None:
     return frames
 
 
+def read_for(args: argparse.Namespace, pipe):
+    """The prompt reader's reading of ``args.prompt`` for the model's grammar
+    (:func:`cinecam.text.reader.read_prompt`), or None without a prompt; with ``--strict`` a
+    prompt with ignored or unsupported words is refused (one line, exit 2, nothing written)."""
+    if not args.prompt:
+        return None
+    from cinecam.text.reader import read_prompt
+
+    reading = read_prompt(args.prompt, grammar=pipe.grammar)
+    if args.strict:
+        reading.check_strict()
+    return reading
+
+
+def reading_lens(reading) -> tuple[float, float] | None:
+    """(fov_deg, roll_deg) a reading holds over the shot ("on a 35 mm lens", "dutch angle"),
+    the other at its default; None when it names neither."""
+    if reading is None or (reading.fov_deg is None and reading.roll_deg is None):
+        return None
+    from cinecam.geometry.conventions import DEFAULT_FOV_DEG
+
+    fov = DEFAULT_FOV_DEG if reading.fov_deg is None else float(reading.fov_deg)
+    return fov, 0.0 if reading.roll_deg is None else float(reading.roll_deg)
+
+
 def check_args(args: argparse.Namespace) -> tuple:
     """Every check of ``generate``'s flags that needs no model, before torch is imported
     (keyframes last: :mod:`cinecam.pipeline.inputs` checks them). Returns (start, end)
@@ -420,6 +450,7 @@ def run(args: argparse.Namespace) -> int:
             args, frames or pipe.output_frames(args.fps), args.fps, args.character_height
         )
         sampling = sampling_from_args(args, pipe)
+        reading = read_for(args, pipe)
         with Progress("sampling", total=sampling.steps) as bar:
             kw = dict(
                 num_samples=args.num_samples,
@@ -433,6 +464,7 @@ def run(args: argparse.Namespace) -> int:
                 track=track,
                 trim=args.trim,
                 progress=bar.steps,
+                lens=reading_lens(reading),
             )
             if args.reference_image:
                 trajs = pipe.from_reference_images(args.reference_image, prompt=args.prompt, **kw)
@@ -440,9 +472,14 @@ def run(args: argparse.Namespace) -> int:
                 trajs = pipe(args.prompt, **kw)
         if args.smooth is not None:
             trajs = smooth_all(trajs, args.smooth)
+        if reading is not None:
+            for traj in trajs:
+                traj.extra["reading"] = reading.to_dict()
         written = write_outputs(trajs, plan)
-    if trajs and trajs[0].extra.get("clauses"):  # how the text front end read the prompt
-        print("read as: " + " | ".join(trajs[0].extra["clauses"]))
+    if reading is not None:
+        print("\n".join(reading.summary()))
+    if trajs and trajs[0].extra.get("clauses"):  # the clauses the model was conditioned on
+        print("conditioned on: " + " | ".join(trajs[0].extra["clauses"]))
     for number, traj in enumerate(trajs[:8], start=1):  # samples are numbered from 1
         retimed = traj.extra.get("retimed")
         note = f" (motion retimed from {retimed['from_frames']} frames)" if retimed else ""

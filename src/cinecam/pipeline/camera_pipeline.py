@@ -15,6 +15,7 @@ or imposed by inpainting (its ablation), as :class:`SamplingConfig` says.
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -163,6 +164,14 @@ class CameraPipeline:
         """Clause tokens per prompt: longer prompts keep their first ``clause_slots`` clauses."""
         return clause_slots(self.config.denoiser.max_sentences)
 
+    @property
+    def grammar(self) -> str:
+        """The camera grammar of the model's training data, from its card's ``data``: "film"
+        when the data was the film grammar (all or part of a mix), else "paper" (the shipped
+        models; also a card that does not say). The prompt reader reports what it cannot make."""
+        data = self.info.get("data")
+        return "film" if "--grammar film" in json.dumps(data) else "paper"
+
     # -- sampling settings -------------------------------------------------------------------
     @property
     def sampling(self) -> SamplingConfig:
@@ -208,6 +217,7 @@ class CameraPipeline:
         sampling: SamplingConfig | None = None,
         text_embeddings: torch.Tensor | None = None,
         progress=None,
+        lens=None,
     ) -> list:
         """Generate ``num_samples`` trajectories for one prompt.
 
@@ -239,6 +249,8 @@ class CameraPipeline:
             text_embeddings: (k, E) standardised condition tokens used instead of the prompt's
                 (a reference image, a blend), k at most :attr:`clause_slots`, any float dtype
                 (numpy arrays too); ``prompt`` is then only recorded.
+            lens: (fov_deg, roll_deg) held on every frame where no keyframe pins the lens (e.g.
+                a prompt's "on a 35 mm lens" or "dutch angle"); None: the default lens.
             progress: wraps the sampling loop's timesteps (``progress(iterable) -> iterable``,
                 :func:`cinecam.diffusion.loop.sample`), e.g. to draw a progress bar.
 
@@ -254,7 +266,7 @@ class CameraPipeline:
         shot = check_shot(
             prompt, num_samples, start_keyframe, end_keyframe, frames, fps, character_height,
             self.output_frames, self.config.text_clauses, self.clause_slots, self.min_fps,
-            warn=text_embeddings is None,
+            warn=text_embeddings is None, lens=lens,
         )  # fmt: skip
         sampling = self.resolve_sampling(sampling, steps, guidance)
         generator, seed = make_generator(seed, generator)

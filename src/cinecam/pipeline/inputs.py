@@ -384,11 +384,12 @@ class Shot:
 def check_shot(
     prompt, num_samples, start_keyframe, end_keyframe, frames, fps, character_height, full_at,
     text_mode: str, slots: int = MIN_CLAUSE_SLOTS, lowest_fps: float = 1e-3, warn: bool = True,
+    lens=None,
 ) -> Shot:  # fmt: skip
     """A :class:`Shot`, or a one-line InputError for the first bad argument; ``full_at(fps)`` is
     the model's duration in frames at ``fps``, ``slots`` its clause tokens and ``lowest_fps``
     its :func:`min_fps`; ``warn``: the prompt's :class:`PromptWarning` (not when it is only
-    recorded)."""
+    recorded); ``lens``: (fov_deg, roll_deg) for frames no keyframe pins the lens of."""
     samples = f"an integer in [1, {MAX_SAMPLES}]"
     num_samples = integer(num_samples, "num_samples", samples)
     if not 1 <= num_samples <= MAX_SAMPLES:
@@ -412,7 +413,13 @@ def check_shot(
     clauses, dropped = read_clauses(prompt_clauses(prompt, text_mode), slots, warn)
     skf = None if start_keyframe is None else check_keyframe(start_keyframe, "start keyframe")
     ekf = None if end_keyframe is None else check_keyframe(end_keyframe, "end keyframe")
-    lens = [None if k is None or k.size == 5 else k[5:7] for k in (skf, ekf)]
+    lens_pins = [None if k is None or k.size == 5 else k[5:7] for k in (skf, ekf)]
+    if lens is not None and all(x is None for x in lens_pins):
+        from cinecam.geometry.conventions import check_lens
+
+        held = check_lens(np.asarray(lens, np.float64).reshape(1, 2), label=lambda i: "lens")[0]
+        lens_pins = [held, held]
+    lens = lens_pins
     if warn and (lens[0] is not None or lens[1] is not None):
         a, b = (x if x is not None else y for x, y in ((lens[0], lens[1]), (lens[1], lens[0])))
         if not np.array_equal(a, b):

@@ -12,7 +12,8 @@ comes from ``data/synthetic/film_templates.py`` and the properties follow
 
 What a grammar's models cannot make is returned as "not supported by this model: ..." lines:
 for "paper", every move outside its six (truck, tilt, zoom, dolly zoom, roll, dutch, top shot,
-worm's eye, a walking character), a second move of a compound, handheld, the lens and roll.
+worm's eye, a walking character), a second move of a compound and handheld; a held lens or
+dutch angle is applied by the pipeline to every frame, whatever the model.
 """
 
 from __future__ import annotations
@@ -190,10 +191,8 @@ def _paper(r: dict) -> tuple[list[str], list[str]]:
         limits.append(NOT_BY_MODEL + _words(r["angle"]).replace("_", " "))
     if r["handheld"]:
         limits.append(NOT_BY_MODEL + "handheld")
-    if r["focal_mm"] is not None:
-        limits.append(NOT_BY_MODEL + f"a {r['focal_mm']:g} mm lens (the models keep 45 degrees)")
-    if r["roll_deg"] is not None:
-        limits.append(NOT_BY_MODEL + "a dutch angle (roll)")
+    # a lens or a dutch angle held over the shot is not the model's: the pipeline applies it
+    # to every frame (``CameraPipeline(..., lens=...)``), so it is not reported here.
     at = LABEL_FRAMES[name] if name else LABEL_FRAMES["static"]
     if r["scale_end"] and at.get("scale_end") != "end" and name is not None:
         limits.append(NOT_BY_MODEL + f"a change of framing during a {_words(kept or 'static')}")
