@@ -9,24 +9,42 @@ from __future__ import annotations
 from cinecam.errors import InputError
 
 
-def add_input_args(p) -> None:
-    """The shot argument and ``--sample``, shared by plot, preview and view."""
+def add_input_args(p, default_all: bool = False) -> None:
+    """The shot argument and ``--sample K``, shared by plot, preview and view.
+
+    Samples are numbered from 1, as in the HTML viewer and the studio (``--sample 1`` is a
+    file's first trajectory). ``default_all``: without ``--sample`` the command takes every
+    trajectory of the file (``view``); otherwise the first.
+    """
     p.add_argument("input", metavar="SHOT", help="trajectory file: .json, .npz or .txt")
+    default = "every sample" if default_all else "1"
     p.add_argument(
-        "--sample", type=int, default=0, help="which trajectory of a batch file (from 0; default 0)"
+        "--sample",
+        type=int,
+        default=None,
+        metavar="K",
+        help=f"which trajectory of a batch file, numbered from 1 (default {default})",
     )
 
 
-def read_one(path: str, sample: int):
-    """Trajectory ``sample`` of the file at ``path``."""
+def read_samples(path: str, sample: int | None):
+    """The trajectories of the file at ``path``: all of them (``sample`` None) or the one
+    numbered ``sample`` (from 1) as a one-item list; InputError when there is no such sample."""
     from cinecam.export import read_trajectories
 
     trajs = read_trajectories(path)
-    if not 0 <= sample < len(trajs):
-        raise InputError(
-            f"--sample {sample}: {path} holds {len(trajs)} trajectories (0 to {len(trajs) - 1})"
-        )
-    return trajs[sample]
+    if sample is None:
+        return trajs
+    if not 1 <= sample <= len(trajs):
+        held = "1 trajectory (sample 1)" if len(trajs) == 1 else (
+            f"{len(trajs)} trajectories (samples 1 to {len(trajs)})")  # fmt: skip
+        raise InputError(f"--sample {sample}: {path} holds {held}")
+    return [trajs[sample - 1]]
+
+
+def read_one(path: str, sample: int | None):
+    """Trajectory number ``sample`` (from 1; None: the first) of the file at ``path``."""
+    return read_samples(path, 1 if sample is None else sample)[0]
 
 
 def register(subparsers) -> None:
