@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import io
+import sys
+
 import imageio_ffmpeg
 import numpy as np
 import pytest
@@ -86,3 +89,23 @@ def test_sizes_and_cli_errors(tmp_path, shot, capsys):
     )
     with Image.open(tmp_path / "a.gif") as im:
         assert im.size == (128, 64) and im.n_frames == 5
+
+
+class _Terminal(io.StringIO):
+    """A stderr that says it is a terminal (the progress bar shows only on one)."""
+
+    def isatty(self) -> bool:
+        return True
+
+
+def test_preview_reports_progress_on_a_terminal_only(tmp_path, make_orbit, monkeypatch, capsys):
+    src = tmp_path / "shot.json"
+    make_orbit(n=12).save(src)
+    args = ["preview", str(src), "-o", str(tmp_path / "a.gif"), "--size", "128x64"]
+    assert main(args) == 0
+    assert capsys.readouterr().err == ""  # not a terminal (a pipe, a log, pytest): no bar
+    term = _Terminal()
+    monkeypatch.setattr(sys, "stderr", term)
+    assert main(args) == 0
+    bar = term.getvalue()
+    assert "preview" in bar and "12/12" in bar and "frame" in bar

@@ -34,7 +34,9 @@ def embedded(path) -> dict:
 def test_view_sample_counts_from_one(tmp_path, batch):
     out = tmp_path / "all.html"
     assert main(["view", str(batch), "--html", str(out)]) == 0
-    assert [s["prompt"] for s in embedded(out)["shots"]] == [f"sample number {k}" for k in (1, 2, 3)]
+    assert [s["prompt"] for s in embedded(out)["shots"]] == [
+        f"sample number {k}" for k in (1, 2, 3)
+    ]
     for k in (1, 3):
         out = tmp_path / f"s{k}.html"
         assert main(["view", str(batch), "--html", str(out), "--sample", str(k)]) == 0

@@ -2,12 +2,27 @@
 
 Headless and CPU-only: frames are drawn by :mod:`cinecam.viz.render`; MP4 uses the ffmpeg that
 imageio-ffmpeg bundles, GIF uses Pillow (see :mod:`cinecam.viz.preview`). Written atomically.
+While it draws, a progress bar of the frames goes to stderr when stderr is a terminal (tqdm; none
+in a pipe or a log).
 """
 
 from __future__ import annotations
 
 from cinecam.commands.plot import add_input_args, read_one
 from cinecam.errors import InputError
+
+
+def frame_progress(desc: str):
+    """A progress wrapper for a viz job's frames: a tqdm bar on stderr, shown only when stderr
+    is a terminal (``disable=None``), so pipes, logs and tests read no bar."""
+    import functools
+    import sys
+
+    from tqdm import tqdm
+
+    return functools.partial(
+        tqdm, desc=desc, unit="frame", file=sys.stderr, disable=None, dynamic_ncols=True
+    )
 
 
 def register(subparsers) -> None:
@@ -40,6 +55,6 @@ def run(args) -> int:
         raise InputError(f"--fps must be in (0, 240], got {args.fps}")
     traj = read_one(args.input, args.sample)
     with OutputSet([path], overwrite=True):  # locked; moved in at the end, or nothing
-        write_preview(traj, path, size=size, fps=args.fps)
+        write_preview(traj, path, size=size, fps=args.fps, progress=frame_progress("preview"))
     print(f"wrote {path} ({size[0]}x{size[1]})")
     return 0

@@ -13,7 +13,7 @@ ffmpeg); GIF by Pillow. Both are written atomically. Everything runs headless on
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -177,6 +177,7 @@ def write_preview(
     path,
     size: tuple[int, int] = DEFAULT_SIZE,
     fps: float | None = None,
+    progress: Callable[[Iterable[int]], Iterable[int]] | None = None,
 ) -> Path:
     """Write a preview video of ``traj`` atomically.
 
@@ -186,6 +187,8 @@ def write_preview(
         size: (W, H) pixels, both even.
         fps: video frame rate; default the trajectory's. A lower rate skips frames so the video
             still plays in real time.
+        progress: wraps the sequence of trajectory frames drawn (it has ``len``), e.g.
+            ``functools.partial(tqdm, desc="preview", unit="frame")``; None: nothing reported.
 
     Returns:
         the written path.
@@ -200,7 +203,7 @@ def write_preview(
     traj.validate()
     idx = frame_indices(traj.n_frames, float(traj.fps), fps)
     rate = float(traj.fps) if fps is None or fps >= traj.fps else float(fps)
-    frames = preview_frames(traj, size, idx)
+    frames = preview_frames(traj, size, idx if progress is None else progress(idx))
     with atomic_path(path) as tmp:
         if suffix == ".mp4":
             _write_mp4(frames, tmp, size, rate)
