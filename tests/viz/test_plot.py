@@ -54,3 +54,35 @@ def test_plot_cli(tmp_path, shot, capsys):
         "--every must be at least 1" in err and "unknown plot type" in err and "--sample 3" in err
     )
     assert not (tmp_path / "b.png").exists()
+
+
+def _camera_path(ax) -> np.ndarray:
+    (line,) = [ln for ln in ax.lines if ln.get_gid() == "camera path"]
+    return np.asarray(line.get_xydata())  # (N, 2) page coordinates
+
+
+def test_side_view_is_chosen_along_the_move():
+    from cinecam.data.trajectory import Trajectory
+    from cinecam.viz.plot import side_view
+
+    n = 20
+    # a truck across the front of the character: the camera travels along world X
+    x = np.linspace(1.0, -1.0, n)  # local x (the character's right is world -X)
+    local = np.stack([x, np.zeros(n), np.full(n, 1.5), np.zeros(n), np.zeros(n)], -1)
+    truck = Trajectory(local, prompt="The camera trucks left.")
+    across, viewer, name = side_view(truck)
+    np.testing.assert_allclose(across, [1.0, 0.0, 0.0], atol=1e-9)  # travel: world +X
+    np.testing.assert_allclose(viewer, [0.0, 0.0, 1.0], atol=1e-9)  # seen from the front
+    assert name.startswith("from +Z")
+    fig = plot_trajectory(truck)
+    side = _camera_path(fig.axes[1])
+    travel = np.ptp(truck.world().position[:, 0])
+    assert abs(np.ptp(side[:, 0]) - travel) < 1e-6 and travel > 3.0  # the move is seen whole
+    assert side[-1, 0] > side[0, 0]  # and reads left to right
+    assert "from +Z" in fig.axes[1].get_title()
+    # a camera that does not travel (a pan): the character's right side, as before
+    pan = Trajectory(np.tile([0.3, 0.0, 1.5, 0.0, 0.0], (n, 1)))
+    pan.local[:, 3] = np.linspace(-0.5, 0.5, n)
+    across, viewer, name = side_view(pan)
+    np.testing.assert_allclose(viewer, [-1.0, 0.0, 0.0], atol=1e-9)
+    assert name == "from -X, the character's right side"

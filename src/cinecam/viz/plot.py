@@ -4,8 +4,12 @@ Matplotlib's object API with the Agg canvas only (no pyplot, no global state, ne
 
 CONVENTIONS (see :mod:`cinecam.geometry.conventions`): world right-handed, +Y up, metres.
 - The top view looks down from +Y: world X to the right, world Z downwards on the page.
-- The side view looks along +X (from -X, the right-hand side of a character with heading 0):
-  world Z to the right, Y up.
+- The side view is chosen along the move (:func:`side_view`): it looks horizontally, at right
+  angles to the camera's main horizontal travel (the principal axis of its path seen from
+  above), from the side where that travel goes left to right on the page, world Y up. When the
+  camera travels less than :data:`MIN_TRAVEL_RATIO` character heights across the ground (a
+  static shot, a pan, tilt, zoom or pedestal), the travel is the character's first-frame facing
+  instead, so the side view shows the character's right-hand side (from -X for heading 0).
 Frustums are drawn every ``every`` frames; the first frame is marked with a green triangle, the
 last with a red square. Keyframes requested at generation time, when the trajectory records them
 in ``extra["keyframes"]`` (``{"start": [x, y, z, px, py], "end": [...]}``, or a list of
@@ -28,6 +32,51 @@ from cinecam.viz.render import frame_camera, frustum_lines
 #: File types :func:`save_plot` writes.
 PLOT_SUFFIXES = (".png", ".pdf", ".svg")
 CHANNEL_COLORS = ("tab:red", "tab:green", "tab:blue", "tab:purple", "tab:orange")
+#: Least horizontal camera travel, in character heights, that orients the side view; below it
+#: the character's facing does.
+MIN_TRAVEL_RATIO = 0.05
+_UP = np.array([0.0, 1.0, 0.0])
+
+
+def side_view(traj: Trajectory) -> tuple[np.ndarray, np.ndarray, str]:
+    """The side view's page axes for ``traj`` (see the module's CONVENTIONS).
+
+    Returns:
+        (across (3,), viewer (3,), name): ``across`` is the unit world direction drawn to the
+        right on the page (horizontal: the camera's main travel, first to last frame, or the
+        character's first-frame facing for a camera that barely travels); world +Y is up on
+        the page; ``viewer`` is the unit horizontal direction from the scene towards the one
+        looking (``across x up``); ``name`` describes it, e.g. ``"from -X"``.
+    """
+    pos = traj.world().position  # (N, 3)
+    ground = pos[:, [0, 2]] - pos[:, [0, 2]].mean(0)  # (N, 2) x, z
+    across = None
+    if len(pos) > 1:
+        _, sv, vt = np.linalg.svd(ground, full_matrices=False)
+        if sv[0] > 0:
+            axis = vt[0]  # (2,) principal direction of the path on the ground
+            spread = np.ptp(ground @ axis)
+            if spread >= MIN_TRAVEL_RATIO * traj.character_height:
+                travel = ground[-1] - ground[0]
+                if abs(travel @ axis) < 1e-9 * max(spread, 1.0):  # a closed loop: its first leg
+                    travel = ground[int(np.argmax(np.abs(ground @ axis)))] - ground[0]
+                axis = axis if travel @ axis >= 0 else -axis
+                across = np.array([axis[0], 0.0, axis[1]])
+    reason = "along the camera's travel"
+    if across is None:
+        psi = float(traj.character().heading[0])
+        across = np.array([np.sin(psi), 0.0, np.cos(psi)])  # the character's facing
+        reason = "the character's right side"
+    viewer = np.cross(across, _UP)
+    return across, viewer, f"from {_direction_name(viewer)}, {reason}"
+
+
+def _direction_name(v: np.ndarray) -> str:
+    """A horizontal unit vector as ``-X``, ``+Z`` or ``(x -0.71, z +0.71)``."""
+    for k, axis in ((0, "X"), (2, "Z")):
+        if abs(abs(v[k]) - 1.0) < 1e-6:
+            return ("+" if v[k] > 0 else "-") + axis
+    return f"(x {v[0]:+.2f}, z {v[2]:+.2f})"
 
 
 def requested_keyframes(traj: Trajectory) -> list[tuple[int, np.ndarray]]:
@@ -109,38 +158,43 @@ def plot_trajectory(traj: Trajectory, every: int | None = None, title: str | Non
     chan = fig.add_subplot(grid[1, :])
     fig.suptitle(_short(title or traj.prompt or "cinecam trajectory", 110))
 
-    views = ((top, (0, 2), "top view (from +Y)", "X (m)", "Z (m)"),
-             (side, (2, 1), "side view (from -X)", "Z (m)", "Y (m)"))  # fmt: skip
+    across, _, side_name = side_view(traj)
+    # page axes per view: (2, 3) rows = world directions drawn right and up (top: down) the page
+    views = ((top, np.array([[1.0, 0, 0], [0, 0, 1.0]]), "top view (from +Y)", "X (m)", "Z (m)"),
+             (side, np.stack([across, _UP]), f"side view ({side_name})",
+              "across the view (m)", "Y (m)"))  # fmt: skip
     h = traj.character_height
-    for ax, (a, b), name, xl, yl in views:
-        ax.set_title(name)
+    for ax, page, name, xl, yl in views:
+        on = lambda p, m=page: np.asarray(p) @ m.T  # noqa: E731  (..., 3) world -> (..., 2) page
+        ax.set_title(name, fontsize=10)
         ax.set_xlabel(xl)
         ax.set_ylabel(yl)
         for i in range(0, n, every):
             for line in frustum_lines(frame_camera(poses, i), depth):
-                ax.plot(line[:, a], line[:, b], color="0.45", lw=0.7)
-        points = ax.scatter(pos[:, a], pos[:, b], c=np.arange(n), cmap="viridis", s=6, zorder=3)
-        ax.plot(pos[:, a], pos[:, b], color="0.2", lw=0.8, zorder=2)
+                ax.plot(*on(line).T, color="0.45", lw=0.7)
+        pp, hp = on(pos), on(head)  # (N, 2) each
+        points = ax.scatter(pp[:, 0], pp[:, 1], c=np.arange(n), cmap="viridis", s=6, zorder=3)
+        ax.plot(pp[:, 0], pp[:, 1], color="0.2", lw=0.8, zorder=2, gid="camera path")
         # the character: head path, body, and facing arrow
         if not track.is_static or np.ptp(head, axis=0).max() > 0:
-            ax.plot(head[:, a], head[:, b], "--", color="tab:brown", lw=1.0, label="head path")
+            ax.plot(hp[:, 0], hp[:, 1], "--", color="tab:brown", lw=1.0, label="head path")
         i0 = 0
-        if (a, b) == (0, 2):
+        if ax is top:
             fwd = np.array([np.sin(track.heading[i0]), 0.0, np.cos(track.heading[i0])])
-            ax.add_patch(_circle(head[i0, [a, b]], 0.12 * h, "tab:brown"))
-            tip = head[i0] + 0.35 * h * fwd
-            ax.annotate("", tip[[a, b]], head[i0, [a, b]],
+            ax.add_patch(_circle(hp[i0], 0.12 * h, "tab:brown"))
+            tip = on(head[i0] + 0.35 * h * fwd)
+            ax.annotate("", tip, hp[i0],
                         arrowprops=dict(arrowstyle="->", color="tab:brown", lw=1.5))  # fmt: skip
         else:
-            feet = head[i0, b] - HEAD_HEIGHT_RATIO * h
-            ax.plot([head[i0, a]] * 2, [feet, head[i0, b]], color="tab:brown", lw=4)
-            ax.add_patch(_circle(head[i0, [a, b]], 0.065 * h, "tab:brown"))
+            feet = hp[i0, 1] - HEAD_HEIGHT_RATIO * h
+            ax.plot([hp[i0, 0]] * 2, [feet, hp[i0, 1]], color="tab:brown", lw=4)
+            ax.add_patch(_circle(hp[i0], 0.065 * h, "tab:brown"))
             ax.axhline(0.0, color="0.6", lw=0.8)
-        ax.plot(*pos[0, [a, b]], "^", color="tab:green", ms=10, label="first frame", zorder=4)
-        ax.plot(*pos[-1, [a, b]], "s", color="tab:red", ms=9, label="last frame", zorder=4)
+        ax.plot(*pp[0], "^", color="tab:green", ms=10, label="first frame", zorder=4)
+        ax.plot(*pp[-1], "s", color="tab:red", ms=9, label="last frame", zorder=4)
         for k, (frame, local) in enumerate(keyframes):
-            w = _keyframe_world(traj, frame, local)
-            ax.plot(*w[[a, b]], "o", mfc="none", mec="black", ms=13, mew=1.5, zorder=5,
+            w = on(_keyframe_world(traj, frame, local))
+            ax.plot(*w, "o", mfc="none", mec="black", ms=13, mew=1.5, zorder=5,
                     label="requested keyframe" if k == 0 else None)  # fmt: skip
         ax.set_aspect("equal", adjustable="datalim")
         ax.grid(True, alpha=0.3)
