@@ -17,14 +17,21 @@ from cinecam.errors import InputError  # noqa: E402
 from cinecam.geometry.character import CharacterTrack  # noqa: E402
 from cinecam.geometry.conventions import cartesian_to_spherical  # noqa: E402
 from cinecam.geometry.rotations import quaternion_to_matrix, yaw_pitch_to_quaternion  # noqa: E402
+from cinecam.viz.render import HEAD_COLOR  # noqa: E402
 from cinecam.viz.studio import (  # noqa: E402
+    DEFAULT_PROMPT,
+    PromptReading,
     Studio,
     StudioConfig,
+    camera_view_image,
+    framing_view,
     gltf_from_opencv,
     keyframe_from_camera,
     keyframe_from_words,
+    markdown_text,
     opencv_from_gltf,
     parse_keyframe_numbers,
+    recorded_prompt_warnings,
     viser_camera_wxyz,
     xyzw_from_wxyz,
 )
@@ -85,6 +92,67 @@ def test_keyframe_numbers_and_gizmo():
         keyframe_from_camera(poses.position[0], away, track, 1.8)
 
 
+def test_prompt_reading_lists_the_clauses_and_the_pipelines_warnings(tiny_run, embedding_cache):
+    from cinecam.pipeline import CameraPipeline
+
+    pipe = CameraPipeline.from_pretrained(tiny_run, cache=embedding_cache)
+    slots = pipe.clause_slots
+    prompt = " ".join(f"Bananas number {k} [click](javascript:x)." for k in range(slots + 2))
+    with recorded_prompt_warnings() as messages:
+        (traj,) = pipe(prompt, num_samples=1, seed=0, steps=2)
+    reading = PromptReading.of(traj, messages)
+    assert len(reading.clauses) == slots and len(reading.dropped) == 2
+    assert reading.clauses[0].startswith("Bananas number 0")
+    assert any("the model reads the first" in w for w in reading.warnings)
+    assert any("no word of the English camera language" in w for w in reading.warnings)
+    text = reading.markdown()
+    assert f"conditions on {slots} clause(s)" in text and "*Not read* (2)" in text
+    assert "Warnings:" in text and "camera language" in text
+    assert "](" not in text and "\\[click\\]\\(javascript" in text  # user text is never markup
+    # a prompt in the camera language reads without a warning
+    with recorded_prompt_warnings() as messages:
+        (traj,) = pipe(DEFAULT_PROMPT, num_samples=1, seed=0, steps=2)
+    reading = PromptReading.of(traj, messages)
+    assert reading.warnings == () and "No warnings." in reading.markdown()
+    assert reading.clauses == (
+        "The camera pushes in.",
+        "The character is at the right of the screen.",
+    )
+    assert markdown_text("a <b>*x*</b>") == "a \\<b\\>\\*x\\*\\</b\\>"
+
+
+def test_camera_view_is_at_the_shots_aspect_with_thirds(make_orbit):
+    traj = make_orbit(n=4, px=1 / 3, py=-1 / 3)  # the head on a thirds crossing
+    traj.aspect = 2.39
+    img = camera_view_image(traj, traj.world(), 2, width=478)
+    assert img.shape == (200, 478, 3)
+    # the guides: bright lines at a third and two thirds of each side
+    for col in (159, 318):
+        assert img[:, col].mean() > img[:, col + 3].mean() + 20
+    for row in (66, 133):
+        assert img[row].mean() > img[row + 3].mean() + 20
+    mask = np.all(np.abs(img.astype(int) - np.array(HEAD_COLOR)) <= 30, axis=-1)
+    vs, us = np.nonzero(mask)
+    assert us.size > 10
+    assert abs(np.median(us) - 2 / 3 * 478) <= 3 and abs(np.median(vs) - 1 / 3 * 200) <= 3
+
+
+def test_framing_view_sees_every_point():
+    from cinecam.geometry.camera import project_with_depth, solve_orientation
+    from cinecam.geometry.rotations import yaw_pitch_to_matrix
+
+    rng = np.random.default_rng(0)
+    pts = rng.normal(size=(50, 3)) * [3.0, 0.5, 1.0] + [1.0, 1.0, -2.0]
+    for fov, aspect in ((0.8, 1.33), (1.3, 0.5), (0.4, 3.0)):
+        pos, target = framing_view(pts, fov, aspect)
+        yaw, pitch = solve_orientation(pos[None], target[None], np.zeros((1, 2)),
+                                       math.degrees(fov), aspect)  # fmt: skip
+        R = np.repeat(yaw_pitch_to_matrix(yaw, pitch), len(pts), 0)
+        screen, depth = project_with_depth(pts, np.repeat(pos[None], len(pts), 0), R,
+                                           math.degrees(fov), aspect)  # fmt: skip
+        assert np.all(depth > 0) and np.abs(screen).max() < 1.0
+
+
 # ----- in a real browser ----------------------------------------------------------------------
 
 
@@ -138,6 +206,42 @@ def test_studio_generates_and_shows_the_shot(studio, browser_context):
             page.get_by_role("button", name="Download sample").click()
         assert dl.value.suggested_filename == "cinecam_sample1.json"
         Trajectory.load(dl.value.path().rename(dl.value.path().with_suffix(".json")))
+    finally:
+        ctx.close()
+
+
+def _near(img: np.ndarray, color, tol: int = 40) -> int:
+    return int(np.all(np.abs(img - np.array(color)) <= tol, axis=-1).sum())
+
+
+def test_studio_starts_legible_and_shows_how_the_prompt_was_read(studio, browser_context):
+    from cinecam.viz.studio import SAMPLE_COLORS
+
+    ctx, page = open_studio(browser_context, studio)
+    try:
+        # before any Generate: the example shot's path and camera around the character
+        page.get_by_text("Example shot").wait_for(timeout=60000)
+        page.get_by_text("The camera pushes in.", exact=True).first.wait_for(timeout=10000)
+        session = studio.sessions[max(studio.sessions)]
+        assert session.trajectories == [] and len(session.shown) == 1
+        page.wait_for_timeout(1500)
+        img = screenshot(page)
+        canvas = img[:, 400:]  # the 3D view (the controls are on the right)
+        assert _near(img, SAMPLE_COLORS[0]) > 150, "the example's path is not visible"
+        assert _near(canvas, (230, 30, 40)) > 30, "the camera frustum is not visible"
+        assert _near(img, (60, 96, 160)) > 150, "the character is not visible"
+        # the camera view at the shot's aspect
+        shown = session.view_image.image
+        assert abs(shown.shape[1] / shown.shape[0] - session.shown[0].aspect) < 0.02
+        # a prompt the model does not read as camera language: the page says so
+        page.locator("textarea.mantine-Textarea-input").fill("Bananas in pyjamas.")
+        field(page, "Samples").fill("1")
+        page.wait_for_timeout(300)
+        page.get_by_role("button", name="Generate").click()
+        page.get_by_text("Generated 1 sample(s)").wait_for(timeout=60000)
+        page.get_by_text("How the prompt was read").first.wait_for(timeout=10000)
+        page.get_by_text("no word of the English camera language").first.wait_for(timeout=10000)
+        assert session.shown is session.trajectories
     finally:
         ctx.close()
 

@@ -46,6 +46,7 @@ TORSO_COLOR = (60, 96, 160)
 TORSO_FRONT_COLOR = (110, 150, 215)
 LEGS_COLOR = (70, 70, 84)
 TARGET_COLOR = (255, 255, 255)
+THIRDS_COLOR = (255, 255, 255)
 
 
 @dataclass(frozen=True)
@@ -357,3 +358,19 @@ def _draw_character(draw: ImageDraw.ImageDraw, canvas: _Canvas, pose: CharacterP
         else:
             _, (u, v), r_px, color = payload
             draw.ellipse([u - r_px, v - r_px, u + r_px, v + r_px], fill=color)
+
+
+def draw_thirds(image: np.ndarray, color=THIRDS_COLOR, alpha: float = 0.55) -> np.ndarray:
+    """``image`` (H, W, 3) uint8 with the rule-of-thirds guides blended over it: the lines at a
+    third and two thirds of its width and height (screen px, py = -1/3 and +1/3), one pixel
+    wide at ``alpha`` opacity. Returns a new (H, W, 3) uint8 image."""
+    out = np.asarray(image).astype(np.float64).copy()  # (H, W, 3)
+    h, w = out.shape[:2]
+    c = np.asarray(color, np.float64)
+    for u in (w / 3, 2 * w / 3):
+        col = min(w - 1, int(u))
+        out[:, col] = (1 - alpha) * out[:, col] + alpha * c
+    for v in (h / 3, 2 * h / 3):
+        row = min(h - 1, int(v))
+        out[row] = (1 - alpha) * out[row] + alpha * c
+    return np.clip(np.round(out), 0, 255).astype(np.uint8)

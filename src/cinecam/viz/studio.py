@@ -8,6 +8,14 @@ centre of each range of :mod:`cinecam.data.synthetic.properties`), by typed numb
 look through the camera); a sample picker (all samples' paths are drawn, the picked one bright);
 and a download of the picked sample in any export format.
 
+The page shows how the prompt was read: the clauses the model conditions on, those it drops, and
+the pipeline's :class:`cinecam.pipeline.inputs.PromptWarning` messages (:class:`PromptReading`).
+A "Camera view" image renders the picked sample's frame through its camera at the shot's aspect
+(:func:`camera_view_image`: the stand-in character, a cross where the head is asked to be, and
+the rule-of-thirds guides). A tab starts legible: the browser's camera frames the character, and
+once the model is loaded an example shot of :attr:`StudioConfig.example_prompt` (one sample,
+seed 0, generated once for all tabs) shows its path and camera until the first Generate.
+
 Generation runs on one worker thread shared by all sessions (one model, one job at a time), so
 the viser event loop and the other tabs keep working while a request samples. Bad input (an
 empty prompt, a keyframe outside the frame, ...) shows a message in the page (a notification
@@ -25,14 +33,16 @@ position is the keyframe's camera, and the head's projection through it gives (p
 
 from __future__ import annotations
 
+import contextlib
 import math
 import numbers
 import tempfile
 import threading
 import time
-from collections.abc import Callable
+import warnings
+from collections.abc import Callable, Iterator
 from concurrent.futures import Future, ThreadPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -41,7 +51,12 @@ from cinecam.data.synthetic.properties import ANGLES, SCALES, SCREEN_X, SCREEN_Y
 from cinecam.data.trajectory import Trajectory
 from cinecam.errors import InputError
 from cinecam.geometry.camera import project_with_depth
-from cinecam.geometry.character import CharacterTrack, WorldPoses, local_from_world
+from cinecam.geometry.character import (
+    HEAD_HEIGHT_RATIO,
+    CharacterTrack,
+    WorldPoses,
+    local_from_world,
+)
 from cinecam.geometry.conventions import (
     DEFAULT_ASPECT,
     DEFAULT_CHARACTER_HEIGHT_M,
@@ -50,7 +65,13 @@ from cinecam.geometry.conventions import (
 )
 from cinecam.geometry.rotations import matrix_to_quaternion, quaternion_to_matrix
 from cinecam.structured_files import excerpt
-from cinecam.viz.render import CharacterModel
+from cinecam.viz.render import (
+    CharacterModel,
+    CharacterPose,
+    draw_thirds,
+    frame_camera,
+    render_view,
+)
 
 #: Most samples one request may ask for.
 MAX_SAMPLES = 16
@@ -76,6 +97,11 @@ DOWNLOAD_FORMATS = (
     ".kitti.txt",
 )
 DEFAULT_PROMPT = "The camera pushes in. The character is at the right of the screen."
+#: Width in pixels of the page's camera-view image; its height follows the shot's aspect.
+CAMERA_VIEW_WIDTH = 384
+#: The browser camera's distance to the scene it frames, in radii of the scene's bounding
+#: sphere over the sine of the half field of view (1: the sphere touches the view's edges).
+FRAMING_MARGIN = 1.25
 #: 8-bit RGB colours of the samples' paths, cycled.
 SAMPLE_COLORS = (
     (230, 120, 20),
@@ -251,6 +277,116 @@ def keyframe_from_camera(
     return check_keyframe(local, name)
 
 
+# ----- how the prompt was read, and the camera view (pure functions) ---------------------------
+
+_MARKDOWN_SPECIAL = set("\\`*_{}[]()#+-.!|<>~&")
+
+
+def markdown_text(text: str) -> str:
+    """``text`` as literal Markdown: every character Markdown or HTML could read as markup
+    (links, images, emphasis, tags) backslash-escaped, whitespace runs joined by one space."""
+    text = " ".join(str(text).split())
+    return "".join("\\" + ch if ch in _MARKDOWN_SPECIAL else ch for ch in text)
+
+
+@dataclass(frozen=True)
+class PromptReading:
+    """How the model read a prompt.
+
+    Attributes:
+        clauses: the condition clauses the model reads (``extra["clauses"]`` of its output).
+        dropped: clauses beyond its clause slots, which it does not read.
+        warnings: the :class:`cinecam.pipeline.inputs.PromptWarning` messages of the request.
+    """
+
+    clauses: tuple[str, ...] = ()
+    dropped: tuple[str, ...] = ()
+    warnings: tuple[str, ...] = field(default_factory=tuple)
+
+    @classmethod
+    def of(cls, traj: Trajectory, warning_messages=()) -> PromptReading:
+        """The reading a generated trajectory records, with the request's warnings."""
+        extra = traj.extra if isinstance(traj.extra, dict) else {}
+        return cls(
+            tuple(map(str, extra.get("clauses", ()))),
+            tuple(map(str, extra.get("dropped_clauses", ()))),
+            tuple(map(str, warning_messages)),
+        )
+
+    def markdown(self, heading: str = "How the prompt was read") -> str:
+        """The reading as Markdown for the page (user text escaped by :func:`markdown_text`)."""
+        lines = [f"**{heading}**: the model conditions on {len(self.clauses)} clause(s)"]
+        lines += [f"{k}\\. {markdown_text(c)}" for k, c in enumerate(self.clauses, 1)]
+        if self.dropped:
+            lines.append(f"*Not read* ({len(self.dropped)}): " + " ".join(
+                markdown_text(c) for c in self.dropped))  # fmt: skip
+        if self.warnings:
+            lines += ["**Warnings:**"] + [f"- {markdown_text(w)}" for w in self.warnings]
+        else:
+            lines.append("No warnings.")
+        return "\n\n".join(lines)
+
+
+@contextlib.contextmanager
+def recorded_prompt_warnings() -> Iterator[list[str]]:
+    """Record the :class:`cinecam.pipeline.inputs.PromptWarning` messages given inside the
+    block into the yielded list (filled when the block ends); other warnings are passed on.
+
+    ``warnings.catch_warnings`` is process-wide: the studio uses this only on its one
+    generation worker, so two blocks never overlap.
+    """
+    from cinecam.pipeline.inputs import PromptWarning
+
+    messages: list[str] = []
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        yield messages
+    for w in caught:
+        if issubclass(w.category, PromptWarning):
+            messages.append(str(w.message))
+        else:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+
+
+def camera_view_image(
+    traj: Trajectory, poses: WorldPoses, i: int, width: int = CAMERA_VIEW_WIDTH
+) -> np.ndarray:
+    """The view through frame ``i``'s camera at the shot's aspect, framed for the page.
+
+    The stand-in character at its frame-``i`` pose, a white cross where the trajectory asks for
+    the head (its px, py), and the rule-of-thirds guides (:func:`cinecam.viz.render.draw_thirds`).
+
+    Returns:
+        (H, W, 3) uint8 with W = ``width`` and H = round(W / aspect) (at least 8).
+    """
+    height = max(8, int(round(width / float(traj.aspect))))
+    track = traj.character()
+    pose = CharacterPose(track.head[i], float(track.heading[i]), traj.character_height)
+    img = render_view(
+        frame_camera(poses, i), (width, height), pose, target=tuple(traj.local[i, 3:5])
+    )
+    return draw_thirds(img)
+
+
+def framing_view(points, fov_rad: float, aspect: float, direction=(0.55, 0.6, 0.6)):
+    """(position (3,), look_at (3,)) of a roll-free browser camera that sees every point.
+
+    It looks at the centre of the points' bounding box from ``direction`` (a unit vector is
+    taken of it), far enough that the box's bounding sphere fits the narrower of the vertical
+    field of view ``fov_rad`` and the horizontal one of ``aspect`` (width / height), with
+    :data:`FRAMING_MARGIN`.
+    """
+    pts = np.asarray(points, np.float64).reshape(-1, 3)
+    lo, hi = pts.min(0), pts.max(0)
+    centre = (lo + hi) / 2
+    radius = max(float(np.linalg.norm(hi - lo)) / 2, 0.5)
+    half_v = float(fov_rad) / 2
+    half = min(half_v, math.atan(math.tan(half_v) * float(aspect)))
+    d = np.asarray(direction, np.float64)
+    d = d / np.linalg.norm(d)
+    return centre + FRAMING_MARGIN * radius / math.sin(half) * d, centre
+
+
 # ----- the app --------------------------------------------------------------------------------
 
 
@@ -268,6 +404,8 @@ class StudioConfig:
         sampling: the sampling settings of every request (a
             :class:`cinecam.pipeline.SamplingConfig`; steps and guidance as the page sets them);
             None: the model card's.
+        example_prompt: the prompt of the example shot a new tab shows until its first
+            Generate (one sample, seed 0, generated once when the model is loaded); None: none.
     """
 
     host: str = "127.0.0.1"
@@ -276,6 +414,7 @@ class StudioConfig:
     character_height: float = DEFAULT_CHARACTER_HEIGHT_M
     sampling: object | None = None
     token: str | None = None
+    example_prompt: str | None = DEFAULT_PROMPT
 
 
 class Studio:
@@ -308,6 +447,10 @@ class Studio:
 
         loader: Callable = (lambda: pipeline) if isinstance(pipeline, CameraPipeline) else pipeline
         self._pipeline: Future = self._executor.submit(loader)
+        #: the example shot and its reading (after the model loads, on the worker), or None
+        self.example: Future | None = None
+        if config.example_prompt:
+            self.example = self._executor.submit(self._make_example, config.example_prompt)
         self.sessions: dict[int, StudioSession] = {}
         self._lock = threading.Lock()
         self.server.on_client_connect(self._connect)
@@ -333,6 +476,14 @@ class Studio:
         """The sampling settings requests start from: :attr:`StudioConfig.sampling`, else the
         loaded model's card's (blocks until the model is loaded)."""
         return self.config.sampling or self.pipeline().sampling
+
+    def _make_example(self, prompt: str) -> tuple[Trajectory, PromptReading]:
+        with recorded_prompt_warnings() as messages:
+            (traj,) = self.pipeline()(
+                prompt, num_samples=1, seed=0, sampling=self.sampling(),
+                character_height=self.config.character_height,
+            )  # fmt: skip
+        return traj, PromptReading.of(traj, messages)
 
     def submit(self, fn: Callable, *args) -> Future:
         """Run ``fn(*args)`` on the generation worker."""
@@ -431,7 +582,10 @@ class StudioSession:
     def __init__(self, studio: Studio, client):
         self.studio, self.client = studio, client
         self.height = studio.config.character_height
+        #: the samples of this tab's last Generate (empty before it)
         self.trajectories: list[Trajectory] = []
+        #: the shots drawn and played: ``trajectories``, or the example before the first one
+        self.shown: list[Trajectory] = []
         self.generation = 0
         self._poses: list = []
         self._lines: dict = {}
@@ -441,6 +595,8 @@ class StudioSession:
         self._build_gui()
         self._player = threading.Thread(target=self._play_loop, daemon=True, name="cinecam-play")
         self._player.start()
+        if studio.example is not None:
+            studio.example.add_done_callback(self._example_ready)
 
     # -- layout ------------------------------------------------------------------------------
     def _build_scene(self) -> None:
@@ -462,8 +618,22 @@ class StudioSession:
         scene.add_icosphere("/character/head", h * m.head_radius, (236, 188, 150), position=head)
         nose = head + h * np.array([0.0, -0.15 * m.head_radius, 0.95 * m.head_radius])
         scene.add_icosphere("/character/nose", h * m.nose_radius, (200, 70, 60), position=nose)
-        self.client.camera.position = (2.6, 2.4, 3.4)
-        self.client.camera.look_at = tuple(head * np.array([1.0, 0.6, 1.0]))
+        # legible before any shot: the character, head to feet, fills the middle of the view
+        feet = head - np.array([0.0, HEAD_HEIGHT_RATIO * h, 0.0])
+        position, look_at = framing_view(np.stack([head, feet]), *self._browser_lens())
+        self.client.camera.position = position
+        self.client.camera.look_at = look_at
+
+    def _browser_lens(self) -> tuple[float, float]:
+        """(vertical fov radians, aspect) of the tab's 3D view, as its browser last reported
+        them (viser's defaults, 75 degrees at 16:9, before the first report)."""
+        cam = self.client.camera
+        try:
+            fov, aspect = float(cam.fov), float(cam.aspect)
+        except (AssertionError, ZeroDivisionError):  # no camera message from the browser yet
+            fov, aspect = 0.0, 0.0
+        ok = 0.05 < fov < 3.0 and 0.05 < aspect < 20.0  # a crafted client may report anything
+        return (fov, aspect) if ok else (math.radians(75.0), 16.0 / 9.0)
 
     def _build_gui(self) -> None:
         from cinecam.pipeline import SamplingConfig
@@ -484,11 +654,17 @@ class StudioSession:
         self.status = gui.add_markdown(
             "Loading the model..." if not self.studio._pipeline.done() else "Ready."
         )
+        #: how the prompt of the shown shot was read (:class:`PromptReading`)
+        self.reading = gui.add_markdown("")
         with gui.add_folder("Playback"):
             self.frame = gui.add_slider("Frame", 0, 1, 1, 0, disabled=True)
             self.play = gui.add_checkbox("Play", False)
             self.look = gui.add_checkbox("Look through camera", False)
             self.pick = gui.add_dropdown("Sample", ("1",), initial_value="1")
+            blank = draw_thirds(np.full((int(round(CAMERA_VIEW_WIDTH / DEFAULT_ASPECT)),
+                                         CAMERA_VIEW_WIDTH, 3), 40, np.uint8))  # fmt: skip
+            #: the picked sample's frame through its camera, at the shot's aspect, thirds drawn
+            self.view_image = gui.add_image(blank, label="Camera view", format="jpeg")
         with gui.add_folder("Download", expand_by_default=False):
             self.format = gui.add_dropdown("Format", DOWNLOAD_FORMATS, initial_value=".json")
             self.download = gui.add_button("Download sample")
@@ -570,7 +746,10 @@ class StudioSession:
         text, error = "", False
         try:
             pipe = self.studio.pipeline()
-            trajs = pipe(**request, sampling=self.studio.sampling(), character_height=self.height)
+            with recorded_prompt_warnings() as prompt_warnings:
+                trajs = pipe(
+                    **request, sampling=self.studio.sampling(), character_height=self.height
+                )
             keyframes = {
                 k: (None if v is None else np.asarray(v).tolist())
                 for k, v in (("start", request["start_keyframe"]), ("end", request["end_keyframe"]))
@@ -580,6 +759,7 @@ class StudioSession:
             if self._closed.is_set():
                 return
             self._set_trajectories(trajs)
+            self.reading.content = PromptReading.of(trajs[0], prompt_warnings).markdown()
             text = (
                 f"Generated {len(trajs)} sample(s) of {trajs[0].n_frames} frames "
                 f"(generation {self.generation})."
@@ -596,10 +776,31 @@ class StudioSession:
                 if text:
                     self.message(text, error=error)
 
-    def _set_trajectories(self, trajs: list[Trajectory]) -> None:
+    def _example_ready(self, future: Future) -> None:
+        """Show the studio's example shot, unless this tab has generated one already."""
+        if self._closed.is_set() or future.cancelled() or future.exception() is not None:
+            return
+        traj, reading = future.result()
+        try:
+            if self._set_trajectories([traj], example=True):
+                self.reading.content = reading.markdown(
+                    f"Example shot, {markdown_text(traj.prompt)} (Generate to make yours). "
+                    "How its prompt was read"
+                )
+        except Exception:  # a tab that went away meanwhile; the example is only a courtesy
+            if not self._closed.is_set():
+                raise
+
+    def _set_trajectories(self, trajs: list[Trajectory], example: bool = False) -> bool:
+        """Show ``trajs`` (this tab's samples, or the ``example``: drawn and played, but not
+        this tab's samples). Returns False when the example came after a Generate."""
         with self._frame_lock:
-            self.trajectories = trajs
-            self.generation += 1
+            if example and self.trajectories:
+                return False
+            if not example:
+                self.trajectories = trajs
+                self.generation += 1
+            self.shown = trajs
             self._poses = [t.world() for t in trajs]
         n = trajs[0].n_frames
         with self.client.atomic():
@@ -611,10 +812,11 @@ class StudioSession:
             self._draw_samples()
             if not self._flag(self.look):
                 self._frame_view()
+        return True
 
     def _picked(self) -> int:
         """The picked sample's index; InputError when the pick is not a listed sample."""
-        options = tuple(str(i + 1) for i in range(max(len(self.trajectories), 1)))
+        options = tuple(str(i + 1) for i in range(max(len(self.shown), 1)))
         return int(client_choice(self.pick.value, options, "sample")) - 1
 
     def selected(self) -> int:
@@ -635,7 +837,7 @@ class StudioSession:
         return int(client_number(self.frame.value, "frame", 0, n_frames - 1))
 
     def _draw_samples(self) -> None:
-        if not self.trajectories:
+        if not self.shown:
             return
         scene, pick = self.client.scene, self.selected()
         visible = not self._flag(self.look)
@@ -657,22 +859,24 @@ class StudioSession:
         self._show_frame()
 
     def _frame_view(self) -> None:
-        """Point the browser's camera at the character and every sample's path."""
-        pts = np.concatenate([p.position for p in self._poses] + [self._poses[0].head])
-        lo, hi = pts.min(0), pts.max(0)
-        centre = (lo + hi) / 2
-        radius = max(float(np.linalg.norm(hi - lo)) / 2, 1.0)
-        direction = np.array([0.55, 0.6, 0.6]) / np.linalg.norm([0.55, 0.6, 0.6])
+        """Point the browser's camera at the character (head to feet) and every sample's path
+        (:func:`framing_view` with the browser's field of view and aspect)."""
+        feet = [p.head - np.array([0.0, HEAD_HEIGHT_RATIO * self.height, 0.0]) for p in self._poses]
+        pts = np.concatenate(
+            [p.position for p in self._poses] + [p.head for p in self._poses] + feet
+        )
+        position, look_at = framing_view(pts, *self._browser_lens())
         with self.client.atomic():
-            self.client.camera.position = centre + 2.4 * radius * direction
-            self.client.camera.look_at = centre
+            self.client.camera.position = position
+            self.client.camera.look_at = look_at
 
     def _show_frame(self) -> None:
-        if not self.trajectories:
+        if not self.shown:
             return
         b = self.selected()
-        traj, poses = self.trajectories[b], self._poses[b]
+        traj, poses = self.shown[b], self._poses[b]
         i = self._frame_index(traj.n_frames)
+        self.view_image.image = camera_view_image(traj, poses, i)
         wxyz = viser_camera_wxyz(poses.quaternion[i])
         look = self._flag(self.look)
         self.client.scene.add_camera_frustum(
@@ -691,17 +895,17 @@ class StudioSession:
             line.visible = not look
         for kf in (self.start, self.end):
             kf.gizmo.visible = kf.mode.value == "gizmo" and not look
-        if not look and self.trajectories:
+        if not look and self.shown:
             self._frame_view()
         self._show_frame()
 
     def _play_loop(self) -> None:
         last = time.monotonic()
         while not self._closed.wait(1.0 / 30.0):
-            if not (self._flag(self.play) and self.trajectories):
+            if not (self._flag(self.play) and self.shown):
                 last = time.monotonic()
                 continue
-            traj = self.trajectories[self.selected()]
+            traj = self.shown[self.selected()]
             now = time.monotonic()
             step = int((now - last) * traj.fps)
             if step >= 1:
