@@ -221,15 +221,16 @@ def test_studio_starts_legible_and_shows_how_the_prompt_was_read(studio, browser
     try:
         # before any Generate: the example shot's path and camera around the character
         page.get_by_text("Example shot").wait_for(timeout=60000)
-        page.get_by_text("The camera pushes in.", exact=True).first.wait_for(timeout=10000)
+        page.get_by_text("conditions on 2 clause(s)").first.wait_for(timeout=10000)
         session = studio.sessions[max(studio.sessions)]
         assert session.trajectories == [] and len(session.shown) == 1
-        page.wait_for_timeout(1500)
+        page.wait_for_timeout(3000)  # the scene fades in
         img = screenshot(page)
-        canvas = img[:, 400:]  # the 3D view (the controls are on the right)
-        assert _near(img, SAMPLE_COLORS[0]) > 150, "the example's path is not visible"
-        assert _near(canvas, (230, 30, 40)) > 30, "the camera frustum is not visible"
-        assert _near(img, (60, 96, 160)) > 150, "the character is not visible"
+        scene = img[160:, :860]  # the 3D view below viser's notice, left of the controls
+        assert _near(scene, SAMPLE_COLORS[0]) > 20, "the example's path is not visible"
+        assert _near(scene, (230, 30, 40)) > 100, "the camera frustum is not visible"
+        assert _near(scene, (60, 96, 160), 60) > 2000, "the character is not visible"
+        assert _near(scene, (236, 188, 150)) > 300, "the character's head is not visible"
         # the camera view at the shot's aspect
         shown = session.view_image.image
         assert abs(shown.shape[1] / shown.shape[0] - session.shown[0].aspect) < 0.02

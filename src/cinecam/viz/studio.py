@@ -102,6 +102,8 @@ CAMERA_VIEW_WIDTH = 384
 #: The browser camera's distance to the scene it frames, in radii of the scene's bounding
 #: sphere over the sine of the half field of view (1: the sphere touches the view's edges).
 FRAMING_MARGIN = 1.25
+#: Width in CSS pixels of viser's control panel over the right of the 3D view (with margins).
+PANEL_PX = 340.0
 #: 8-bit RGB colours of the samples' paths, cycled.
 SAMPLE_COLORS = (
     (230, 120, 20),
@@ -368,23 +370,33 @@ def camera_view_image(
     return draw_thirds(img)
 
 
-def framing_view(points, fov_rad: float, aspect: float, direction=(0.55, 0.6, 0.6)):
+def framing_view(
+    points, fov_rad: float, aspect: float, direction=(0.55, 0.6, 0.6), covered: float = 0.0
+):
     """(position (3,), look_at (3,)) of a roll-free browser camera that sees every point.
 
-    It looks at the centre of the points' bounding box from ``direction`` (a unit vector is
-    taken of it), far enough that the box's bounding sphere fits the narrower of the vertical
-    field of view ``fov_rad`` and the horizontal one of ``aspect`` (width / height), with
-    :data:`FRAMING_MARGIN`.
+    It looks at the centre of the points' bounding box from ``direction`` (horizontal part
+    non-zero; a unit vector is taken of it), far enough that the box's bounding sphere fits the
+    narrower of the vertical field of view ``fov_rad`` and the horizontal one of the part of the
+    view left uncovered, with :data:`FRAMING_MARGIN`. ``covered`` in [0, 0.6] is the fraction of
+    the view's width at its right that the control panel covers: the sphere is centred in the
+    rest (camera and target move right together, the view direction stays).
     """
     pts = np.asarray(points, np.float64).reshape(-1, 3)
     lo, hi = pts.min(0), pts.max(0)
     centre = (lo + hi) / 2
     radius = max(float(np.linalg.norm(hi - lo)) / 2, 0.5)
-    half_v = float(fov_rad) / 2
-    half = min(half_v, math.atan(math.tan(half_v) * float(aspect)))
+    covered = min(max(float(covered), 0.0), 0.6)
+    tan_v = math.tan(float(fov_rad) / 2)
+    tan_h = tan_v * float(aspect)  # the whole view's half width at unit depth
+    half = min(math.atan(tan_v), math.atan(tan_h * (1.0 - covered)))
     d = np.asarray(direction, np.float64)
     d = d / np.linalg.norm(d)
-    return centre + FRAMING_MARGIN * radius / math.sin(half) * d, centre
+    dist = FRAMING_MARGIN * radius / math.sin(half)
+    right = np.cross(-d, [0.0, 1.0, 0.0])
+    right /= np.linalg.norm(right)
+    shift = covered * dist * tan_h * right  # the uncovered part's centre at the sphere's
+    return centre + dist * d + shift, centre + shift
 
 
 # ----- the app --------------------------------------------------------------------------------
@@ -442,6 +454,10 @@ class Studio:
         self.server = start_guarded_viser(
             config.host, config.port, self.guard, label="cinecam studio", verbose=False
         )
+        # +Y up for every tab, sent with the scene a new tab receives first: a tab's own
+        # set_up_direction arrives with its camera placement, which the page then reads in the
+        # old (+Z up) axes
+        self.server.scene.set_up_direction("+y")
         self._executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="cinecam-gen")
         from cinecam.pipeline import CameraPipeline
 
@@ -601,7 +617,6 @@ class StudioSession:
     # -- layout ------------------------------------------------------------------------------
     def _build_scene(self) -> None:
         scene = self.client.scene
-        scene.set_up_direction("+y")
         scene.add_grid("/ground", width=20.0, height=20.0, plane="xz", cell_size=0.5)
         h = self.height
         track = CharacterTrack.static(character_height=h)
@@ -620,20 +635,23 @@ class StudioSession:
         scene.add_icosphere("/character/nose", h * m.nose_radius, (200, 70, 60), position=nose)
         # legible before any shot: the character, head to feet, fills the middle of the view
         feet = head - np.array([0.0, HEAD_HEIGHT_RATIO * h, 0.0])
-        position, look_at = framing_view(np.stack([head, feet]), *self._browser_lens())
+        fov, aspect, covered = self._browser_lens()
+        position, look_at = framing_view(np.stack([head, feet]), fov, aspect, covered=covered)
         self.client.camera.position = position
         self.client.camera.look_at = look_at
 
-    def _browser_lens(self) -> tuple[float, float]:
-        """(vertical fov radians, aspect) of the tab's 3D view, as its browser last reported
-        them (viser's defaults, 75 degrees at 16:9, before the first report)."""
+    def _browser_lens(self) -> tuple[float, float, float]:
+        """(vertical fov radians, aspect, covered) of the tab's 3D view as its browser last
+        reported them (viser's defaults, 75 degrees at 16:9 and 1280 pixels wide, before the
+        first report); ``covered``: the fraction of its width under the control panel."""
         cam = self.client.camera
         try:
-            fov, aspect = float(cam.fov), float(cam.aspect)
-        except (AssertionError, ZeroDivisionError):  # no camera message from the browser yet
-            fov, aspect = 0.0, 0.0
-        ok = 0.05 < fov < 3.0 and 0.05 < aspect < 20.0  # a crafted client may report anything
-        return (fov, aspect) if ok else (math.radians(75.0), 16.0 / 9.0)
+            fov, aspect, width = float(cam.fov), float(cam.aspect), float(cam.image_width)
+        except (AssertionError, ZeroDivisionError, TypeError, ValueError):  # no report yet
+            fov, aspect, width = 0.0, 0.0, 0.0
+        ok = 0.05 < fov < 3.0 and 0.05 < aspect < 20.0 and 64 <= width <= 1e5  # crafted?
+        fov, aspect, width = (fov, aspect, width) if ok else (math.radians(75.0), 16 / 9, 1280.0)
+        return fov, aspect, min(0.6, PANEL_PX / width)
 
     def _build_gui(self) -> None:
         from cinecam.pipeline import SamplingConfig
@@ -865,7 +883,8 @@ class StudioSession:
         pts = np.concatenate(
             [p.position for p in self._poses] + [p.head for p in self._poses] + feet
         )
-        position, look_at = framing_view(pts, *self._browser_lens())
+        fov, aspect, covered = self._browser_lens()
+        position, look_at = framing_view(pts, fov, aspect, covered=covered)
         with self.client.atomic():
             self.client.camera.position = position
             self.client.camera.look_at = look_at
