@@ -77,7 +77,7 @@ BAD_FILES = [
     ("1 2 3 0.1 0.2\n1 2 x 0.1 0.2\n", "line 2: 'x' is not a number"),
     ("1 2 3 nan 0.2\n", "line 1: px is not finite"),
     ("1 inf 3 0.1 0.2\n", "line 1: y is not finite"),
-    ("1 2 3 0.1 0.2\n\n1 2 3 0.1 1.5\n", r"line 3: py 1.5 is outside \[-1, 1\]"),
+    ("1 2 3 0.1 0.2\n\n1 2 3 0.1 4.5\n", r"line 3: py 4.5 is outside \[-4, 4\]"),
     ("0 0 0 0 0\n", "line 1: camera distance 0"),
     ("", "no frames"),
     ("# only a comment\n\n", "no frames"),
@@ -117,8 +117,8 @@ def test_bad_options(shot, tmp_path, capsys, extra, match):
 
 
 def test_output_checks(shot, tmp_path, capsys):
-    assert main(["convert", str(shot), "-o", str(tmp_path / "o.fbx")]) == 2
-    assert "unknown output format '.fbx'" in capsys.readouterr().err
+    assert main(["convert", str(shot), "-o", str(tmp_path / "o.abc")]) == 2
+    assert "unknown output format '.abc'" in capsys.readouterr().err
     out = tmp_path / "o.json"
     out.write_text("keep")
     assert main(["convert", str(shot), "-o", str(out)]) == 2
@@ -149,3 +149,52 @@ def test_process_exit_code(tmp_path):
     )
     assert proc.returncode == 2
     assert proc.stderr.strip() == f"cinecam convert: error: {bad} line 1: expected 5 numbers, got 3"
+
+
+def test_sample_picks_one_of_a_batch_from_1(tmp_path, capsys):
+    trajs = [Trajectory(np.tile([0.0, 0.0, d, 0.0, 0.0], (4, 1))) for d in (1.0, 2.0, 3.0)]
+    save_trajectories(trajs, tmp_path / "b.json")
+    out = tmp_path / "two.txt"
+    assert main(["convert", str(tmp_path / "b.json"), "-o", str(out), "--sample", "2"]) == 0
+    assert np.array_equal(read_paper_text(out), trajs[1].local)  # 2 = the second sample
+    assert main(["convert", str(tmp_path / "b.json"), "-o", str(tmp_path / "1.json"),
+                 "--sample", "1"]) == 0  # fmt: skip
+    assert np.array_equal(Trajectory.load(tmp_path / "1.json").local, trajs[0].local)
+    capsys.readouterr()
+    for k, match in (("4", "--sample 4: .*b.json holds samples 1 to 3"),
+                     ("0", "--sample 0: samples are numbered from 1"),
+                     ("-1", "--sample -1: samples are numbered from 1")):  # fmt: skip
+        assert main(["convert", str(tmp_path / "b.json"), "-o", str(tmp_path / "x.json"),
+                     f"--sample={k}"]) == 2  # fmt: skip
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and re.search(match, err), err
+    assert not (tmp_path / "x.json").exists()
+    save_trajectories(trajs[:1], tmp_path / "one.json")
+    assert main(["convert", str(tmp_path / "one.json"), "-o", str(tmp_path / "x.json"),
+                 "--sample", "2"]) == 2  # fmt: skip
+    assert "holds only sample 1" in capsys.readouterr().err
+
+
+def test_fbx_without_blender_says_how_to_get_it(shot, tmp_path, capsys, monkeypatch):
+    monkeypatch.delenv("CINECAM_BLENDER", raising=False)
+    monkeypatch.delenv("CINECAM_BPY_PYTHON", raising=False)
+    monkeypatch.setenv("PATH", str(tmp_path / "empty"))
+    out = tmp_path / "o.fbx"
+    assert main(["convert", str(shot), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "needs Blender" in err and "CINECAM_BLENDER" in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["shot.txt"]
+    # a configured Blender that does not exist is not silently replaced by another one
+    monkeypatch.setenv("CINECAM_BPY_PYTHON", str(tmp_path / "no-python"))
+    assert main(["convert", str(shot), "-o", str(out)]) == 2
+    assert "needs Blender" in capsys.readouterr().err and not out.exists()
+
+
+def test_kitti_writes_its_intrinsics_file_all_or_nothing(shot, tmp_path, capsys):
+    out = tmp_path / "s.kitti"
+    (tmp_path / "s.intrinsics.txt").write_text("keep")
+    assert main(["convert", str(shot), "-o", str(out)]) == 2  # the companion exists
+    assert "s.intrinsics.txt: already exists" in capsys.readouterr().err and not out.exists()
+    assert main(["convert", str(shot), "-o", str(out), "--overwrite"]) == 0
+    assert "s.intrinsics.txt" in capsys.readouterr().out
+    assert np.loadtxt(tmp_path / "s.intrinsics.txt").shape == (2, 9)
