@@ -11,12 +11,11 @@ from PIL import Image
 
 pytest.importorskip("viser")
 
-from cinecam.data.synthetic.properties import SCALES, SCREEN_X  # noqa: E402
 from cinecam.data.trajectory import Trajectory  # noqa: E402
 from cinecam.errors import InputError  # noqa: E402
 from cinecam.geometry.character import CharacterTrack  # noqa: E402
-from cinecam.geometry.conventions import cartesian_to_spherical  # noqa: E402
 from cinecam.geometry.rotations import quaternion_to_matrix, yaw_pitch_to_quaternion  # noqa: E402
+from cinecam.pipeline.inputs import framing_keyframe  # noqa: E402
 from cinecam.viz.render import HEAD_COLOR  # noqa: E402
 from cinecam.viz.studio import (  # noqa: E402
     DEFAULT_PROMPT,
@@ -27,7 +26,6 @@ from cinecam.viz.studio import (  # noqa: E402
     framing_view,
     gltf_from_opencv,
     keyframe_from_camera,
-    keyframe_from_words,
     markdown_text,
     opencv_from_gltf,
     parse_keyframe_numbers,
@@ -53,18 +51,6 @@ def test_opencv_frustum_axes_match_gltf_camera():
     np.testing.assert_allclose(quaternion_to_matrix(xyzw_from_wxyz(wxyz)), R_cv, atol=1e-12)
 
 
-def test_keyframe_from_words_is_the_centre_of_each_range():
-    kf = keyframe_from_words("close_up", "low", "right", "left", "top")
-    d, phi, theta = cartesian_to_spherical(kf[:3])
-    assert math.isclose(d, sum(SCALES["close_up"]) / 2)
-    assert math.isclose(phi, 0.675 * math.pi)
-    assert math.isclose(theta, 0.5 * math.pi)
-    assert kf[0] > 0  # the camera is on the character's right
-    assert kf[3] == sum(SCREEN_X["left"]) / 2 and kf[4] == -0.5
-    with pytest.raises(InputError, match="shot scale 'huge'"):
-        keyframe_from_words("huge", "low", "right", "left", "top")
-
-
 def test_keyframe_numbers_and_gizmo():
     assert parse_keyframe_numbers("0, 0.1, 1.5, 0.2, -0.3", "start keyframe").tolist() == [
         0, 0.1, 1.5, 0.2, -0.3
@@ -74,7 +60,7 @@ def test_keyframe_numbers_and_gizmo():
     with pytest.raises(InputError, match="expected 5 numbers"):
         parse_keyframe_numbers("0 0 a", "end keyframe")
     # a gizmo placed at a keyframe's camera gives that keyframe back
-    kf = keyframe_from_words("medium", "high", "left_front", "right", "bottom")
+    kf = framing_keyframe(["medium", "high", "left_front", "right", "bottom"])
     traj = Trajectory(kf[None])
     poses = traj.world()
     track = CharacterTrack.static()

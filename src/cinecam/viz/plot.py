@@ -10,10 +10,15 @@ CONVENTIONS (see :mod:`cinecam.geometry.conventions`): world right-handed, +Y up
   camera travels less than :data:`MIN_TRAVEL_RATIO` character heights across the ground (a
   static shot, a pan, tilt, zoom or pedestal), the travel is the character's first-frame facing
   instead, so the side view shows the character's right-hand side (from -X for heading 0).
-Frustums are drawn every ``every`` frames; the first frame is marked with a green triangle, the
+Frustums are drawn every ``every`` frames, each as wide as its frame's field of view and turned
+by its roll (the tick marks the camera's top); the first frame is marked with a green triangle, the
 last with a red square. Keyframes requested at generation time, when the trajectory records them
 in ``extra["keyframes"]`` (``{"start": [x, y, z, px, py], "end": [...]}``, or a list of
 ``{"frame": i, "local": [...]}``), are drawn as hollow black circles where they were asked for.
+The lens row plots the vertical field of view per frame (degrees, with the focal length on a
+:data:`cinecam.geometry.conventions.SENSOR_HEIGHT_MM` = 24 mm vertical aperture on its right
+axis, as the USD export writes it) and the roll (degrees); their titles read the first and last
+frames' values.
 """
 
 from __future__ import annotations
@@ -26,7 +31,12 @@ from cinecam.atomic import atomic_path, check_output_path
 from cinecam.data.trajectory import Trajectory
 from cinecam.errors import InputError
 from cinecam.geometry.character import HEAD_HEIGHT_RATIO, check_local, world_from_local
-from cinecam.geometry.conventions import LOCAL_COLUMNS
+from cinecam.geometry.conventions import (
+    LOCAL_COLUMNS,
+    SENSOR_HEIGHT_MM,
+    focal_length_mm,
+    fov_from_focal_length,
+)
 from cinecam.viz.render import frame_camera, frustum_lines
 
 #: File types :func:`save_plot` writes.
@@ -153,9 +163,10 @@ def plot_trajectory(traj: Trajectory, every: int | None = None, title: str | Non
 
     fig = Figure(figsize=(12, 8.5), dpi=100)
     FigureCanvasAgg(fig)
-    grid = fig.add_gridspec(2, 2, height_ratios=(1.25, 1.0))
+    grid = fig.add_gridspec(3, 2, height_ratios=(1.25, 0.85, 0.55))
     top, side = fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[0, 1])
     chan = fig.add_subplot(grid[1, :])
+    fov_ax, roll_ax = fig.add_subplot(grid[2, 0]), fig.add_subplot(grid[2, 1])
     fig.suptitle(_short(title or traj.prompt or "cinecam trajectory", 110))
 
     across, _, side_name = side_view(traj)
@@ -216,8 +227,42 @@ def plot_trajectory(traj: Trajectory, every: int | None = None, title: str | Non
     chan.set_title("local channels (x right, y up, z forward of the character; screen px, py)")
     chan.legend(loc="upper right", ncol=6, fontsize=8)
     chan.grid(True, alpha=0.3)
+    _plot_lens(traj, fov_ax, roll_ax)
     fig.tight_layout()
     return fig
+
+
+def _plot_lens(traj: Trajectory, fov_ax, roll_ax) -> None:
+    """The lens row: fov per frame (focal length on the right axis) and roll per frame."""
+    t = np.arange(traj.n_frames)
+    fovs, rolls = traj.fovs, traj.rolls  # (N,) degrees
+    mm = focal_length_mm(fovs[[0, -1]], SENSOR_HEIGHT_MM)
+    fov_ax.plot(t, fovs, color="tab:cyan", lw=1.5, gid="fov")
+    fov_ax.set_title(
+        f"field of view {fovs[0]:.1f}° ({mm[0]:.1f} mm) -> {fovs[-1]:.1f}° ({mm[1]:.1f} mm)",
+        fontsize=10,
+    )
+    fov_ax.set_ylabel("vertical fov (°)")
+    lo, hi = float(fovs.min()), float(fovs.max())
+    pad = max(1.0, 0.1 * (hi - lo))
+    fov_ax.set_ylim(max(1.0, lo - pad), min(179.0, hi + pad))
+    mm_axis = fov_ax.secondary_yaxis(
+        "right",
+        functions=(
+            lambda f: focal_length_mm(np.clip(f, 1e-3, 179.9), SENSOR_HEIGHT_MM),
+            lambda m: fov_from_focal_length(np.clip(m, 1e-3, None), SENSOR_HEIGHT_MM),
+        ),
+    )
+    mm_axis.set_ylabel(f"mm ({SENSOR_HEIGHT_MM:g} mm sensor)", fontsize=8)
+    roll_ax.plot(t, rolls, color="tab:olive", lw=1.5, gid="roll")
+    roll_ax.axhline(0.0, color="0.6", lw=0.8)
+    roll_ax.set_title(f"roll {rolls[0]:+.1f}° -> {rolls[-1]:+.1f}°", fontsize=10)
+    roll_ax.set_ylabel("roll (°)")
+    span = max(5.0, float(np.abs(rolls).max()) * 1.15)
+    roll_ax.set_ylim(-span, span)
+    for ax in (fov_ax, roll_ax):
+        ax.set_xlabel(f"frame ({traj.fps:g} fps)")
+        ax.grid(True, alpha=0.3)
 
 
 def save_plot(

@@ -4,7 +4,10 @@ Each frame is ``W x H`` pixels: a banner on top (the prompt and a frame counter)
 the left (a fixed third-person camera, placed above and to the front-left of the character, that
 sees the whole path, the travelled part of it and the current camera frustum), and the view
 through the trajectory's camera on the right, letterboxed to the trajectory's aspect, with a
-white cross where the trajectory asks for the head.
+white cross where the trajectory asks for the head and the horizon as a thin yellow line (the
+camera's roll is its tilt). The banner's counter ends with the frame's lens
+(:func:`cinecam.viz.render.lens_text`: vertical fov in degrees, the focal length on a 24 mm
+vertical aperture, roll); the frustum in the overview is as wide as that frame's fov.
 
 MP4 is encoded by the ffmpeg binary bundled with ``imageio-ffmpeg`` (H.264, yuv420p; no system
 ffmpeg); GIF by Pillow. Both are written atomically. Everything runs headless on the CPU.
@@ -30,6 +33,7 @@ from cinecam.viz.render import (
     ViewCamera,
     frame_camera,
     frustum_lines,
+    lens_text,
     look_at_camera,
     render_view,
 )
@@ -138,6 +142,7 @@ def preview_frames(
     font = _font(max(10, layout.banner * 3 // 5))
     prompt = " ".join((traj.prompt or "(no prompt)").split())
     n = traj.n_frames
+    fovs, rolls = traj.fovs, traj.rolls  # (N,) degrees each
     frames = range(n) if frames is None else frames
     for i in frames:
         i = int(i)
@@ -148,14 +153,14 @@ def preview_frames(
             overlays.append(Polyline(poses.position[: i + 1], TRAVELLED_COLOR, 3))
         overlays += [Polyline(line, FRUSTUM_COLOR, 2) for line in frustum_lines(cam, depth)]
         left = render_view(over_cam, (ow, oh), pose, overlays)
-        right = render_view(cam, (vw, vh), pose, target=tuple(traj.local[i, 3:5]))
+        right = render_view(cam, (vw, vh), pose, target=tuple(traj.local[i, 3:5]), horizon=True)
         canvas = np.zeros((size[1], size[0], 3), np.uint8)
         canvas[: layout.banner] = BANNER_COLOR
         canvas[oy : oy + oh, ox : ox + ow] = left
         canvas[vy : vy + vh, vx : vx + vw] = right
         img = Image.fromarray(canvas)
         draw = ImageDraw.Draw(img)
-        counter = f"frame {i + 1}/{n}  {i / traj.fps:5.2f} s"
+        counter = f"frame {i + 1}/{n}  {i / traj.fps:5.2f} s  {lens_text(fovs[i], rolls[i])}"
         cw = draw.textlength(counter, font=font)
         text = _fit(draw, prompt, font, size[0] - cw - 24)
         ty = max(0, (layout.banner - font.size) // 2) if hasattr(font, "size") else 2

@@ -29,7 +29,7 @@ from PIL import Image, ImageDraw
 from cinecam.errors import InputError
 from cinecam.geometry.camera import camera_from_world_points, project_with_depth, solve_orientation
 from cinecam.geometry.character import HEAD_HEIGHT_RATIO, WorldPoses, character_axes
-from cinecam.geometry.conventions import tan_half_fovs
+from cinecam.geometry.conventions import SENSOR_HEIGHT_MM, focal_length_mm, tan_half_fovs
 from cinecam.geometry.rotations import yaw_pitch_to_matrix
 
 #: Near clipping distance in metres.
@@ -47,6 +47,7 @@ TORSO_FRONT_COLOR = (110, 150, 215)
 LEGS_COLOR = (70, 70, 84)
 TARGET_COLOR = (255, 255, 255)
 THIRDS_COLOR = (255, 255, 255)
+HORIZON_COLOR = (250, 220, 60)
 
 
 @dataclass(frozen=True)
@@ -107,6 +108,32 @@ class CharacterPose:
 def frame_camera(poses: WorldPoses, i: int) -> ViewCamera:
     """The :class:`ViewCamera` of frame ``i`` of world poses."""
     return ViewCamera(poses.position[i], poses.rotation[i], float(poses.fov_deg[i]), poses.aspect)
+
+
+def lens_text(fov_deg: float, roll_deg: float, sensor_height_mm: float = SENSOR_HEIGHT_MM) -> str:
+    """The lens readout of one frame, e.g. ``"fov 45.0° (29.0 mm on 24 mm) roll +0.0°"``: the
+    vertical field of view in degrees, the focal length giving it on a sensor
+    ``sensor_height_mm`` high (the vertical aperture the USD and Blender exports use), and the
+    roll in degrees (sign of :mod:`cinecam.geometry.conventions`)."""
+    focal = float(focal_length_mm(float(fov_deg), sensor_height_mm))
+    return f"fov {float(fov_deg):.1f}° ({focal:.1f} mm on {sensor_height_mm:g} mm) roll {float(roll_deg):+.1f}°"
+
+
+def horizon_points(cam: ViewCamera) -> np.ndarray | None:
+    """Where the horizon (the vanishing line of horizontal directions) crosses the view's
+    left and right edges: (2, 2) normalised screen (px, py), py down, or None when the camera
+    looks straight up or down (no horizon across the frame's sides).
+
+    A camera ray through (px, py) is ``R @ (px th, -py tv, -1)``; it is horizontal where its
+    world y is 0. With roll > 0 the horizon falls to the right (py grows with px).
+    """
+    th, tv = tan_half_fovs(cam.fov_deg, cam.aspect)
+    r = cam.rotation[1]  # world y of the camera axes
+    if abs(r[1]) * tv < 1e-9:
+        return None
+    px = np.array([-1.0, 1.0])
+    py = (r[0] * px * th - r[2]) / (r[1] * tv)
+    return np.stack([px, py], -1)
 
 
 def look_at_camera(position, target, fov_deg: float, aspect: float) -> ViewCamera:
@@ -271,6 +298,7 @@ def render_view(
     character: CharacterPose | None = None,
     overlays: tuple[Polyline, ...] | list[Polyline] = (),
     target: tuple[float, float] | None = None,
+    horizon: bool = False,
 ) -> np.ndarray:
     """Render the scene through ``cam``.
 
@@ -281,6 +309,8 @@ def render_view(
         overlays: polylines drawn over the scene (camera paths, frustums).
         target: a normalised screen position (px, py) to mark with a small cross (where the
             trajectory asked for the head), or None.
+        horizon: draw the horizon (:func:`horizon_points`) as a thin line, so the camera's
+            roll reads as its tilt.
 
     Returns:
         (H, W, 3) uint8 image.
@@ -307,6 +337,9 @@ def render_view(
         _draw_character(draw, canvas, character)
     for line in overlays:
         _draw_polyline(draw, canvas, line.points, line.color, line.width)
+    ends = horizon_points(cam) if horizon else None
+    if ends is not None and np.all(np.abs(ends[:, 1]) < 1e4):
+        draw.line([canvas.screen_to_pixel(*e) for e in ends], fill=HORIZON_COLOR, width=1)
     if target is not None:
         u, v = canvas.screen_to_pixel(*target)
         s = max(3, min(w, h) // 40)

@@ -3,7 +3,8 @@
 Each browser tab (viser client) gets its own session: its own controls and scene. A session has
 a prompt box, number of samples (capped at :data:`MAX_SAMPLES`), seed, steps and guidance; a
 start and an end keyframe, each set by shot words (shot scale, angle, view, screen x / y: the
-centre of each range of :mod:`cinecam.data.synthetic.properties`), by typed numbers
+centre of each range of :mod:`cinecam.data.synthetic.properties`, by
+:func:`cinecam.pipeline.inputs.framing_keyframe`), by typed numbers
 ``x, y, z, px, py``, or by dragging a camera gizmo; a Generate button; playback (play, scrub,
 look through the camera); a sample picker (all samples' paths are drawn, the picked one bright);
 and a download of the picked sample in any export format.
@@ -61,7 +62,6 @@ from cinecam.geometry.conventions import (
     DEFAULT_ASPECT,
     DEFAULT_CHARACTER_HEIGHT_M,
     DEFAULT_FOV_DEG,
-    spherical_to_cartesian,
 )
 from cinecam.geometry.rotations import matrix_to_quaternion, quaternion_to_matrix
 from cinecam.structured_files import excerpt
@@ -201,32 +201,6 @@ def viser_camera_wxyz(quaternion_xyzw) -> np.ndarray:
     """cinecam camera quaternion (xyzw, glTF axes) -> viser ``wxyz`` (OpenCV axes), (..., 4)."""
     R = opencv_from_gltf(quaternion_to_matrix(quaternion_xyzw))
     return wxyz_from_xyzw(matrix_to_quaternion(R))
-
-
-def keyframe_from_words(scale: str, angle: str, view: str, screen_x: str, screen_y: str):
-    """A local keyframe (5,) from shot words: the centre of each property range.
-
-    Args:
-        scale: a key of ``SCALES`` (e.g. ``"close_up"``) -> distance d.
-        angle: a key of ``ANGLES`` (``"high"``, ``"eye_level"``, ``"low"``) -> polar angle phi.
-        view: a key of ``VIEWS`` (``"front"``, ``"right"``, ...) -> azimuth theta.
-        screen_x: a key of ``SCREEN_X`` -> px; screen_y: a key of ``SCREEN_Y`` -> py.
-
-    Returns:
-        float64 (5,) ``(x, y, z, px, py)`` in character heights / normalised screen.
-    """
-    for value, table, name in (
-        (scale, SCALES, "shot scale"),
-        (angle, ANGLES, "shot angle"),
-        (view, VIEWS, "view"),
-        (screen_x, SCREEN_X, "screen x"),
-        (screen_y, SCREEN_Y, "screen y"),
-    ):
-        client_choice(value, table, name)
-    d = sum(SCALES[scale]) / 2
-    phi = sum(ANGLES[angle]) / 2
-    xyz = spherical_to_cartesian(d, phi, VIEWS[view])
-    return np.array([*xyz, sum(SCREEN_X[screen_x]) / 2, sum(SCREEN_Y[screen_y]) / 2])
 
 
 def parse_keyframe_numbers(text: str, name: str) -> np.ndarray:
@@ -555,9 +529,22 @@ class _KeyframeControls:
             handle.on_update(session.safe(self._place_gizmo))
 
     def _words(self) -> np.ndarray:
-        return keyframe_from_words(
-            self.scale.value, self.angle.value, self.view.value, self.sx.value, self.sy.value
-        )
+        """The keyframe (5,) of the dropdowns' shot words
+        (:func:`cinecam.pipeline.inputs.framing_keyframe`); each value is checked to be one of
+        its dropdown's options first (a crafted client may send anything)."""
+        from cinecam.pipeline.inputs import framing_keyframe
+
+        words = [
+            client_choice(handle.value, table, what)
+            for handle, table, what in (
+                (self.scale, SCALES, "shot scale"),
+                (self.angle, ANGLES, "shot angle"),
+                (self.view, VIEWS, "view"),
+                (self.sx, SCREEN_X, "screen x"),
+                (self.sy, SCREEN_Y, "screen y"),
+            )
+        ]
+        return framing_keyframe(words, f"{self.which} keyframe")
 
     def _place_gizmo(self) -> None:
         """Put the gizmo at the shot words' camera (a starting point for dragging)."""
