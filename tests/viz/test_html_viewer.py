@@ -86,3 +86,44 @@ def test_viewer_plays_offline_from_file(tmp_path, shot, browser_context):
     assert errors == []
     assert blocked == []
     assert requests and all(u.startswith("file://") for u in requests)
+
+
+def zoom_roll_shot(n: int = 30):
+    """A static camera that zooms in from 40 to 15 degrees while rolling to +20 degrees."""
+    from cinecam.data.trajectory import Trajectory
+
+    local = np.tile([0.2, 0.0, 1.5, 0.0, 0.0], (n, 1))
+    lens = np.stack([np.linspace(40.0, 15.0, n), np.linspace(0.0, 20.0, n)], -1)
+    return Trajectory(local, lens=lens, prompt="The camera zooms in and rolls.")
+
+
+def test_html_embeds_the_lens_per_frame():
+    traj = zoom_roll_shot()
+    data = embedded(viewer_html([traj]))
+    assert data["sensor_height_mm"] == 24.0
+    np.testing.assert_allclose(data["shots"][0]["fov_deg"], traj.fovs, atol=1e-6)
+    np.testing.assert_allclose(data["shots"][0]["roll_deg"], traj.rolls, atol=1e-6)
+    np.testing.assert_allclose(data["shots"][0]["quaternion"], traj.world().quaternion, atol=1e-6)
+
+
+def test_viewer_reads_the_lens_and_tilts_the_horizon(tmp_path, browser_context):
+    from cinecam.viz.render import lens_text
+
+    traj = zoom_roll_shot()
+    path = write_viewer(traj, tmp_path / "zoom.html")
+    ctx = browser_context()
+    try:
+        page = ctx.new_page()
+        page.goto(path.resolve().as_uri())
+        lens = page.locator("#lens")
+        assert lens.text_content() == lens_text(40.0, 0.0)
+        page.locator("#scrub").fill("29")
+        assert lens.text_content() == lens_text(15.0, 20.0)
+        page.check("#through")
+        img = np.asarray(Image.open(io.BytesIO(page.screenshot())).convert("RGB")).astype(int)
+        ys, xs = np.nonzero(np.all(np.abs(img - np.array([250, 220, 60])) <= 40, axis=-1))
+        assert xs.size > 100, "no horizon drawn"
+        slope = np.polyfit(xs, ys, 1)[0]  # pixel rows grow downwards
+        assert abs(np.degrees(np.arctan(slope)) - 20.0) < 1.5  # falls to the right by the roll
+    finally:
+        ctx.close()

@@ -86,3 +86,27 @@ def test_side_view_is_chosen_along_the_move():
     across, viewer, name = side_view(pan)
     np.testing.assert_allclose(viewer, [-1.0, 0.0, 0.0], atol=1e-9)
     assert name == "from -X, the character's right side"
+
+
+def test_plot_reads_the_lens_per_frame():
+    from cinecam.data.trajectory import Trajectory
+    from cinecam.viz.render import frame_camera, frustum_lines
+
+    n = 40
+    local = np.tile([0.2, 0.0, 1.5, 0.0, 0.0], (n, 1))
+    lens = np.stack([np.linspace(40.0, 15.0, n), np.linspace(0.0, 20.0, n)], -1)
+    traj = Trajectory(local, lens=lens)
+    fig = plot_trajectory(traj)
+    by_gid = {ln.get_gid(): ln for ax in fig.axes for ln in ax.lines if ln.get_gid()}
+    np.testing.assert_allclose(by_gid["fov"].get_ydata(), lens[:, 0])
+    np.testing.assert_allclose(by_gid["roll"].get_ydata(), lens[:, 1])
+    titles = [ax.get_title() for ax in fig.axes]
+    assert "field of view 40.0° (33.0 mm) -> 15.0° (91.1 mm)" in titles
+    assert "roll +0.0° -> +20.0°" in titles
+    # the frustums narrow with the fov: far-rectangle width ~ tan(fov / 2)
+    poses = traj.world()
+    width = [np.linalg.norm(np.diff(frustum_lines(frame_camera(poses, i), 1.0)[4][:2], axis=0))
+             for i in (0, n - 1)]  # fmt: skip
+    np.testing.assert_allclose(
+        width[1] / width[0], np.tan(np.radians(7.5)) / np.tan(np.radians(20))
+    )

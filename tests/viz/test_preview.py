@@ -109,3 +109,26 @@ def test_preview_reports_progress_on_a_terminal_only(tmp_path, make_orbit, monke
     assert main(args) == 0
     bar = term.getvalue()
     assert "preview" in bar and "12/12" in bar and "frame" in bar
+
+
+def test_preview_camera_view_tilts_the_horizon_by_the_roll(make_orbit):
+    from cinecam.data.trajectory import Trajectory
+    from cinecam.viz.render import HORIZON_COLOR, frame_camera, horizon_points, lens_text
+
+    n = 3
+    local = np.tile([0.2, 0.0, 1.5, 0.0, 0.0], (n, 1))
+    lens = np.array([[45.0, 0.0], [30.0, 12.0], [60.0, -25.0]])
+    traj = Trajectory(local, lens=lens, prompt="A dutch angle.")
+    size = (960, 300)
+    layout = PreviewLayout.make(size, traj.aspect)
+    x, y, w, h = layout.view
+    for i, f in enumerate(preview_frames(traj, size)):
+        view = f[y : y + h, x : x + w].astype(int)
+        ys, xs = np.nonzero(np.all(np.abs(view - np.array(HORIZON_COLOR)) <= 10, axis=-1))
+        assert xs.size > 0.8 * w
+        tilt = np.degrees(np.arctan(np.polyfit(xs, ys, 1)[0]))
+        assert abs(tilt - lens[i, 1]) < 1.0, (i, tilt)  # falls to the right for roll > 0
+        ends = horizon_points(frame_camera(traj.world(), i))
+        assert ends is not None and abs(ends[0, 1] + ends[1, 1]) < 1e-9  # level camera, centred
+        check_view(f, layout, 0.0, 0.0, tol=0, slack=2.0)  # the head still where it is asked
+    assert lens_text(30.0, 12.0) == "fov 30.0° (44.8 mm on 24 mm) roll +12.0°"

@@ -10,8 +10,12 @@ where the head is asked to be) and, for a batch, a sample picker. Drag to orbit,
 
 Data per frame (CONVENTIONS of :mod:`cinecam.geometry.conventions`): world camera position
 (metres), quaternion ``[x, y, z, w]`` world_from_camera in glTF camera axes (+X right, +Y up,
-looking down -Z), head centre (metres), heading (radians, facing (sin psi, 0, cos psi)) and the
-local frame (x, y, z, px, py).
+looking down -Z, roll included), head centre (metres), heading (radians, facing
+(sin psi, 0, cos psi)), the local frame (x, y, z, px, py) and the lens: ``fov_deg`` (vertical
+field of view, degrees) and ``roll_deg`` per frame. The bar reads the frame's lens
+(``#lens``: fov in degrees, focal length on a ``sensor_height_mm`` = 24 mm vertical aperture,
+roll, as :func:`cinecam.viz.render.lens_text`); the frustum is as wide as the frame's fov, and
+the look-through view draws the horizon as a thin yellow line, tilted by the roll.
 """
 
 from __future__ import annotations
@@ -27,6 +31,7 @@ from cinecam.atomic import atomic_write_text, check_output_path
 from cinecam.data.trajectory import Trajectory
 from cinecam.errors import InputError
 from cinecam.geometry.character import HEAD_HEIGHT_RATIO
+from cinecam.geometry.conventions import SENSOR_HEIGHT_MM
 from cinecam.viz.render import CharacterModel
 
 
@@ -40,7 +45,8 @@ def _shot_data(traj: Trajectory, index: int) -> dict:
     return {
         "prompt": traj.prompt or "",
         "fps": float(traj.fps),
-        "fov_deg": float(traj.fov_deg),
+        "fov_deg": rounded(traj.fovs),  # (N,) degrees
+        "roll_deg": rounded(traj.rolls),  # (N,) degrees
         "aspect": float(traj.aspect),
         "character_height": float(traj.character_height),
         "position": rounded(poses.position),  # (N, 3)
@@ -58,6 +64,7 @@ def viewer_html(trajectories: Sequence[Trajectory], title: str | None = None) ->
         raise InputError("no trajectories to view")
     m = CharacterModel()
     data = {
+        "sensor_height_mm": SENSOR_HEIGHT_MM,
         "shots": [_shot_data(t, b) for b, t in enumerate(trajectories)],
         "character": {
             "head_radius": m.head_radius,
@@ -109,7 +116,7 @@ _TEMPLATE = """<!DOCTYPE html>
   #bar { display: flex; gap: 10px; align-items: center; padding: 6px 10px; background: #2a2d35; }
   #scrub { flex: 1; }
   button { min-width: 64px; }
-  #frame { font-variant-numeric: tabular-nums; min-width: 150px; }
+  #frame, #lens { font-variant-numeric: tabular-nums; min-width: 150px; }
 </style>
 </head>
 <body>
@@ -120,6 +127,7 @@ _TEMPLATE = """<!DOCTYPE html>
     <button id="play" type="button">Play</button>
     <input id="scrub" type="range" min="0" max="0" value="0" step="1" aria-label="frame">
     <span id="frame">frame 1 / 1</span>
+    <span id="lens"></span>
     <label><input id="through" type="checkbox"> look through camera</label>
     <label id="sample-label">sample <select id="sample"></select></label>
   </div>
@@ -142,6 +150,7 @@ _SCRIPT = r"""
   const ui = {
     play: document.getElementById("play"), scrub: document.getElementById("scrub"),
     frame: document.getElementById("frame"), through: document.getElementById("through"),
+    lens: document.getElementById("lens"),
     sample: document.getElementById("sample"), prompt: document.getElementById("prompt"),
   };
   const state = { shot: 0, frame: 0, playing: false, t0: 0, f0: 0,
@@ -281,7 +290,7 @@ _SCRIPT = r"""
   }
   function frustumLines(shot, i, depth) {
     const cols = quatToCols(shot.quaternion[i]), p = shot.position[i];
-    const tv = Math.tan(shot.fov_deg * Math.PI / 360), th = tv * shot.aspect;
+    const tv = Math.tan(shot.fov_deg[i] * Math.PI / 360), th = tv * shot.aspect;
     const w = (x, y) => add(p, mul(add(add(mul(cols[0], x * th), mul(cols[1], y * tv)), mul(cols[2], -1)), depth));
     const c = [w(-1, 1), w(1, 1), w(1, -1), w(-1, -1)];
     return [[p, c[0]], [p, c[1]], [p, c[2]], [p, c[3]], [c[0], c[1], c[2], c[3], c[0]],
@@ -306,10 +315,21 @@ _SCRIPT = r"""
     if (ui.through.checked) {
       let w = W, h = Math.round(W / shot.aspect);
       if (h > H) { h = H; w = Math.round(H * shot.aspect); }
-      const tv = Math.tan(shot.fov_deg * Math.PI / 360);
+      const tv = Math.tan(shot.fov_deg[i] * Math.PI / 360);
       const cam = { pos: shot.position[i], cols: quatToCols(shot.quaternion[i]), tv: tv,
                     th: tv * shot.aspect, x0: (W - w) / 2, y0: (H - h) / 2, w: w, h: h };
       drawScene(cam, shot, i, () => {
+        // the horizon: camera rays (px th, -py tv, -1) whose world y is 0 (roll tilts it)
+        const r = [cam.cols[0][1], cam.cols[1][1], cam.cols[2][1]];
+        if (Math.abs(r[1]) * cam.tv > 1e-9) {
+          const hy = (px) => (r[0] * px * cam.th - r[2]) / (r[1] * cam.tv);
+          const pix = (px) => [cam.x0 + (px + 1) / 2 * w, cam.y0 + (hy(px) + 1) / 2 * h];
+          const a = pix(-1), b = pix(1);
+          if (Math.abs(a[1]) < 1e5 && Math.abs(b[1]) < 1e5) {
+            ctx.strokeStyle = "#fadc3c"; ctx.lineWidth = 1; ctx.beginPath();
+            ctx.moveTo(a[0], a[1]); ctx.lineTo(b[0], b[1]); ctx.stroke();
+          }
+        }
         const [px, py] = shot.local[i].slice(3, 5);
         const u = cam.x0 + (px + 1) / 2 * w, v = cam.y0 + (py + 1) / 2 * h, s = 8;
         ctx.strokeStyle = "#fff"; ctx.lineWidth = 1; ctx.beginPath();
@@ -335,6 +355,10 @@ _SCRIPT = r"""
     }
     const n = shot.position.length;
     ui.frame.textContent = "frame " + (i + 1) + " / " + n + "  " + (i / shot.fps).toFixed(2) + " s";
+    const fov = shot.fov_deg[i], roll = shot.roll_deg[i], sensor = DATA.sensor_height_mm;
+    const mm = sensor / 2 / Math.tan(fov * Math.PI / 360);
+    ui.lens.textContent = "fov " + fov.toFixed(1) + "\u00b0 (" + mm.toFixed(1) + " mm on " + sensor +
+      " mm) roll " + (roll >= 0 ? "+" : "") + roll.toFixed(1) + "\u00b0";
     ui.scrub.value = String(i);
   }
 
