@@ -123,6 +123,23 @@ def test_camera_view_is_at_the_shots_aspect_with_thirds(make_orbit):
     assert abs(np.median(us) - 2 / 3 * 478) <= 3 and abs(np.median(vs) - 1 / 3 * 200) <= 3
 
 
+def test_camera_view_shows_the_frames_lens():
+    from cinecam.viz.render import HORIZON_COLOR
+
+    n = 2
+    local = np.tile([0.2, 0.0, 1.5, 0.0, 0.0], (n, 1))
+    traj = Trajectory(local, lens=np.array([[45.0, 0.0], [20.0, 15.0]]))
+    poses = traj.world()
+    heads = []
+    for i, roll in enumerate((0.0, 15.0)):
+        img = camera_view_image(traj, poses, i).astype(int)
+        ys, xs = np.nonzero(np.all(np.abs(img - np.array(HORIZON_COLOR)) <= 12, axis=-1))
+        assert xs.size > 0.8 * img.shape[1]
+        assert abs(np.degrees(np.arctan(np.polyfit(xs, ys, 1)[0])) - roll) < 1.0
+        heads.append(np.all(np.abs(img - np.array(HEAD_COLOR)) <= 30, axis=-1).sum())
+    assert heads[1] > 3 * heads[0]  # zoomed in from 45 to 20 degrees: the head is larger
+
+
 def test_framing_view_sees_every_point():
     from cinecam.geometry.camera import project_with_depth, solve_orientation
     from cinecam.geometry.rotations import yaw_pitch_to_matrix
@@ -217,6 +234,7 @@ def test_studio_starts_legible_and_shows_how_the_prompt_was_read(studio, browser
         assert _near(scene, (230, 30, 40)) > 100, "the camera frustum is not visible"
         assert _near(scene, (60, 96, 160), 60) > 2000, "the character is not visible"
         assert _near(scene, (236, 188, 150)) > 300, "the character's head is not visible"
+        page.get_by_text("Frame 1: fov").first.wait_for(timeout=10000)  # the frame's lens
         # the camera view at the shot's aspect
         shown = session.view_image.image
         assert abs(shown.shape[1] / shown.shape[0] - session.shown[0].aspect) < 0.02

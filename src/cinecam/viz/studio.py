@@ -12,8 +12,10 @@ and a download of the picked sample in any export format.
 The page shows how the prompt was read: the clauses the model conditions on, those it drops, and
 the pipeline's :class:`cinecam.pipeline.inputs.PromptWarning` messages (:class:`PromptReading`).
 A "Camera view" image renders the picked sample's frame through its camera at the shot's aspect
-(:func:`camera_view_image`: the stand-in character, a cross where the head is asked to be, and
-the rule-of-thirds guides). A tab starts legible: the browser's camera frames the character, and
+(:func:`camera_view_image`: the stand-in character, a cross where the head is asked to be, the
+horizon tilted by the roll, and the rule-of-thirds guides), with the frame's lens read below it
+(fov in degrees, focal length on a 24 mm vertical aperture, roll); the scene's frustum is as
+wide as the frame's fov, and looking through the camera uses it. A tab starts legible: the browser's camera frames the character, and
 once the model is loaded an example shot of :attr:`StudioConfig.example_prompt` (one sample,
 seed 0, generated once for all tabs) shows its path and camera until the first Generate.
 
@@ -70,6 +72,7 @@ from cinecam.viz.render import (
     CharacterPose,
     draw_thirds,
     frame_camera,
+    lens_text,
     render_view,
 )
 
@@ -329,8 +332,9 @@ def camera_view_image(
 ) -> np.ndarray:
     """The view through frame ``i``'s camera at the shot's aspect, framed for the page.
 
-    The stand-in character at its frame-``i`` pose, a white cross where the trajectory asks for
-    the head (its px, py), and the rule-of-thirds guides (:func:`cinecam.viz.render.draw_thirds`).
+    The stand-in character at its frame-``i`` pose seen with the frame's fov and roll, a white
+    cross where the trajectory asks for the head (its px, py), the horizon as a thin yellow line
+    (tilted by the roll) and the rule-of-thirds guides (:func:`cinecam.viz.render.draw_thirds`).
 
     Returns:
         (H, W, 3) uint8 with W = ``width`` and H = round(W / aspect) (at least 8).
@@ -338,9 +342,8 @@ def camera_view_image(
     height = max(8, int(round(width / float(traj.aspect))))
     track = traj.character()
     pose = CharacterPose(track.head[i], float(track.heading[i]), traj.character_height)
-    img = render_view(
-        frame_camera(poses, i), (width, height), pose, target=tuple(traj.local[i, 3:5])
-    )
+    cam = frame_camera(poses, i)  # the frame's own fov; roll in its rotation
+    img = render_view(cam, (width, height), pose, target=tuple(traj.local[i, 3:5]), horizon=True)
     return draw_thirds(img)
 
 
@@ -670,6 +673,8 @@ class StudioSession:
                                          CAMERA_VIEW_WIDTH, 3), 40, np.uint8))  # fmt: skip
             #: the picked sample's frame through its camera, at the shot's aspect, thirds drawn
             self.view_image = gui.add_image(blank, label="Camera view", format="jpeg")
+            #: the frame's lens: fov, focal length on a 24 mm aperture, roll (render.lens_text)
+            self.lens = gui.add_markdown("")
         with gui.add_folder("Download", expand_by_default=False):
             self.format = gui.add_dropdown("Format", DOWNLOAD_FORMATS, initial_value=".json")
             self.download = gui.add_button("Download sample")
@@ -882,16 +887,18 @@ class StudioSession:
         b = self.selected()
         traj, poses = self.shown[b], self._poses[b]
         i = self._frame_index(traj.n_frames)
+        fov = float(traj.fovs[i])  # this frame's lens
         self.view_image.image = camera_view_image(traj, poses, i)
-        wxyz = viser_camera_wxyz(poses.quaternion[i])
+        self.lens.content = f"Frame {i + 1}: {lens_text(fov, float(traj.rolls[i]))}"
+        wxyz = viser_camera_wxyz(poses.quaternion[i])  # roll included
         look = self._flag(self.look)
         self.client.scene.add_camera_frustum(
-            "/camera", math.radians(traj.fov_deg), traj.aspect, scale=0.25,
+            "/camera", math.radians(fov), traj.aspect, scale=0.25,
             color=(230, 30, 40), wxyz=wxyz, position=poses.position[i], visible=not look,
         )  # fmt: skip
         if look:
             with self.client.atomic():
-                self.client.camera.fov = math.radians(traj.fov_deg)
+                self.client.camera.fov = math.radians(fov)
                 self.client.camera.position = poses.position[i]
                 self.client.camera.wxyz = wxyz
 
