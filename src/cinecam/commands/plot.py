@@ -1,7 +1,11 @@
-"""``cinecam plot SHOT -o shot.png``: top and side views of the path and the 5 local channels.
+"""``cinecam plot SHOT -o shot.png``: top and side views of the path, the 5 local channels and
+the lens.
 
-Frustums every ``--every`` frames, the character, the first and last frames and any requested
-keyframes the file records are marked (see :mod:`cinecam.viz.plot`). Written atomically.
+Frustums every ``--every`` frames (each at its frame's fov and roll), the character, the first
+and last frames and any requested keyframes the file records are marked; the side view looks
+across the camera's main travel; the lens row plots fov (and mm on a 24 mm aperture) and roll
+per frame (see :mod:`cinecam.viz.plot`). ``--sample K`` picks a batch file's K-th shot, from 1.
+Written atomically.
 """
 
 from __future__ import annotations
@@ -50,7 +54,7 @@ def read_one(path: str, sample: int | None):
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "plot",
-        help="plot a shot: top and side views with frustums, and its channels over time",
+        help="plot a shot: top and side views with frustums, its channels and lens over time",
         description=__doc__.split("\n\n")[0],
     )
     add_input_args(p)

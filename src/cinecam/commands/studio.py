@@ -1,7 +1,9 @@
 """``cinecam studio``: the interactive studio in the browser (viser).
 
 Type a prompt, pin start / end keyframes by shot words, numbers or a camera gizmo, generate,
-play and scrub, look through the camera, compare samples, download any export format. Binds to
+play and scrub, look through the camera, compare samples, download any export format; the page
+shows how the prompt was read (clauses, warnings) and the camera view at the shot's aspect with
+thirds guides and the frame's lens. Binds to
 127.0.0.1 unless ``--host`` says otherwise. Only the studio's own page may open its websocket
 (the Origin is checked); bound beyond loopback (``--host 0.0.0.0`` serves the network) it also
 requires the random token in the URL it prints (``http://HOST:PORT/?token=...``), as Jupyter does.
