@@ -132,3 +132,31 @@ def test_preview_camera_view_tilts_the_horizon_by_the_roll(make_orbit):
         assert ends is not None and abs(ends[0, 1] + ends[1, 1]) < 1e-9  # level camera, centred
         check_view(f, layout, 0.0, 0.0, tol=0, slack=2.0)  # the head still where it is asked
     assert lens_text(30.0, 12.0) == "fov 30.0° (44.8 mm on 24 mm) roll +12.0°"
+
+
+@pytest.mark.slow
+def test_preview_bar_in_a_real_terminal(tmp_path, make_orbit):
+    """``cinecam preview`` in a pseudo-terminal (size 0 x 0, as a bare pty reports) draws its bar."""
+    import os
+    import pty
+
+    src = tmp_path / "shot.json"
+    make_orbit(n=8).save(src)
+    argv = [sys.executable, "-m", "cinecam.cli", "preview", str(src), "-o", str(tmp_path / "a.gif"),
+            "--size", "128x64"]  # fmt: skip
+    pid, fd = pty.fork()
+    if pid == 0:  # the child: run the command with the pty as its terminal
+        os.execv(sys.executable, argv)
+    out = b""
+    while True:
+        try:
+            chunk = os.read(fd, 4096)
+        except OSError:  # the child closed the terminal
+            break
+        if not chunk:
+            break
+        out += chunk
+    _, status = os.waitpid(pid, 0)
+    assert os.waitstatus_to_exitcode(status) == 0, out
+    text = out.decode("utf-8", "replace")
+    assert "preview: 100%" in text and "8/8" in text and "wrote" in text

@@ -14,15 +14,20 @@ from cinecam.errors import InputError
 
 def frame_progress(desc: str):
     """A progress wrapper for a viz job's frames: a tqdm bar on stderr, shown only when stderr
-    is a terminal (``disable=None``), so pipes, logs and tests read no bar."""
+    is a terminal (``disable=None``), so pipes, logs and tests read no bar. Its size is the
+    terminal's at the start (80 x 24 where the terminal reports none: tqdm hides a bar outside
+    a 0-row screen)."""
     import functools
+    import shutil
     import sys
 
     from tqdm import tqdm
 
+    size = shutil.get_terminal_size(fallback=(80, 24))  # (80, 24) where the size reads 0
     return functools.partial(
-        tqdm, desc=desc, unit="frame", file=sys.stderr, disable=None, dynamic_ncols=True
-    )
+        tqdm, desc=desc, unit="frame", file=sys.stderr, disable=None,
+        ncols=size.columns, nrows=size.lines,
+    )  # fmt: skip
 
 
 def register(subparsers) -> None:
