@@ -16,14 +16,13 @@ from cinecam.errors import InputError  # noqa: E402
 from cinecam.geometry.character import CharacterTrack  # noqa: E402
 from cinecam.geometry.rotations import quaternion_to_matrix, yaw_pitch_to_quaternion  # noqa: E402
 from cinecam.pipeline.inputs import framing_keyframe  # noqa: E402
-from cinecam.viz.render import HEAD_COLOR  # noqa: E402
+from cinecam.viz.render import HEAD_COLOR, framing_view  # noqa: E402
 from cinecam.viz.studio import (  # noqa: E402
     DEFAULT_PROMPT,
     PromptReading,
     Studio,
     StudioConfig,
     camera_view_image,
-    framing_view,
     gltf_from_opencv,
     keyframe_from_camera,
     markdown_text,

@@ -32,6 +32,7 @@ from cinecam.viz.render import (
     Polyline,
     ViewCamera,
     frame_camera,
+    framing_view,
     frustum_lines,
     lens_text,
     look_at_camera,
@@ -98,15 +99,12 @@ def overview_camera(traj: Trajectory, aspect: float) -> ViewCamera:
     h = traj.character_height
     feet = track.head - np.array([0.0, HEAD_HEIGHT_RATIO * h, 0.0])
     pts = np.concatenate([poses.position, track.head, feet])  # (K, 3)
-    lo, hi = pts.min(0), pts.max(0)
-    centre = (lo + hi) / 2
-    radius = max(float(np.linalg.norm(hi - lo)) / 2, 0.6 * h)
     right, up, forward = (a[0] for a in character_axes(track.heading[:1]))
     direction = 0.6 * forward - 0.55 * right + 0.58 * up
-    direction /= np.linalg.norm(direction)
-    half = math.radians(OVERVIEW_FOV_DEG) / 2 * min(1.0, aspect)
-    dist = 1.15 * radius / math.sin(half)
-    return look_at_camera(centre + dist * direction, centre, OVERVIEW_FOV_DEG, aspect)
+    position, target = framing_view(
+        pts, math.radians(OVERVIEW_FOV_DEG), aspect, direction, margin=1.15
+    )
+    return look_at_camera(position, target, OVERVIEW_FOV_DEG, aspect)
 
 
 def _font(size: int):

@@ -48,6 +48,9 @@ LEGS_COLOR = (70, 70, 84)
 TARGET_COLOR = (255, 255, 255)
 THIRDS_COLOR = (255, 255, 255)
 HORIZON_COLOR = (250, 220, 60)
+#: How far :func:`framing_view` puts a camera: the framed bounding sphere's radius over the sine
+#: of the half field of view, times this (1: the sphere touches the view's edges).
+FRAMING_MARGIN = 1.25
 
 
 @dataclass(frozen=True)
@@ -134,6 +137,40 @@ def horizon_points(cam: ViewCamera) -> np.ndarray | None:
     px = np.array([-1.0, 1.0])
     py = (r[0] * px * th - r[2]) / (r[1] * tv)
     return np.stack([px, py], -1)
+
+
+def framing_view(
+    points,
+    fov_rad: float,
+    aspect: float,
+    direction=(0.55, 0.6, 0.6),
+    covered: float = 0.0,
+    margin: float = FRAMING_MARGIN,
+):
+    """(position (3,), look_at (3,)) of a roll-free browser camera that sees every point.
+
+    It looks at the centre of the points' bounding box from ``direction`` (horizontal part
+    non-zero; a unit vector is taken of it), far enough that the box's bounding sphere fits the
+    narrower of the vertical field of view ``fov_rad`` and the horizontal one of the part of the
+    view left uncovered, ``margin`` times its radius from the edges' planes (1: touching). ``covered`` in [0, 0.6] is the fraction of
+    the view's width at its right that the control panel covers: the sphere is centred in the
+    rest (camera and target move right together, the view direction stays).
+    """
+    pts = np.asarray(points, np.float64).reshape(-1, 3)
+    lo, hi = pts.min(0), pts.max(0)
+    centre = (lo + hi) / 2
+    radius = max(float(np.linalg.norm(hi - lo)) / 2, 0.5)
+    covered = min(max(float(covered), 0.0), 0.6)
+    tan_v = math.tan(float(fov_rad) / 2)
+    tan_h = tan_v * float(aspect)  # the whole view's half width at unit depth
+    half = min(math.atan(tan_v), math.atan(tan_h * (1.0 - covered)))
+    d = np.asarray(direction, np.float64)
+    d = d / np.linalg.norm(d)
+    dist = float(margin) * radius / math.sin(half)
+    right = np.cross(-d, [0.0, 1.0, 0.0])
+    right /= np.linalg.norm(right)
+    shift = covered * dist * tan_h * right  # the uncovered part's centre at the sphere's
+    return centre + dist * d + shift, centre + shift
 
 
 def look_at_camera(position, target, fov_deg: float, aspect: float) -> ViewCamera:

@@ -72,6 +72,7 @@ from cinecam.viz.render import (
     CharacterPose,
     draw_thirds,
     frame_camera,
+    framing_view,
     lens_text,
     render_view,
 )
@@ -102,9 +103,6 @@ DOWNLOAD_FORMATS = (
 DEFAULT_PROMPT = "The camera pushes in. The character is at the right of the screen."
 #: Width in pixels of the page's camera-view image; its height follows the shot's aspect.
 CAMERA_VIEW_WIDTH = 384
-#: The browser camera's distance to the scene it frames, in radii of the scene's bounding
-#: sphere over the sine of the half field of view (1: the sphere touches the view's edges).
-FRAMING_MARGIN = 1.25
 #: Width in CSS pixels of viser's control panel over the right of the 3D view (with margins).
 PANEL_PX = 340.0
 #: 8-bit RGB colours of the samples' paths, cycled.
@@ -345,35 +343,6 @@ def camera_view_image(
     cam = frame_camera(poses, i)  # the frame's own fov; roll in its rotation
     img = render_view(cam, (width, height), pose, target=tuple(traj.local[i, 3:5]), horizon=True)
     return draw_thirds(img)
-
-
-def framing_view(
-    points, fov_rad: float, aspect: float, direction=(0.55, 0.6, 0.6), covered: float = 0.0
-):
-    """(position (3,), look_at (3,)) of a roll-free browser camera that sees every point.
-
-    It looks at the centre of the points' bounding box from ``direction`` (horizontal part
-    non-zero; a unit vector is taken of it), far enough that the box's bounding sphere fits the
-    narrower of the vertical field of view ``fov_rad`` and the horizontal one of the part of the
-    view left uncovered, with :data:`FRAMING_MARGIN`. ``covered`` in [0, 0.6] is the fraction of
-    the view's width at its right that the control panel covers: the sphere is centred in the
-    rest (camera and target move right together, the view direction stays).
-    """
-    pts = np.asarray(points, np.float64).reshape(-1, 3)
-    lo, hi = pts.min(0), pts.max(0)
-    centre = (lo + hi) / 2
-    radius = max(float(np.linalg.norm(hi - lo)) / 2, 0.5)
-    covered = min(max(float(covered), 0.0), 0.6)
-    tan_v = math.tan(float(fov_rad) / 2)
-    tan_h = tan_v * float(aspect)  # the whole view's half width at unit depth
-    half = min(math.atan(tan_v), math.atan(tan_h * (1.0 - covered)))
-    d = np.asarray(direction, np.float64)
-    d = d / np.linalg.norm(d)
-    dist = FRAMING_MARGIN * radius / math.sin(half)
-    right = np.cross(-d, [0.0, 1.0, 0.0])
-    right /= np.linalg.norm(right)
-    shift = covered * dist * tan_h * right  # the uncovered part's centre at the sphere's
-    return centre + dist * d + shift, centre + shift
 
 
 # ----- the app --------------------------------------------------------------------------------
