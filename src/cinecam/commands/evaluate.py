@@ -27,16 +27,23 @@ import time
 from cinecam.errors import InputError
 
 
-def register(subparsers) -> None:
+def _epilog() -> str:
+    """The help's epilog: the protocols (imported only when the help is shown: they need torch)."""
     from cinecam.eval.protocols import PROTOCOLS
 
+    return (
+        "protocols: " + ", ".join(PROTOCOLS) + ", all. Research settings (sample sizes, "
+        "sampling overrides, classifier training): --settings FILE, see cinecam.eval.settings."
+    )
+
+
+def register(subparsers) -> None:
     p = subparsers.add_parser(
         "evaluate",
         help="score a model or trajectories with the paper's metrics; train the classifier",
         description="FID, R Prec, Div, MM, KF dist, attribute accuracy, jerk, seams, velocity "
         "and filmmaker-prompt checks, with 95% intervals, in the paper's table layout.",
-        epilog="protocols: " + ", ".join(PROTOCOLS) + ", all. Research settings (sample sizes, "
-        "sampling overrides, classifier training): --settings FILE, see cinecam.eval.settings.",
+        epilog=_epilog,  # a callable: cinecam.cli's parser calls it when the help is shown
     )
     p.add_argument(
         "protocols",
@@ -124,8 +131,6 @@ def _report_paths(args):
 
 
 def run(args: argparse.Namespace) -> int:
-    from cinecam.eval.settings import load_settings
-
     if args.protocols and args.model is None:
         raise InputError("protocols apply to --model only")
     if args.labels is not None and args.trajectories is None:
@@ -134,6 +139,8 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--replications must be >= 1, got {args.replications}")
     if args.threads is not None and args.threads < 1:
         raise InputError(f"--threads must be >= 1, got {args.threads}")
+    from cinecam.eval.settings import load_settings
+
     names = _protocol_names(args.protocols) if args.model is not None else []
     settings = load_settings(args.settings)
     if args.threads is not None:
@@ -174,9 +181,27 @@ def _score_trajectories(args, settings) -> int:
     return 0
 
 
+class _CountingGenerateFn:
+    """``generate_fn`` (a :class:`cinecam.eval.protocols.GenerateFn`) advancing ``bar`` by the
+    sequences each call generates; its other attributes (frames, name, sampling) are
+    ``generate_fn``'s."""
+
+    def __init__(self, generate_fn, bar):
+        self._fn, self.bar = generate_fn, bar
+
+    def __call__(self, prompts, *args, **kwargs):
+        out = self._fn(prompts, *args, **kwargs)
+        self.bar.update(len(prompts))
+        return out
+
+    def __getattr__(self, name):
+        return getattr(self._fn, name)
+
+
 def _run_protocols(args, settings, names: list[str]) -> int:
     import numpy as np
 
+    from cinecam.commands.progress import Progress
     from cinecam.eval.classifier import load_classifier
     from cinecam.eval.generator import pipeline_generate_fn
     from cinecam.eval.protocols import run_protocol
@@ -192,19 +217,22 @@ def _run_protocols(args, settings, names: list[str]) -> int:
     rng = np.random.default_rng(args.seed)
     results = []
     for name in names:
-        results.append(
-            run_protocol(
-                name,
-                generate_fn,
-                real,
-                classifier,
-                rng,
-                quick=args.quick,
-                replications=args.replications,
-                sizes=sizes,
-                method=generate_fn.name,
+        # one bar per protocol, counting generated sequences (protocols do not say how many
+        # they will ask for)
+        with Progress(f"evaluate {name}", unit="seq") as bar:
+            results.append(
+                run_protocol(
+                    name,
+                    _CountingGenerateFn(generate_fn, bar),
+                    real,
+                    classifier,
+                    rng,
+                    quick=args.quick,
+                    replications=args.replications,
+                    sizes=sizes,
+                    method=generate_fn.name,
+                )
             )
-        )
         results[-1]["sampling"] = generate_fn.sampling.to_dict()
         print(f"{name}: done", flush=True)
     _write_reports(results, outs)
