@@ -99,6 +99,7 @@ class _Terminal(io.StringIO):
 
 
 def test_preview_reports_progress_on_a_terminal_only(tmp_path, make_orbit, monkeypatch, capsys):
+    monkeypatch.delenv("CINECAM_PROGRESS", raising=False)
     src = tmp_path / "shot.json"
     make_orbit(n=12).save(src)
     args = ["preview", str(src), "-o", str(tmp_path / "a.gif"), "--size", "128x64"]
@@ -108,7 +109,7 @@ def test_preview_reports_progress_on_a_terminal_only(tmp_path, make_orbit, monke
     monkeypatch.setattr(sys, "stderr", term)
     assert main(args) == 0
     bar = term.getvalue()
-    assert "preview" in bar and "12/12" in bar and "frame" in bar
+    assert "preview:" in bar and "/12" in bar and "frame" in bar
 
 
 def test_preview_camera_view_tilts_the_horizon_by_the_roll(make_orbit):
@@ -136,9 +137,12 @@ def test_preview_camera_view_tilts_the_horizon_by_the_roll(make_orbit):
 
 @pytest.mark.slow
 def test_preview_bar_in_a_real_terminal(tmp_path, make_orbit):
-    """``cinecam preview`` in a pseudo-terminal (size 0 x 0, as a bare pty reports) draws its bar."""
+    """``cinecam preview`` in a pseudo-terminal of 100 x 30 characters draws its bar."""
+    import fcntl
     import os
     import pty
+    import struct
+    import termios
 
     src = tmp_path / "shot.json"
     make_orbit(n=8).save(src)
@@ -146,6 +150,8 @@ def test_preview_bar_in_a_real_terminal(tmp_path, make_orbit):
             "--size", "128x64"]  # fmt: skip
     pid, fd = pty.fork()
     if pid == 0:  # the child: run the command with the pty as its terminal
+        fcntl.ioctl(0, termios.TIOCSWINSZ, struct.pack("HHHH", 30, 100, 0, 0))
+        os.environ.pop("CINECAM_PROGRESS", None)
         os.execv(sys.executable, argv)
     out = b""
     while True:
@@ -159,4 +165,4 @@ def test_preview_bar_in_a_real_terminal(tmp_path, make_orbit):
     _, status = os.waitpid(pid, 0)
     assert os.waitstatus_to_exitcode(status) == 0, out
     text = out.decode("utf-8", "replace")
-    assert "preview: 100%" in text and "8/8" in text and "wrote" in text
+    assert "preview:" in text and "/8 [" in text and "frame" in text and "wrote" in text

@@ -2,32 +2,14 @@
 
 Headless and CPU-only: frames are drawn by :mod:`cinecam.viz.render`; MP4 uses the ffmpeg that
 imageio-ffmpeg bundles, GIF uses Pillow (see :mod:`cinecam.viz.preview`). Written atomically.
-While it draws, a progress bar of the frames goes to stderr when stderr is a terminal (tqdm; none
-in a pipe or a log).
+While it draws, a progress bar of the frames goes to stderr (:mod:`cinecam.commands.progress`:
+when stderr is a terminal or ``CINECAM_PROGRESS=1``).
 """
 
 from __future__ import annotations
 
 from cinecam.commands.plot import add_input_args, read_one
 from cinecam.errors import InputError
-
-
-def frame_progress(desc: str):
-    """A progress wrapper for a viz job's frames: a tqdm bar on stderr, shown only when stderr
-    is a terminal (``disable=None``), so pipes, logs and tests read no bar. Its size is the
-    terminal's at the start (80 x 24 where the terminal reports none: tqdm hides a bar outside
-    a 0-row screen)."""
-    import functools
-    import shutil
-    import sys
-
-    from tqdm import tqdm
-
-    size = shutil.get_terminal_size(fallback=(80, 24))  # (80, 24) where the size reads 0
-    return functools.partial(
-        tqdm, desc=desc, unit="frame", file=sys.stderr, disable=None,
-        ncols=size.columns, nrows=size.lines,
-    )  # fmt: skip
 
 
 def register(subparsers) -> None:
@@ -50,7 +32,14 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     from cinecam.atomic import OutputSet, check_output_path
-    from cinecam.viz.preview import DEFAULT_SIZE, PREVIEW_SUFFIXES, parse_size, write_preview
+    from cinecam.commands.progress import Progress
+    from cinecam.viz.preview import (
+        DEFAULT_SIZE,
+        PREVIEW_SUFFIXES,
+        frame_indices,
+        parse_size,
+        write_preview,
+    )
 
     path = check_output_path(args.output)
     if path.suffix.lower() not in PREVIEW_SUFFIXES:
@@ -59,7 +48,8 @@ def run(args) -> int:
     if args.fps is not None and not (0 < args.fps <= 240):
         raise InputError(f"--fps must be in (0, 240], got {args.fps}")
     traj = read_one(args.input, args.sample)
-    with OutputSet([path], overwrite=True):  # locked; moved in at the end, or nothing
-        write_preview(traj, path, size=size, fps=args.fps, progress=frame_progress("preview"))
+    frames = len(frame_indices(traj.n_frames, float(traj.fps), args.fps))
+    with OutputSet([path], overwrite=True), Progress("preview", frames, unit="frame") as bar:
+        write_preview(traj, path, size=size, fps=args.fps, progress=bar.steps)
     print(f"wrote {path} ({size[0]}x{size[1]})")
     return 0
