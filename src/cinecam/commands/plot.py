@@ -33,17 +33,12 @@ def add_input_args(p, default_all: bool = False) -> None:
 
 def read_samples(path: str, sample: int | None):
     """The trajectories of the file at ``path``: all of them (``sample`` None) or the one
-    numbered ``sample`` (from 1) as a one-item list; InputError when there is no such sample."""
-    from cinecam.export import read_trajectories
+    numbered ``sample`` (from 1) as a one-item list (:func:`cinecam.export.select_sample`:
+    InputError when there is no such sample)."""
+    from cinecam.export import read_trajectories, select_sample
 
     trajs = read_trajectories(path)
-    if sample is None:
-        return trajs
-    if not 1 <= sample <= len(trajs):
-        held = "1 trajectory (sample 1)" if len(trajs) == 1 else (
-            f"{len(trajs)} trajectories (samples 1 to {len(trajs)})")  # fmt: skip
-        raise InputError(f"--sample {sample}: {path} holds {held}")
-    return [trajs[sample - 1]]
+    return trajs if sample is None else [select_sample(trajs, sample, path)]
 
 
 def read_one(path: str, sample: int | None):
