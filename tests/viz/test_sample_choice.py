@@ -53,7 +53,8 @@ def test_sample_out_of_range_is_one_line_and_writes_nothing(tmp_path, batch, cap
         assert main([command, str(batch), flag, str(out), "--sample", k]) == 2
         err = capsys.readouterr().err.strip()
         assert len(err.splitlines()) == 1, err
-        assert f"--sample {k}" in err and "samples 1 to 3" in err
+        assert f"--sample {k}" in err
+        assert ("samples 1 to 3" if k == "4" else "samples are numbered from 1") in err
         assert not out.exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["batch.json"]
 

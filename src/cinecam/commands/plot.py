@@ -31,6 +31,13 @@ def add_input_args(p, default_all: bool = False) -> None:
     )
 
 
+def check_sample(sample: int | None) -> None:
+    """A one-line InputError for a ``--sample`` below 1, before the file is read (and before
+    torch is imported)."""
+    if sample is not None and sample < 1:
+        raise InputError(f"--sample {sample}: samples are numbered from 1")
+
+
 def read_samples(path: str, sample: int | None):
     """The trajectories of the file at ``path``: all of them (``sample`` None) or the one
     numbered ``sample`` (from 1) as a one-item list (:func:`cinecam.export.select_sample`:
@@ -60,6 +67,7 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
+    check_sample(args.sample)
     from cinecam.atomic import OutputSet, check_output_path
     from cinecam.viz.plot import save_plot
 

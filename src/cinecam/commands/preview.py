@@ -8,7 +8,7 @@ when stderr is a terminal or ``CINECAM_PROGRESS=1``).
 
 from __future__ import annotations
 
-from cinecam.commands.plot import add_input_args, read_one
+from cinecam.commands.plot import add_input_args, check_sample, read_one
 from cinecam.errors import InputError
 
 
@@ -31,6 +31,7 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
+    check_sample(args.sample)
     from cinecam.atomic import OutputSet, check_output_path
     from cinecam.commands.progress import Progress
     from cinecam.viz.preview import (

@@ -7,7 +7,7 @@ play / pause, scrub, frame counter, look through the camera, and a sample picker
 
 from __future__ import annotations
 
-from cinecam.commands.plot import add_input_args, read_samples
+from cinecam.commands.plot import add_input_args, check_sample, read_samples
 
 
 def register(subparsers) -> None:
@@ -23,6 +23,7 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
+    check_sample(args.sample)
     from cinecam.atomic import OutputSet, check_output_path
     from cinecam.viz.html_viewer import write_viewer
 
