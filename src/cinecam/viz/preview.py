@@ -4,7 +4,10 @@ Each frame is ``W x H`` pixels: a banner on top (the prompt and a frame counter)
 the left (a fixed third-person camera, placed above and to the front-left of the character, that
 sees the whole path, the travelled part of it and the current camera frustum), and the view
 through the trajectory's camera on the right, letterboxed to the trajectory's aspect, with a
-white cross where the trajectory asks for the head.
+white cross where the trajectory asks for the head and the horizon as a thin yellow line (the
+camera's roll is its tilt). The banner's counter ends with the frame's lens
+(:func:`cinecam.viz.render.lens_text`: vertical fov in degrees, the focal length on a 24 mm
+vertical aperture, roll); the frustum in the overview is as wide as that frame's fov.
 
 MP4 is encoded by the ffmpeg binary bundled with ``imageio-ffmpeg`` (H.264, yuv420p; no system
 ffmpeg); GIF by Pillow. Both are written atomically. Everything runs headless on the CPU.
@@ -13,7 +16,7 @@ ffmpeg); GIF by Pillow. Both are written atomically. Everything runs headless on
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,7 +32,9 @@ from cinecam.viz.render import (
     Polyline,
     ViewCamera,
     frame_camera,
+    framing_view,
     frustum_lines,
+    lens_text,
     look_at_camera,
     render_view,
 )
@@ -94,15 +99,12 @@ def overview_camera(traj: Trajectory, aspect: float) -> ViewCamera:
     h = traj.character_height
     feet = track.head - np.array([0.0, HEAD_HEIGHT_RATIO * h, 0.0])
     pts = np.concatenate([poses.position, track.head, feet])  # (K, 3)
-    lo, hi = pts.min(0), pts.max(0)
-    centre = (lo + hi) / 2
-    radius = max(float(np.linalg.norm(hi - lo)) / 2, 0.6 * h)
     right, up, forward = (a[0] for a in character_axes(track.heading[:1]))
     direction = 0.6 * forward - 0.55 * right + 0.58 * up
-    direction /= np.linalg.norm(direction)
-    half = math.radians(OVERVIEW_FOV_DEG) / 2 * min(1.0, aspect)
-    dist = 1.15 * radius / math.sin(half)
-    return look_at_camera(centre + dist * direction, centre, OVERVIEW_FOV_DEG, aspect)
+    position, target = framing_view(
+        pts, math.radians(OVERVIEW_FOV_DEG), aspect, direction, margin=1.15
+    )
+    return look_at_camera(position, target, OVERVIEW_FOV_DEG, aspect)
 
 
 def _font(size: int):
@@ -138,6 +140,7 @@ def preview_frames(
     font = _font(max(10, layout.banner * 3 // 5))
     prompt = " ".join((traj.prompt or "(no prompt)").split())
     n = traj.n_frames
+    fovs, rolls = traj.fovs, traj.rolls  # (N,) degrees each
     frames = range(n) if frames is None else frames
     for i in frames:
         i = int(i)
@@ -148,14 +151,14 @@ def preview_frames(
             overlays.append(Polyline(poses.position[: i + 1], TRAVELLED_COLOR, 3))
         overlays += [Polyline(line, FRUSTUM_COLOR, 2) for line in frustum_lines(cam, depth)]
         left = render_view(over_cam, (ow, oh), pose, overlays)
-        right = render_view(cam, (vw, vh), pose, target=tuple(traj.local[i, 3:5]))
+        right = render_view(cam, (vw, vh), pose, target=tuple(traj.local[i, 3:5]), horizon=True)
         canvas = np.zeros((size[1], size[0], 3), np.uint8)
         canvas[: layout.banner] = BANNER_COLOR
         canvas[oy : oy + oh, ox : ox + ow] = left
         canvas[vy : vy + vh, vx : vx + vw] = right
         img = Image.fromarray(canvas)
         draw = ImageDraw.Draw(img)
-        counter = f"frame {i + 1}/{n}  {i / traj.fps:5.2f} s"
+        counter = f"frame {i + 1}/{n}  {i / traj.fps:5.2f} s  {lens_text(fovs[i], rolls[i])}"
         cw = draw.textlength(counter, font=font)
         text = _fit(draw, prompt, font, size[0] - cw - 24)
         ty = max(0, (layout.banner - font.size) // 2) if hasattr(font, "size") else 2
@@ -177,6 +180,7 @@ def write_preview(
     path,
     size: tuple[int, int] = DEFAULT_SIZE,
     fps: float | None = None,
+    progress: Callable[[Iterable[int]], Iterable[int]] | None = None,
 ) -> Path:
     """Write a preview video of ``traj`` atomically.
 
@@ -186,6 +190,8 @@ def write_preview(
         size: (W, H) pixels, both even.
         fps: video frame rate; default the trajectory's. A lower rate skips frames so the video
             still plays in real time.
+        progress: wraps the sequence of trajectory frames drawn (it has ``len``), e.g.
+            ``functools.partial(tqdm, desc="preview", unit="frame")``; None: nothing reported.
 
     Returns:
         the written path.
@@ -200,7 +206,7 @@ def write_preview(
     traj.validate()
     idx = frame_indices(traj.n_frames, float(traj.fps), fps)
     rate = float(traj.fps) if fps is None or fps >= traj.fps else float(fps)
-    frames = preview_frames(traj, size, idx)
+    frames = preview_frames(traj, size, idx if progress is None else progress(idx))
     with atomic_path(path) as tmp:
         if suffix == ".mp4":
             _write_mp4(frames, tmp, size, rate)

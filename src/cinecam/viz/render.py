@@ -29,7 +29,7 @@ from PIL import Image, ImageDraw
 from cinecam.errors import InputError
 from cinecam.geometry.camera import camera_from_world_points, project_with_depth, solve_orientation
 from cinecam.geometry.character import HEAD_HEIGHT_RATIO, WorldPoses, character_axes
-from cinecam.geometry.conventions import tan_half_fovs
+from cinecam.geometry.conventions import SENSOR_HEIGHT_MM, focal_length_mm, tan_half_fovs
 from cinecam.geometry.rotations import yaw_pitch_to_matrix
 
 #: Near clipping distance in metres.
@@ -46,6 +46,11 @@ TORSO_COLOR = (60, 96, 160)
 TORSO_FRONT_COLOR = (110, 150, 215)
 LEGS_COLOR = (70, 70, 84)
 TARGET_COLOR = (255, 255, 255)
+THIRDS_COLOR = (255, 255, 255)
+HORIZON_COLOR = (250, 220, 60)
+#: How far :func:`framing_view` puts a camera: the framed bounding sphere's radius over the sine
+#: of the half field of view, times this (1: the sphere touches the view's edges).
+FRAMING_MARGIN = 1.25
 
 
 @dataclass(frozen=True)
@@ -106,6 +111,66 @@ class CharacterPose:
 def frame_camera(poses: WorldPoses, i: int) -> ViewCamera:
     """The :class:`ViewCamera` of frame ``i`` of world poses."""
     return ViewCamera(poses.position[i], poses.rotation[i], float(poses.fov_deg[i]), poses.aspect)
+
+
+def lens_text(fov_deg: float, roll_deg: float, sensor_height_mm: float = SENSOR_HEIGHT_MM) -> str:
+    """The lens readout of one frame, e.g. ``"fov 45.0° (29.0 mm on 24 mm) roll +0.0°"``: the
+    vertical field of view in degrees, the focal length giving it on a sensor
+    ``sensor_height_mm`` high (the vertical aperture the USD and Blender exports use), and the
+    roll in degrees (sign of :mod:`cinecam.geometry.conventions`)."""
+    focal = float(focal_length_mm(float(fov_deg), sensor_height_mm))
+    return f"fov {float(fov_deg):.1f}° ({focal:.1f} mm on {sensor_height_mm:g} mm) roll {float(roll_deg):+.1f}°"
+
+
+def horizon_points(cam: ViewCamera) -> np.ndarray | None:
+    """Where the horizon (the vanishing line of horizontal directions) crosses the view's
+    left and right edges: (2, 2) normalised screen (px, py), py down, or None when the camera
+    looks straight up or down (no horizon across the frame's sides).
+
+    A camera ray through (px, py) is ``R @ (px th, -py tv, -1)``; it is horizontal where its
+    world y is 0. With roll > 0 the horizon falls to the right (py grows with px).
+    """
+    th, tv = tan_half_fovs(cam.fov_deg, cam.aspect)
+    r = cam.rotation[1]  # world y of the camera axes
+    if abs(r[1]) * tv < 1e-9:
+        return None
+    px = np.array([-1.0, 1.0])
+    py = (r[0] * px * th - r[2]) / (r[1] * tv)
+    return np.stack([px, py], -1)
+
+
+def framing_view(
+    points,
+    fov_rad: float,
+    aspect: float,
+    direction=(0.55, 0.6, 0.6),
+    covered: float = 0.0,
+    margin: float = FRAMING_MARGIN,
+):
+    """(position (3,), look_at (3,)) of a roll-free browser camera that sees every point.
+
+    It looks at the centre of the points' bounding box from ``direction`` (horizontal part
+    non-zero; a unit vector is taken of it), far enough that the box's bounding sphere fits the
+    narrower of the vertical field of view ``fov_rad`` and the horizontal one of the part of the
+    view left uncovered, ``margin`` times its radius from the edges' planes (1: touching). ``covered`` in [0, 0.6] is the fraction of
+    the view's width at its right that the control panel covers: the sphere is centred in the
+    rest (camera and target move right together, the view direction stays).
+    """
+    pts = np.asarray(points, np.float64).reshape(-1, 3)
+    lo, hi = pts.min(0), pts.max(0)
+    centre = (lo + hi) / 2
+    radius = max(float(np.linalg.norm(hi - lo)) / 2, 0.5)
+    covered = min(max(float(covered), 0.0), 0.6)
+    tan_v = math.tan(float(fov_rad) / 2)
+    tan_h = tan_v * float(aspect)  # the whole view's half width at unit depth
+    half = min(math.atan(tan_v), math.atan(tan_h * (1.0 - covered)))
+    d = np.asarray(direction, np.float64)
+    d = d / np.linalg.norm(d)
+    dist = float(margin) * radius / math.sin(half)
+    right = np.cross(-d, [0.0, 1.0, 0.0])
+    right /= np.linalg.norm(right)
+    shift = covered * dist * tan_h * right  # the uncovered part's centre at the sphere's
+    return centre + dist * d + shift, centre + shift
 
 
 def look_at_camera(position, target, fov_deg: float, aspect: float) -> ViewCamera:
@@ -270,6 +335,7 @@ def render_view(
     character: CharacterPose | None = None,
     overlays: tuple[Polyline, ...] | list[Polyline] = (),
     target: tuple[float, float] | None = None,
+    horizon: bool = False,
 ) -> np.ndarray:
     """Render the scene through ``cam``.
 
@@ -280,6 +346,8 @@ def render_view(
         overlays: polylines drawn over the scene (camera paths, frustums).
         target: a normalised screen position (px, py) to mark with a small cross (where the
             trajectory asked for the head), or None.
+        horizon: draw the horizon (:func:`horizon_points`) as a thin line, so the camera's
+            roll reads as its tilt.
 
     Returns:
         (H, W, 3) uint8 image.
@@ -306,6 +374,9 @@ def render_view(
         _draw_character(draw, canvas, character)
     for line in overlays:
         _draw_polyline(draw, canvas, line.points, line.color, line.width)
+    ends = horizon_points(cam) if horizon else None
+    if ends is not None and np.all(np.abs(ends[:, 1]) < 1e4):
+        draw.line([canvas.screen_to_pixel(*e) for e in ends], fill=HORIZON_COLOR, width=1)
     if target is not None:
         u, v = canvas.screen_to_pixel(*target)
         s = max(3, min(w, h) // 40)
@@ -357,3 +428,19 @@ def _draw_character(draw: ImageDraw.ImageDraw, canvas: _Canvas, pose: CharacterP
         else:
             _, (u, v), r_px, color = payload
             draw.ellipse([u - r_px, v - r_px, u + r_px, v + r_px], fill=color)
+
+
+def draw_thirds(image: np.ndarray, color=THIRDS_COLOR, alpha: float = 0.55) -> np.ndarray:
+    """``image`` (H, W, 3) uint8 with the rule-of-thirds guides blended over it: the lines at a
+    third and two thirds of its width and height (screen px, py = -1/3 and +1/3), one pixel
+    wide at ``alpha`` opacity. Returns a new (H, W, 3) uint8 image."""
+    out = np.asarray(image).astype(np.float64).copy()  # (H, W, 3)
+    h, w = out.shape[:2]
+    c = np.asarray(color, np.float64)
+    for u in (w / 3, 2 * w / 3):
+        col = min(w - 1, int(u))
+        out[:, col] = (1 - alpha) * out[:, col] + alpha * c
+    for v in (h / 3, 2 * h / 3):
+        row = min(h - 1, int(v))
+        out[row] = (1 - alpha) * out[row] + alpha * c
+    return np.clip(np.round(out), 0, 255).astype(np.uint8)

@@ -3,10 +3,21 @@
 Each browser tab (viser client) gets its own session: its own controls and scene. A session has
 a prompt box, number of samples (capped at :data:`MAX_SAMPLES`), seed, steps and guidance; a
 start and an end keyframe, each set by shot words (shot scale, angle, view, screen x / y: the
-centre of each range of :mod:`cinecam.data.synthetic.properties`), by typed numbers
+centre of each range of :mod:`cinecam.data.synthetic.properties`, by
+:func:`cinecam.pipeline.inputs.framing_keyframe`), by typed numbers
 ``x, y, z, px, py``, or by dragging a camera gizmo; a Generate button; playback (play, scrub,
 look through the camera); a sample picker (all samples' paths are drawn, the picked one bright);
 and a download of the picked sample in any export format.
+
+The page shows how the prompt was read: the clauses the model conditions on, those it drops, and
+the pipeline's :class:`cinecam.pipeline.inputs.PromptWarning` messages (:class:`PromptReading`).
+A "Camera view" image renders the picked sample's frame through its camera at the shot's aspect
+(:func:`camera_view_image`: the stand-in character, a cross where the head is asked to be, the
+horizon tilted by the roll, and the rule-of-thirds guides), with the frame's lens read below it
+(fov in degrees, focal length on a 24 mm vertical aperture, roll); the scene's frustum is as
+wide as the frame's fov, and looking through the camera uses it. A tab starts legible: the browser's camera frames the character, and
+once the model is loaded an example shot of :attr:`StudioConfig.example_prompt` (one sample,
+seed 0, generated once for all tabs) shows its path and camera until the first Generate.
 
 Generation runs on one worker thread shared by all sessions (one model, one job at a time), so
 the viser event loop and the other tabs keep working while a request samples. Bad input (an
@@ -25,14 +36,16 @@ position is the keyframe's camera, and the head's projection through it gives (p
 
 from __future__ import annotations
 
+import contextlib
 import math
 import numbers
 import tempfile
 import threading
 import time
-from collections.abc import Callable
+import warnings
+from collections.abc import Callable, Iterator
 from concurrent.futures import Future, ThreadPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -41,16 +54,28 @@ from cinecam.data.synthetic.properties import ANGLES, SCALES, SCREEN_X, SCREEN_Y
 from cinecam.data.trajectory import Trajectory
 from cinecam.errors import InputError
 from cinecam.geometry.camera import project_with_depth
-from cinecam.geometry.character import CharacterTrack, WorldPoses, local_from_world
+from cinecam.geometry.character import (
+    HEAD_HEIGHT_RATIO,
+    CharacterTrack,
+    WorldPoses,
+    local_from_world,
+)
 from cinecam.geometry.conventions import (
     DEFAULT_ASPECT,
     DEFAULT_CHARACTER_HEIGHT_M,
     DEFAULT_FOV_DEG,
-    spherical_to_cartesian,
 )
 from cinecam.geometry.rotations import matrix_to_quaternion, quaternion_to_matrix
 from cinecam.structured_files import excerpt
-from cinecam.viz.render import CharacterModel
+from cinecam.viz.render import (
+    CharacterModel,
+    CharacterPose,
+    draw_thirds,
+    frame_camera,
+    framing_view,
+    lens_text,
+    render_view,
+)
 
 #: Most samples one request may ask for.
 MAX_SAMPLES = 16
@@ -76,6 +101,10 @@ DOWNLOAD_FORMATS = (
     ".kitti.txt",
 )
 DEFAULT_PROMPT = "The camera pushes in. The character is at the right of the screen."
+#: Width in pixels of the page's camera-view image; its height follows the shot's aspect.
+CAMERA_VIEW_WIDTH = 384
+#: Width in CSS pixels of viser's control panel over the right of the 3D view (with margins).
+PANEL_PX = 340.0
 #: 8-bit RGB colours of the samples' paths, cycled.
 SAMPLE_COLORS = (
     (230, 120, 20),
@@ -175,32 +204,6 @@ def viser_camera_wxyz(quaternion_xyzw) -> np.ndarray:
     return wxyz_from_xyzw(matrix_to_quaternion(R))
 
 
-def keyframe_from_words(scale: str, angle: str, view: str, screen_x: str, screen_y: str):
-    """A local keyframe (5,) from shot words: the centre of each property range.
-
-    Args:
-        scale: a key of ``SCALES`` (e.g. ``"close_up"``) -> distance d.
-        angle: a key of ``ANGLES`` (``"high"``, ``"eye_level"``, ``"low"``) -> polar angle phi.
-        view: a key of ``VIEWS`` (``"front"``, ``"right"``, ...) -> azimuth theta.
-        screen_x: a key of ``SCREEN_X`` -> px; screen_y: a key of ``SCREEN_Y`` -> py.
-
-    Returns:
-        float64 (5,) ``(x, y, z, px, py)`` in character heights / normalised screen.
-    """
-    for value, table, name in (
-        (scale, SCALES, "shot scale"),
-        (angle, ANGLES, "shot angle"),
-        (view, VIEWS, "view"),
-        (screen_x, SCREEN_X, "screen x"),
-        (screen_y, SCREEN_Y, "screen y"),
-    ):
-        client_choice(value, table, name)
-    d = sum(SCALES[scale]) / 2
-    phi = sum(ANGLES[angle]) / 2
-    xyz = spherical_to_cartesian(d, phi, VIEWS[view])
-    return np.array([*xyz, sum(SCREEN_X[screen_x]) / 2, sum(SCREEN_Y[screen_y]) / 2])
-
-
 def parse_keyframe_numbers(text: str, name: str) -> np.ndarray:
     """``"x, y, z, px, py"`` -> (5,) float64, validated by :func:`cinecam.pipeline.check_keyframe`."""
     from cinecam.pipeline import check_keyframe
@@ -251,6 +254,97 @@ def keyframe_from_camera(
     return check_keyframe(local, name)
 
 
+# ----- how the prompt was read, and the camera view (pure functions) ---------------------------
+
+_MARKDOWN_SPECIAL = set("\\`*_{}[]()#+-.!|<>~&")
+
+
+def markdown_text(text: str) -> str:
+    """``text`` as literal Markdown: every character Markdown or HTML could read as markup
+    (links, images, emphasis, tags) backslash-escaped, whitespace runs joined by one space."""
+    text = " ".join(str(text).split())
+    return "".join("\\" + ch if ch in _MARKDOWN_SPECIAL else ch for ch in text)
+
+
+@dataclass(frozen=True)
+class PromptReading:
+    """How the model read a prompt.
+
+    Attributes:
+        clauses: the condition clauses the model reads (``extra["clauses"]`` of its output).
+        dropped: clauses beyond its clause slots, which it does not read.
+        warnings: the :class:`cinecam.pipeline.inputs.PromptWarning` messages of the request.
+    """
+
+    clauses: tuple[str, ...] = ()
+    dropped: tuple[str, ...] = ()
+    warnings: tuple[str, ...] = field(default_factory=tuple)
+
+    @classmethod
+    def of(cls, traj: Trajectory, warning_messages=()) -> PromptReading:
+        """The reading a generated trajectory records, with the request's warnings."""
+        extra = traj.extra if isinstance(traj.extra, dict) else {}
+        return cls(
+            tuple(map(str, extra.get("clauses", ()))),
+            tuple(map(str, extra.get("dropped_clauses", ()))),
+            tuple(map(str, warning_messages)),
+        )
+
+    def markdown(self, heading: str = "How the prompt was read") -> str:
+        """The reading as Markdown for the page (user text escaped by :func:`markdown_text`)."""
+        lines = [f"**{heading}**: the model conditions on {len(self.clauses)} clause(s)"]
+        lines += [f"{k}\\. {markdown_text(c)}" for k, c in enumerate(self.clauses, 1)]
+        if self.dropped:
+            lines.append(f"*Not read* ({len(self.dropped)}): " + " ".join(
+                markdown_text(c) for c in self.dropped))  # fmt: skip
+        if self.warnings:
+            lines += ["**Warnings:**"] + [f"- {markdown_text(w)}" for w in self.warnings]
+        else:
+            lines.append("No warnings.")
+        return "\n\n".join(lines)
+
+
+@contextlib.contextmanager
+def recorded_prompt_warnings() -> Iterator[list[str]]:
+    """Record the :class:`cinecam.pipeline.inputs.PromptWarning` messages given inside the
+    block into the yielded list (filled when the block ends); other warnings are passed on.
+
+    ``warnings.catch_warnings`` is process-wide: the studio uses this only on its one
+    generation worker, so two blocks never overlap.
+    """
+    from cinecam.pipeline.inputs import PromptWarning
+
+    messages: list[str] = []
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        yield messages
+    for w in caught:
+        if issubclass(w.category, PromptWarning):
+            messages.append(str(w.message))
+        else:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+
+
+def camera_view_image(
+    traj: Trajectory, poses: WorldPoses, i: int, width: int = CAMERA_VIEW_WIDTH
+) -> np.ndarray:
+    """The view through frame ``i``'s camera at the shot's aspect, framed for the page.
+
+    The stand-in character at its frame-``i`` pose seen with the frame's fov and roll, a white
+    cross where the trajectory asks for the head (its px, py), the horizon as a thin yellow line
+    (tilted by the roll) and the rule-of-thirds guides (:func:`cinecam.viz.render.draw_thirds`).
+
+    Returns:
+        (H, W, 3) uint8 with W = ``width`` and H = round(W / aspect) (at least 8).
+    """
+    height = max(8, int(round(width / float(traj.aspect))))
+    track = traj.character()
+    pose = CharacterPose(track.head[i], float(track.heading[i]), traj.character_height)
+    cam = frame_camera(poses, i)  # the frame's own fov; roll in its rotation
+    img = render_view(cam, (width, height), pose, target=tuple(traj.local[i, 3:5]), horizon=True)
+    return draw_thirds(img)
+
+
 # ----- the app --------------------------------------------------------------------------------
 
 
@@ -268,6 +362,8 @@ class StudioConfig:
         sampling: the sampling settings of every request (a
             :class:`cinecam.pipeline.SamplingConfig`; steps and guidance as the page sets them);
             None: the model card's.
+        example_prompt: the prompt of the example shot a new tab shows until its first
+            Generate (one sample, seed 0, generated once when the model is loaded); None: none.
     """
 
     host: str = "127.0.0.1"
@@ -276,6 +372,7 @@ class StudioConfig:
     character_height: float = DEFAULT_CHARACTER_HEIGHT_M
     sampling: object | None = None
     token: str | None = None
+    example_prompt: str | None = DEFAULT_PROMPT
 
 
 class Studio:
@@ -303,11 +400,19 @@ class Studio:
         self.server = start_guarded_viser(
             config.host, config.port, self.guard, label="cinecam studio", verbose=False
         )
+        # +Y up for every tab, sent with the scene a new tab receives first: a tab's own
+        # set_up_direction arrives with its camera placement, which the page then reads in the
+        # old (+Z up) axes
+        self.server.scene.set_up_direction("+y")
         self._executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="cinecam-gen")
         from cinecam.pipeline import CameraPipeline
 
         loader: Callable = (lambda: pipeline) if isinstance(pipeline, CameraPipeline) else pipeline
         self._pipeline: Future = self._executor.submit(loader)
+        #: the example shot and its reading (after the model loads, on the worker), or None
+        self.example: Future | None = None
+        if config.example_prompt:
+            self.example = self._executor.submit(self._make_example, config.example_prompt)
         self.sessions: dict[int, StudioSession] = {}
         self._lock = threading.Lock()
         self.server.on_client_connect(self._connect)
@@ -333,6 +438,14 @@ class Studio:
         """The sampling settings requests start from: :attr:`StudioConfig.sampling`, else the
         loaded model's card's (blocks until the model is loaded)."""
         return self.config.sampling or self.pipeline().sampling
+
+    def _make_example(self, prompt: str) -> tuple[Trajectory, PromptReading]:
+        with recorded_prompt_warnings() as messages:
+            (traj,) = self.pipeline()(
+                prompt, num_samples=1, seed=0, sampling=self.sampling(),
+                character_height=self.config.character_height,
+            )  # fmt: skip
+        return traj, PromptReading.of(traj, messages)
 
     def submit(self, fn: Callable, *args) -> Future:
         """Run ``fn(*args)`` on the generation worker."""
@@ -388,9 +501,22 @@ class _KeyframeControls:
             handle.on_update(session.safe(self._place_gizmo))
 
     def _words(self) -> np.ndarray:
-        return keyframe_from_words(
-            self.scale.value, self.angle.value, self.view.value, self.sx.value, self.sy.value
-        )
+        """The keyframe (5,) of the dropdowns' shot words
+        (:func:`cinecam.pipeline.inputs.framing_keyframe`); each value is checked to be one of
+        its dropdown's options first (a crafted client may send anything)."""
+        from cinecam.pipeline.inputs import framing_keyframe
+
+        words = [
+            client_choice(handle.value, table, what)
+            for handle, table, what in (
+                (self.scale, SCALES, "shot scale"),
+                (self.angle, ANGLES, "shot angle"),
+                (self.view, VIEWS, "view"),
+                (self.sx, SCREEN_X, "screen x"),
+                (self.sy, SCREEN_Y, "screen y"),
+            )
+        ]
+        return framing_keyframe(words, f"{self.which} keyframe")
 
     def _place_gizmo(self) -> None:
         """Put the gizmo at the shot words' camera (a starting point for dragging)."""
@@ -431,7 +557,10 @@ class StudioSession:
     def __init__(self, studio: Studio, client):
         self.studio, self.client = studio, client
         self.height = studio.config.character_height
+        #: the samples of this tab's last Generate (empty before it)
         self.trajectories: list[Trajectory] = []
+        #: the shots drawn and played: ``trajectories``, or the example before the first one
+        self.shown: list[Trajectory] = []
         self.generation = 0
         self._poses: list = []
         self._lines: dict = {}
@@ -441,11 +570,12 @@ class StudioSession:
         self._build_gui()
         self._player = threading.Thread(target=self._play_loop, daemon=True, name="cinecam-play")
         self._player.start()
+        if studio.example is not None:
+            studio.example.add_done_callback(self._example_ready)
 
     # -- layout ------------------------------------------------------------------------------
     def _build_scene(self) -> None:
         scene = self.client.scene
-        scene.set_up_direction("+y")
         scene.add_grid("/ground", width=20.0, height=20.0, plane="xz", cell_size=0.5)
         h = self.height
         track = CharacterTrack.static(character_height=h)
@@ -462,8 +592,25 @@ class StudioSession:
         scene.add_icosphere("/character/head", h * m.head_radius, (236, 188, 150), position=head)
         nose = head + h * np.array([0.0, -0.15 * m.head_radius, 0.95 * m.head_radius])
         scene.add_icosphere("/character/nose", h * m.nose_radius, (200, 70, 60), position=nose)
-        self.client.camera.position = (2.6, 2.4, 3.4)
-        self.client.camera.look_at = tuple(head * np.array([1.0, 0.6, 1.0]))
+        # legible before any shot: the character, head to feet, fills the middle of the view
+        feet = head - np.array([0.0, HEAD_HEIGHT_RATIO * h, 0.0])
+        fov, aspect, covered = self._browser_lens()
+        position, look_at = framing_view(np.stack([head, feet]), fov, aspect, covered=covered)
+        self.client.camera.position = position
+        self.client.camera.look_at = look_at
+
+    def _browser_lens(self) -> tuple[float, float, float]:
+        """(vertical fov radians, aspect, covered) of the tab's 3D view as its browser last
+        reported them (viser's defaults, 75 degrees at 16:9 and 1280 pixels wide, before the
+        first report); ``covered``: the fraction of its width under the control panel."""
+        cam = self.client.camera
+        try:
+            fov, aspect, width = float(cam.fov), float(cam.aspect), float(cam.image_width)
+        except (AssertionError, ZeroDivisionError, TypeError, ValueError):  # no report yet
+            fov, aspect, width = 0.0, 0.0, 0.0
+        ok = 0.05 < fov < 3.0 and 0.05 < aspect < 20.0 and 64 <= width <= 1e5  # crafted?
+        fov, aspect, width = (fov, aspect, width) if ok else (math.radians(75.0), 16 / 9, 1280.0)
+        return fov, aspect, min(0.6, PANEL_PX / width)
 
     def _build_gui(self) -> None:
         from cinecam.pipeline import SamplingConfig
@@ -484,11 +631,19 @@ class StudioSession:
         self.status = gui.add_markdown(
             "Loading the model..." if not self.studio._pipeline.done() else "Ready."
         )
+        #: how the prompt of the shown shot was read (:class:`PromptReading`)
+        self.reading = gui.add_markdown("")
         with gui.add_folder("Playback"):
             self.frame = gui.add_slider("Frame", 0, 1, 1, 0, disabled=True)
             self.play = gui.add_checkbox("Play", False)
             self.look = gui.add_checkbox("Look through camera", False)
             self.pick = gui.add_dropdown("Sample", ("1",), initial_value="1")
+            blank = draw_thirds(np.full((int(round(CAMERA_VIEW_WIDTH / DEFAULT_ASPECT)),
+                                         CAMERA_VIEW_WIDTH, 3), 40, np.uint8))  # fmt: skip
+            #: the picked sample's frame through its camera, at the shot's aspect, thirds drawn
+            self.view_image = gui.add_image(blank, label="Camera view", format="jpeg")
+            #: the frame's lens: fov, focal length on a 24 mm aperture, roll (render.lens_text)
+            self.lens = gui.add_markdown("")
         with gui.add_folder("Download", expand_by_default=False):
             self.format = gui.add_dropdown("Format", DOWNLOAD_FORMATS, initial_value=".json")
             self.download = gui.add_button("Download sample")
@@ -570,7 +725,10 @@ class StudioSession:
         text, error = "", False
         try:
             pipe = self.studio.pipeline()
-            trajs = pipe(**request, sampling=self.studio.sampling(), character_height=self.height)
+            with recorded_prompt_warnings() as prompt_warnings:
+                trajs = pipe(
+                    **request, sampling=self.studio.sampling(), character_height=self.height
+                )
             keyframes = {
                 k: (None if v is None else np.asarray(v).tolist())
                 for k, v in (("start", request["start_keyframe"]), ("end", request["end_keyframe"]))
@@ -580,6 +738,7 @@ class StudioSession:
             if self._closed.is_set():
                 return
             self._set_trajectories(trajs)
+            self.reading.content = PromptReading.of(trajs[0], prompt_warnings).markdown()
             text = (
                 f"Generated {len(trajs)} sample(s) of {trajs[0].n_frames} frames "
                 f"(generation {self.generation})."
@@ -596,10 +755,31 @@ class StudioSession:
                 if text:
                     self.message(text, error=error)
 
-    def _set_trajectories(self, trajs: list[Trajectory]) -> None:
+    def _example_ready(self, future: Future) -> None:
+        """Show the studio's example shot, unless this tab has generated one already."""
+        if self._closed.is_set() or future.cancelled() or future.exception() is not None:
+            return
+        traj, reading = future.result()
+        try:
+            if self._set_trajectories([traj], example=True):
+                self.reading.content = reading.markdown(
+                    f"Example shot, {markdown_text(traj.prompt)} (Generate to make yours). "
+                    "How its prompt was read"
+                )
+        except Exception:  # a tab that went away meanwhile; the example is only a courtesy
+            if not self._closed.is_set():
+                raise
+
+    def _set_trajectories(self, trajs: list[Trajectory], example: bool = False) -> bool:
+        """Show ``trajs`` (this tab's samples, or the ``example``: drawn and played, but not
+        this tab's samples). Returns False when the example came after a Generate."""
         with self._frame_lock:
-            self.trajectories = trajs
-            self.generation += 1
+            if example and self.trajectories:
+                return False
+            if not example:
+                self.trajectories = trajs
+                self.generation += 1
+            self.shown = trajs
             self._poses = [t.world() for t in trajs]
         n = trajs[0].n_frames
         with self.client.atomic():
@@ -611,10 +791,11 @@ class StudioSession:
             self._draw_samples()
             if not self._flag(self.look):
                 self._frame_view()
+        return True
 
     def _picked(self) -> int:
         """The picked sample's index; InputError when the pick is not a listed sample."""
-        options = tuple(str(i + 1) for i in range(max(len(self.trajectories), 1)))
+        options = tuple(str(i + 1) for i in range(max(len(self.shown), 1)))
         return int(client_choice(self.pick.value, options, "sample")) - 1
 
     def selected(self) -> int:
@@ -635,7 +816,7 @@ class StudioSession:
         return int(client_number(self.frame.value, "frame", 0, n_frames - 1))
 
     def _draw_samples(self) -> None:
-        if not self.trajectories:
+        if not self.shown:
             return
         scene, pick = self.client.scene, self.selected()
         visible = not self._flag(self.look)
@@ -657,31 +838,36 @@ class StudioSession:
         self._show_frame()
 
     def _frame_view(self) -> None:
-        """Point the browser's camera at the character and every sample's path."""
-        pts = np.concatenate([p.position for p in self._poses] + [self._poses[0].head])
-        lo, hi = pts.min(0), pts.max(0)
-        centre = (lo + hi) / 2
-        radius = max(float(np.linalg.norm(hi - lo)) / 2, 1.0)
-        direction = np.array([0.55, 0.6, 0.6]) / np.linalg.norm([0.55, 0.6, 0.6])
+        """Point the browser's camera at the character (head to feet) and every sample's path
+        (:func:`framing_view` with the browser's field of view and aspect)."""
+        feet = [p.head - np.array([0.0, HEAD_HEIGHT_RATIO * self.height, 0.0]) for p in self._poses]
+        pts = np.concatenate(
+            [p.position for p in self._poses] + [p.head for p in self._poses] + feet
+        )
+        fov, aspect, covered = self._browser_lens()
+        position, look_at = framing_view(pts, fov, aspect, covered=covered)
         with self.client.atomic():
-            self.client.camera.position = centre + 2.4 * radius * direction
-            self.client.camera.look_at = centre
+            self.client.camera.position = position
+            self.client.camera.look_at = look_at
 
     def _show_frame(self) -> None:
-        if not self.trajectories:
+        if not self.shown:
             return
         b = self.selected()
-        traj, poses = self.trajectories[b], self._poses[b]
+        traj, poses = self.shown[b], self._poses[b]
         i = self._frame_index(traj.n_frames)
-        wxyz = viser_camera_wxyz(poses.quaternion[i])
+        fov = float(traj.fovs[i])  # this frame's lens
+        self.view_image.image = camera_view_image(traj, poses, i)
+        self.lens.content = f"Frame {i + 1}: {lens_text(fov, float(traj.rolls[i]))}"
+        wxyz = viser_camera_wxyz(poses.quaternion[i])  # roll included
         look = self._flag(self.look)
         self.client.scene.add_camera_frustum(
-            "/camera", math.radians(traj.fov_deg), traj.aspect, scale=0.25,
+            "/camera", math.radians(fov), traj.aspect, scale=0.25,
             color=(230, 30, 40), wxyz=wxyz, position=poses.position[i], visible=not look,
         )  # fmt: skip
         if look:
             with self.client.atomic():
-                self.client.camera.fov = math.radians(traj.fov_deg)
+                self.client.camera.fov = math.radians(fov)
                 self.client.camera.position = poses.position[i]
                 self.client.camera.wxyz = wxyz
 
@@ -691,17 +877,17 @@ class StudioSession:
             line.visible = not look
         for kf in (self.start, self.end):
             kf.gizmo.visible = kf.mode.value == "gizmo" and not look
-        if not look and self.trajectories:
+        if not look and self.shown:
             self._frame_view()
         self._show_frame()
 
     def _play_loop(self) -> None:
         last = time.monotonic()
         while not self._closed.wait(1.0 / 30.0):
-            if not (self._flag(self.play) and self.trajectories):
+            if not (self._flag(self.play) and self.shown):
                 last = time.monotonic()
                 continue
-            traj = self.trajectories[self.selected()]
+            traj = self.shown[self.selected()]
             now = time.monotonic()
             step = int((now - last) * traj.fps)
             if step >= 1:
