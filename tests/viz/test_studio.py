@@ -104,6 +104,13 @@ def test_prompt_reading_lists_the_clauses_and_the_pipelines_warnings(tiny_run, e
         "The character is at the right of the screen.",
     )
     assert markdown_text("a <b>*x*</b>") == "a \\<b\\>\\*x\\*\\</b\\>"
+    # the prompt reader's lines come first: the reading and what the model cannot make
+    from cinecam.text.reader import read_prompt
+
+    r = read_prompt("zoom in on her, banana spaceship")
+    text = PromptReading.of(traj, (), r).markdown()
+    assert "reading: zoom in" in text and "ignored: 'banana spaceship'" in text
+    assert "not supported by this model: zoom in" in text
 
 
 def test_camera_view_is_at_the_shots_aspect_with_thirds(make_orbit):

@@ -375,17 +375,6 @@ def read_for(args: argparse.Namespace, pipe):
     return reading
 
 
-def reading_lens(reading) -> tuple[float, float] | None:
-    """(fov_deg, roll_deg) a reading holds over the shot ("on a 35 mm lens", "dutch angle"),
-    the other at its default; None when it names neither."""
-    if reading is None or (reading.fov_deg is None and reading.roll_deg is None):
-        return None
-    from cinecam.geometry.conventions import DEFAULT_FOV_DEG
-
-    fov = DEFAULT_FOV_DEG if reading.fov_deg is None else float(reading.fov_deg)
-    return fov, 0.0 if reading.roll_deg is None else float(reading.roll_deg)
-
-
 def check_args(args: argparse.Namespace) -> tuple:
     """Every check of ``generate``'s flags that needs no model, before torch is imported
     (keyframes last: :mod:`cinecam.pipeline.inputs` checks them). Returns (start, end)
@@ -464,7 +453,7 @@ def run(args: argparse.Namespace) -> int:
                 track=track,
                 trim=args.trim,
                 progress=bar.steps,
-                lens=reading_lens(reading),
+                lens=None if reading is None else reading.held_lens(),
             )
             if args.reference_image:
                 trajs = pipe.from_reference_images(args.reference_image, prompt=args.prompt, **kw)

@@ -116,6 +116,15 @@ class Reading:
 
         return [part for clause in self.clauses for part in cut_sentence(clause, mode)]
 
+    def held_lens(self) -> tuple[float, float] | None:
+        """(fov_deg, roll_deg) the prompt holds over the shot ("on a 35 mm lens", "dutch
+        angle"), the one it does not name at its default (45 degrees, no roll); None when it
+        names neither. The pipeline applies it to every frame (``CameraPipeline(lens=...)``)."""
+        if self.fov_deg is None and self.roll_deg is None:
+            return None
+        fov = 45.0 if self.fov_deg is None else float(self.fov_deg)
+        return fov, 0.0 if self.roll_deg is None else float(self.roll_deg)
+
     def check_strict(self) -> None:
         """Raise :class:`~cinecam.errors.InputError` (one line) when anything was ignored or is
         not supported (``cinecam generate --strict``)."""

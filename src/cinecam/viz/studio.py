@@ -67,6 +67,7 @@ from cinecam.geometry.conventions import (
 )
 from cinecam.geometry.rotations import matrix_to_quaternion, quaternion_to_matrix
 from cinecam.structured_files import excerpt
+from cinecam.text.reader import read_prompt
 from cinecam.viz.render import (
     CharacterModel,
     CharacterPose,
@@ -274,25 +275,31 @@ class PromptReading:
         clauses: the condition clauses the model reads (``extra["clauses"]`` of its output).
         dropped: clauses beyond its clause slots, which it does not read.
         warnings: the :class:`cinecam.pipeline.inputs.PromptWarning` messages of the request.
+        reader: the prompt reader's summary lines (:meth:`cinecam.text.reader.Reading.summary`:
+            the reading, then what it ignored or the model cannot make).
     """
 
     clauses: tuple[str, ...] = ()
     dropped: tuple[str, ...] = ()
     warnings: tuple[str, ...] = field(default_factory=tuple)
+    reader: tuple[str, ...] = ()
 
     @classmethod
-    def of(cls, traj: Trajectory, warning_messages=()) -> PromptReading:
-        """The reading a generated trajectory records, with the request's warnings."""
+    def of(cls, traj: Trajectory, warning_messages=(), reading=None) -> PromptReading:
+        """The reading a generated trajectory records, with the request's warnings and the
+        prompt reader's :class:`~cinecam.text.reader.Reading`, if any."""
         extra = traj.extra if isinstance(traj.extra, dict) else {}
         return cls(
             tuple(map(str, extra.get("clauses", ()))),
             tuple(map(str, extra.get("dropped_clauses", ()))),
             tuple(map(str, warning_messages)),
+            tuple(reading.summary()) if reading is not None else (),
         )
 
     def markdown(self, heading: str = "How the prompt was read") -> str:
         """The reading as Markdown for the page (user text escaped by :func:`markdown_text`)."""
-        lines = [f"**{heading}**: the model conditions on {len(self.clauses)} clause(s)"]
+        lines = [f"**{heading}**"] + [markdown_text(line) for line in self.reader]
+        lines.append(f"The model conditions on {len(self.clauses)} clause(s)")
         lines += [f"{k}\\. {markdown_text(c)}" for k, c in enumerate(self.clauses, 1)]
         if self.dropped:
             lines.append(f"*Not read* ({len(self.dropped)}): " + " ".join(
@@ -725,20 +732,23 @@ class StudioSession:
         text, error = "", False
         try:
             pipe = self.studio.pipeline()
+            reading = read_prompt(request["prompt"], grammar=pipe.grammar)
             with recorded_prompt_warnings() as prompt_warnings:
                 trajs = pipe(
-                    **request, sampling=self.studio.sampling(), character_height=self.height
-                )
+                    **request, sampling=self.studio.sampling(), character_height=self.height,
+                    lens=reading.held_lens(),
+                )  # fmt: skip
             keyframes = {
                 k: (None if v is None else np.asarray(v).tolist())
                 for k, v in (("start", request["start_keyframe"]), ("end", request["end_keyframe"]))
             }
             for t in trajs:
                 t.extra["keyframes"] = {k: v for k, v in keyframes.items() if v is not None}
+                t.extra["reading"] = reading.to_dict()
             if self._closed.is_set():
                 return
             self._set_trajectories(trajs)
-            self.reading.content = PromptReading.of(trajs[0], prompt_warnings).markdown()
+            self.reading.content = PromptReading.of(trajs[0], prompt_warnings, reading).markdown()
             text = (
                 f"Generated {len(trajs)} sample(s) of {trajs[0].n_frames} frames "
                 f"(generation {self.generation})."
