@@ -290,12 +290,15 @@ def test_prompt_detail_vaguer_prompts_vary_more(real, classifier):
 
 
 def test_every_protocol_is_runnable_quick(real, classifier):
-    # quick=True sizes, one replication each (the sizes CLI users get with --quick)
+    # quick=True sizes, one replication each (the sizes CLI users get with --quick); the
+    # moves protocol reads a film-grammar set
+    film = generate_sequences(120, seed=23, frames=60, grammar="film")
     for name in PROTOCOLS:
+        data = film if name == "moves" else real
         res = run_protocol(
             name,
-            RealLookup(real, noise=0.002),
-            real,
+            RealLookup(data, noise=0.002),
+            data,
             classifier,
             np.random.default_rng(5),
             quick=True,

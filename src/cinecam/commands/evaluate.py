@@ -239,7 +239,7 @@ def _training_command(args) -> str:
 
 def _train_classifier(args, settings) -> int:
     from cinecam.atomic import check_output_path
-    from cinecam.eval.classifier import ClassifierConfig, save_classifier, train_classifier
+    from cinecam.eval.classifier import save_classifier, train_classifier
 
     if len(args.out) != 1:
         raise InputError("--train-classifier writes one checkpoint: give --out once")
@@ -254,11 +254,17 @@ def _train_classifier(args, settings) -> int:
         from cinecam.data.dataset import load_dataset
 
         data = load_dataset(args.data)
+        if data.grammar != c.grammar:
+            raise InputError(
+                f"--data {args.data}: a {data.grammar}-grammar set; classifier.grammar is {c.grammar}"
+            )
     else:
         from cinecam.data.synthetic.generator import generate_sequences
 
         # the data seed is offset so that the classifier never trains on a default set's shots
-        data = generate_sequences(c.synthetic, seed=args.seed + 1_000_003, frames=c.frames)
+        data = generate_sequences(
+            c.synthetic, seed=args.seed + 1_000_003, frames=c.frames, grammar=c.grammar
+        )
     info = {
         "seed": args.seed,
         "epochs": c.epochs,
@@ -268,6 +274,7 @@ def _train_classifier(args, settings) -> int:
         "n_sequences": int(len(data.meta)),
         "frames": int(data.local.shape[1]),
         "data": args.data or f"synthetic {c.synthetic} sequences, {c.frames} frames",
+        "grammar": c.grammar,
         "training_command": _training_command(args),
     }
 
@@ -281,7 +288,7 @@ def _train_classifier(args, settings) -> int:
 
     model, acc = train_classifier(
         data,
-        ClassifierConfig(),
+        settings.classifier_config(),
         seed=args.seed,
         epochs=c.epochs,
         batch_size=c.batch_size,

@@ -13,6 +13,14 @@ cinecam's choices where the paper is silent:
   ``(log(d_n / d_0), u_n, u_n - u_0, px_n, py_n, px_n - px_0, py_n - py_0)`` with ``d = |p|``
   and ``u = p / d`` (unit direction), so a push-in from a long shot and one from a close-up look
   alike while the view direction (which separates a pan from a push-in) is kept.
+- **The film classifier** (``in_dim`` 11: :data:`FILM_CLASSES`, trained on the film grammar,
+  shipped as ``classifier-film.safetensors``) reads per frame the 5 local numbers, the lens
+  (fov_deg, roll_deg) and the character track (head x, y, z in h, heading change in radians)
+  and adds 8 scale-free features to the 11 above: ``log(t_n / t_0)`` and ``log(t_n / t_45)``
+  with ``t = tan(fov / 2)`` (a zoom's shape, and how long the lens is), the roll and its
+  change ``r_n``, ``r_n - r_0`` (radians), the head's travel ``h_n / d_0`` (3 numbers: the
+  walk relative to the first camera distance, so scale-free too) and the heading change.
+  The paper classifier (``in_dim`` 5) is unchanged.
 - **Frame count.** The network runs on ``config.frames`` frames (60, the paper's evaluation
   length). Sequences of any other length (e.g. the 300-frame results model) are linearly
   resampled in time to that length first (:func:`resample_frames`).
@@ -33,6 +41,7 @@ import torch
 from torch import nn
 
 from cinecam.atomic import atomic_path, atomic_write_text
+from cinecam.data.synthetic.film import FILM_MOVEMENT_CLASSES
 from cinecam.errors import InputError
 
 #: The shipped checkpoint (trained by ``cinecam evaluate --train-classifier``).
@@ -41,8 +50,20 @@ DEFAULT_CLASSIFIER_PATH = (
 )
 #: Class order of the movement labels (the data package's ``MOVEMENT_CLASSES``).
 DEFAULT_CLASSES = ("static", "push_in", "pull_out", "pan", "boom", "orbit")
+#: The film grammar's classes (the film classifier's class order).
+FILM_CLASSES = tuple(FILM_MOVEMENT_CLASSES)
+#: The shipped film classifier (trained by ``cinecam evaluate --train-classifier`` with
+#: ``classifier: {grammar: film}``); absent until it is trained.
+FILM_CLASSIFIER_PATH = DEFAULT_CLASSIFIER_PATH.with_name("classifier-film.safetensors")
 #: Number of scale-free features computed from the 5 input numbers of a frame.
 N_INPUT_FEATURES = 11
+#: Numbers per frame of the film classifier's input: local (5), lens (2), track (4).
+FILM_IN_DIM = 11
+#: Scale-free features of the film classifier's input (11 + 8, see the module docstring).
+N_FILM_FEATURES = 19
+#: The input dimensions a classifier may have: the paper's and the film grammar's.
+IN_DIMS = {5: N_INPUT_FEATURES, FILM_IN_DIM: N_FILM_FEATURES}
+_TAN_HALF_45 = math.tan(math.radians(22.5))
 _MIN_DISTANCE = 1e-3
 
 
@@ -51,7 +72,8 @@ class ClassifierConfig:
     """Shape of the movement classifier.
 
     Attributes:
-        in_dim: numbers per input frame (x, y, z, px, py).
+        in_dim: numbers per input frame: 5 (x, y, z, px, py: the paper classifier) or 11
+            (those, the lens (fov_deg, roll_deg) and the track (4): the film classifier).
         width: model width (paper: 256); also the width of the middle features.
         layers: transformer encoder layers (paper: 6).
         heads: attention heads.
@@ -94,7 +116,10 @@ def resample_frames(local: np.ndarray, frames: int) -> np.ndarray:
 
 
 def scale_free_features(local: torch.Tensor) -> torch.Tensor:
-    """(B, F, 5) local frames -> (B, F, 11) scale-free features (see the module docstring)."""
+    """(B, F, 5) local frames -> (B, F, 11) scale-free features; (B, F, 11) film frames
+    (local, lens, track) -> (B, F, 19) (see the module docstring)."""
+    if local.shape[-1] == FILM_IN_DIM:
+        return _film_features(local)
     pos = local[..., :3]
     d = pos.norm(dim=-1, keepdim=True).clamp_min(_MIN_DISTANCE)  # (B, F, 1)
     u = pos / d  # (B, F, 3)
@@ -111,6 +136,59 @@ def scale_free_features(local: torch.Tensor) -> torch.Tensor:
     )
 
 
+def _film_features(x: torch.Tensor) -> torch.Tensor:
+    """(B, F, 11) (local, lens, track) -> (B, F, 19): the paper's 11 features of the local
+    numbers, then the lens and track features of the module docstring."""
+    base = scale_free_features(x[..., :5])
+    d0 = x[:, :1, :3].norm(dim=-1, keepdim=True).clamp_min(_MIN_DISTANCE)  # (B, 1, 1)
+    tan = torch.tan(torch.deg2rad(x[..., 5:6]) / 2).clamp_min(1e-6)  # (B, F, 1)
+    roll = torch.deg2rad(x[..., 6:7])
+    return torch.cat(
+        [
+            base,
+            torch.log(tan / tan[:, :1]),
+            torch.log(tan / _TAN_HALF_45),
+            roll,
+            roll - roll[:, :1],
+            (x[..., 7:10] - x[:, :1, 7:10]) / d0,
+            x[..., 10:11] - x[:, :1, 10:11],
+        ],
+        dim=-1,
+    )
+
+
+def film_input(local, lens=None, track=None) -> np.ndarray:
+    """(N, F, 11) float32 film-classifier input from (N, F, 5) local, (N, F, 2) lens (None:
+    45 degrees, no roll) and (N, F, 4) track (None: a standing character)."""
+    local = np.asarray(local, dtype=np.float32)
+    if local.ndim != 3 or local.shape[-1] != 5:
+        raise InputError(f"trajectories must have shape (N, F, 5), got {local.shape}")
+    n, f, _ = local.shape
+    if lens is None:
+        lens = np.broadcast_to(np.array([45.0, 0.0], np.float32), (n, f, 2))
+    if track is None:
+        track = np.zeros((n, f, 4), np.float32)
+    lens, track = np.asarray(lens, np.float32), np.asarray(track, np.float32)
+    if lens.shape != (n, f, 2) or track.shape != (n, f, 4):
+        raise InputError(
+            f"lens must be ({n}, {f}, 2) and track ({n}, {f}, 4), got {lens.shape}, {track.shape}"
+        )
+    return np.concatenate([local, lens, track], axis=-1)
+
+
+def model_input(model_or_config, local, lens=None, track=None) -> np.ndarray:
+    """What a classifier reads: ``local`` (N, F, 5) itself for the paper classifier, the
+    (N, F, 11) :func:`film_input` for the film classifier (``lens`` / ``track`` ignored by
+    the paper classifier). An (N, F, 11) ``local`` with no lens or track is taken as film
+    input already."""
+    config = getattr(model_or_config, "config", model_or_config)
+    if config.in_dim == FILM_IN_DIM:
+        if lens is None and track is None and np.shape(local)[-1] == FILM_IN_DIM:
+            return np.asarray(local, np.float32)
+        return film_input(local, lens, track)
+    return local
+
+
 def sinusoidal_encoding(frames: int, width: int) -> torch.Tensor:
     """(frames, width) sinusoidal positional encoding (Vaswani et al. 2017)."""
     pos = torch.arange(frames, dtype=torch.float64)[:, None]
@@ -124,13 +202,18 @@ def sinusoidal_encoding(frames: int, width: int) -> torch.Tensor:
 class MovementClassifier(nn.Module):
     """Transformer encoder over frames -> middle features (B, width) -> movement logits."""
 
-    def __init__(self, config: ClassifierConfig, classes: tuple[str, ...] = DEFAULT_CLASSES):
+    def __init__(self, config: ClassifierConfig, classes: tuple[str, ...] | None = None):
+        """``classes`` None: the paper's six for ``in_dim`` 5, :data:`FILM_CLASSES` for 11."""
         super().__init__()
+        if classes is None:
+            classes = FILM_CLASSES if config.in_dim == FILM_IN_DIM else DEFAULT_CLASSES
         if len(classes) != config.n_classes:
             raise InputError(f"{len(classes)} class names for n_classes={config.n_classes}")
+        if config.in_dim not in IN_DIMS:
+            raise InputError(f"in_dim must be one of {sorted(IN_DIMS)}, got {config.in_dim}")
         self.config = config
         self.classes = tuple(classes)
-        self.input_process = nn.Linear(N_INPUT_FEATURES, config.width)
+        self.input_process = nn.Linear(IN_DIMS[config.in_dim], config.width)
         self.register_buffer(
             "positional", sinusoidal_encoding(config.frames, config.width), persistent=False
         )
@@ -152,13 +235,13 @@ class MovementClassifier(nn.Module):
         )
 
     def embed(self, local: torch.Tensor) -> torch.Tensor:
-        """(B, frames, 5) local trajectories -> (B, width) middle features."""
+        """(B, frames, in_dim) trajectories -> (B, width) middle features."""
         h = self.input_process(scale_free_features(local))  # (B, F, width)
         h = self.encoder(h + self.positional[None])  # (B, F, width)
         return self.norm(h.mean(dim=1))  # (B, width)
 
     def forward(self, local: torch.Tensor) -> torch.Tensor:
-        """(B, frames, 5) local trajectories -> (B, n_classes) logits."""
+        """(B, frames, in_dim) trajectories -> (B, n_classes) logits."""
         return self.predictor(self.embed(local))
 
 
@@ -175,8 +258,8 @@ def _check_local(local, config: ClassifierConfig) -> np.ndarray:
 
 
 @torch.no_grad()
-def _run(model: MovementClassifier, local, batch_size: int, head: bool) -> np.ndarray:
-    x = _check_local(local, model.config)
+def _run(model: MovementClassifier, local, batch_size: int, head: bool, lens, track):
+    x = _check_local(model_input(model, local, lens, track), model.config)
     was_training = model.training
     model.eval()
     out = []
@@ -187,28 +270,38 @@ def _run(model: MovementClassifier, local, batch_size: int, head: bool) -> np.nd
     return np.concatenate(out).astype(np.float64)
 
 
-def features(model: MovementClassifier, local, batch_size: int = 256) -> np.ndarray:
+def features(
+    model: MovementClassifier, local, batch_size: int = 256, lens=None, track=None
+) -> np.ndarray:
     """Middle features of trajectories (the FID / Diversity space).
 
     Args:
         model: a trained classifier.
         local: (N, F, 5) local trajectories in character heights; any F >= 2 (resampled).
         batch_size: sequences per forward pass.
+        lens, track: (N, F, 2) / (N, F, 4) for the film classifier (None: 45 degrees and no
+            roll / a standing character); the paper classifier ignores them.
 
     Returns:
         (N, width) float64 features.
     """
-    return _run(model, local, batch_size, head=False)
+    return _run(model, local, batch_size, False, lens, track)
 
 
-def predict_logits(model: MovementClassifier, local, batch_size: int = 256) -> np.ndarray:
-    """(N, F, 5) trajectories -> (N, n_classes) float64 logits."""
-    return _run(model, local, batch_size, head=True)
+def predict_logits(
+    model: MovementClassifier, local, batch_size: int = 256, lens=None, track=None
+) -> np.ndarray:
+    """(N, F, 5) trajectories (and lens / track, as :func:`features`) -> (N, n_classes)
+    float64 logits."""
+    return _run(model, local, batch_size, True, lens, track)
 
 
-def predict(model: MovementClassifier, local, batch_size: int = 256) -> np.ndarray:
-    """(N, F, 5) trajectories -> (N,) int64 class ids into ``model.classes``."""
-    return predict_logits(model, local, batch_size).argmax(axis=1)
+def predict(
+    model: MovementClassifier, local, batch_size: int = 256, lens=None, track=None
+) -> np.ndarray:
+    """(N, F, 5) trajectories (and lens / track, as :func:`features`) -> (N,) int64 class ids
+    into ``model.classes``."""
+    return predict_logits(model, local, batch_size, lens, track).argmax(axis=1)
 
 
 @torch.no_grad()
@@ -268,7 +361,7 @@ class ClassifierTraining(NamedTuple):
 
 
 def accuracy(model: MovementClassifier, local, labels: np.ndarray) -> float:
-    """Share of ``local`` (N, F, 5) classified as ``labels`` (N,)."""
+    """Share of ``local`` (N, F, in_dim: the classifier's own input) classified as ``labels``."""
     return float(np.mean(predict(model, local) == np.asarray(labels)))
 
 
@@ -283,12 +376,15 @@ def train_classifier(
     progress: Callable[[dict], None] | None = None,
     checkpoint: str | os.PathLike | None = None,
     checkpoint_info: dict | None = None,
+    classes: tuple[str, ...] | None = None,
 ) -> ClassifierTraining:
     """Train the movement classifier on a 9:1 split of a labelled trajectory set.
 
     Args:
         dataset: any object with ``local`` (N, F, 5) and ``meta`` (list of N dicts with
-            ``movement_class``), e.g. a ``CameraDataset`` or a ``SyntheticSet``.
+            ``movement_class``), e.g. a ``CameraDataset`` or a ``SyntheticSet``; the film
+            classifier (``config.in_dim`` 11) also reads its ``lens`` (N, F, 2) and ``track``
+            (N, F, 4) (absent: 45 degrees, no roll, a standing character).
         config: network shape; ``config.frames`` is the length the network runs on.
         seed: seeds the split, the initial weights, batch order and the noise augmentation.
         epochs: passes over the training split.
@@ -296,10 +392,12 @@ def train_classifier(
         lr: peak AdamW learning rate (linear warm-up over 100 steps, cosine decay).
         noise: std of Gaussian noise added to training inputs, relative to the first-frame
             distance for positions and absolute for the screen, so generated (noisy)
-            trajectories are classified as robustly as clean ones.
+            trajectories are classified as robustly as clean ones (lens and track: none).
         progress: called with a dict after every epoch (the CLI logs it).
         checkpoint: if given, the model is saved there (atomically) after every epoch.
         checkpoint_info: extra JSON fields saved with every checkpoint (e.g. the command).
+        classes: class names in label order (default: the paper's six for ``in_dim`` 5,
+            :data:`FILM_CLASSES` for 11); ``config.n_classes`` must match.
 
     Returns:
         ``(model, test_accuracy)`` with the accuracy on the held-out 10% in [0, 1].
@@ -307,8 +405,11 @@ def train_classifier(
     local = np.asarray(dataset.local, dtype=np.float32)
     if local.ndim != 3 or local.shape[-1] != 5 or local.shape[0] < 10:
         raise InputError(f"training data must be (N >= 10, F, 5) trajectories, got {local.shape}")
-    labels = labels_from_meta(list(dataset.meta))
-    x = _check_local(local, config)  # (N, frames, 5)
+    if classes is None:
+        classes = FILM_CLASSES if config.in_dim == FILM_IN_DIM else DEFAULT_CLASSES
+    labels = labels_from_meta(list(dataset.meta), tuple(classes))
+    x = model_input(config, local, getattr(dataset, "lens", None), getattr(dataset, "track", None))
+    x = _check_local(x, config)  # (N, frames, in_dim)
     train_idx, test_idx = split_indices(x.shape[0], seed)
 
     # nn.Module initialisers and dropout draw from torch's default generator: seed it inside a
@@ -329,6 +430,7 @@ def train_classifier(
             progress,
             checkpoint,
             checkpoint_info or {},
+            tuple(classes),
         )
 
 
@@ -346,9 +448,10 @@ def _train(
     progress,
     checkpoint,
     checkpoint_info,
+    classes,
 ) -> ClassifierTraining:
     gen = torch.Generator().manual_seed(seed)
-    model = MovementClassifier(config)
+    model = MovementClassifier(config, classes)
 
     opt = torch.optim.AdamW(model.parameters(), lr=lr, weight_decay=0.01)
     steps_per_epoch = math.ceil(len(train_idx) / batch_size)
@@ -371,13 +474,14 @@ def _train(
         loss_sum, seen = 0.0, 0
         for b in range(steps_per_epoch):
             idx = order[b * batch_size : (b + 1) * batch_size]
-            xb, yb = x_train[idx], y_train[idx]  # (B, frames, 5), (B,)
+            xb, yb = x_train[idx], y_train[idx]  # (B, frames, in_dim), (B,)
             if noise > 0:
                 d0 = xb[:, :1, :3].norm(dim=-1, keepdim=True)  # (B, 1, 1)
-                eps = torch.randn(xb.shape, generator=gen) * noise
-                xb = xb + eps * torch.cat(
+                eps = torch.randn(xb[..., :5].shape, generator=gen) * noise
+                eps = eps * torch.cat(
                     [d0.expand(-1, 1, 3), torch.ones_like(d0).expand(-1, 1, 2)], -1
                 )
+                xb = torch.cat([xb[..., :5] + eps, xb[..., 5:]], dim=-1)
             loss = loss_fn(model(xb), yb)
             opt.zero_grad(set_to_none=True)
             loss.backward()

@@ -42,7 +42,8 @@ def pipeline_generate_fn(
     of ``sampling_overrides``; ``snap_keyframes: false`` without a ``keyframe_projection`` also
     turns the keyframe projection off (0), so the report scores the network's own keyframes.
     Each call seeds its own ``torch.Generator`` from its ``seed``; prompts are sampled ``batch``
-    at a time. The function carries ``frames`` (the model's length), ``patch`` (frames per
+    at a time; it returns a :class:`cinecam.pipeline.generate_fn.GeneratedCameras` (the local
+    frames and the lens the pipeline gives them: 45 degrees, no roll for the shipped models). The function carries ``frames`` (the model's length), ``patch`` (frames per
     denoiser patch), ``name`` (the method, for the report) and ``sampling`` (the
     SamplingConfig in effect, resolved for the model: its projection window and seam filter in
     model frames; the report records its ``to_dict()``).
@@ -68,7 +69,7 @@ def pipeline_generate_fn(
         sampling = pipe.resolve_sampling(sampling)
     except InputError as exc:
         raise InputError(f"{where}: {exc}") from None
-    generate = as_generate_fn(pipe, sampling=sampling, batch_size=batch)
+    generate = as_generate_fn(pipe, sampling=sampling, batch_size=batch, with_lens=True)
     generate.frames = pipe.frames
     generate.patch = int(pipe.config.denoiser.patch)
     generate.sampling = sampling

@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from statistics import NormalDist
 
 import numpy as np
 
@@ -314,3 +315,33 @@ def confidence_interval(values, level: float = 0.95) -> Interval:
         sem = float(v.std(ddof=1)) / math.sqrt(v.size)
         half = student_t_quantile(0.5 + level / 2.0, v.size - 1) * sem
     return Interval(mean, mean - half, mean + half, half, int(v.size), level)
+
+
+def pass_rate_interval(correct: int, count: int, level: float = 0.95) -> Interval:
+    """A pass rate in percent with its Wilson score interval (counts, not replications).
+
+    Args:
+        correct: sequences that passed, 0 <= correct <= count.
+        count: sequences checked, >= 1.
+        level: coverage of the two-sided interval, in (0, 1).
+
+    Returns:
+        :class:`Interval` in percent: ``mean`` = 100 correct / count, ``low`` / ``high`` the
+        Wilson bounds (inside [0, 100], asymmetric near the ends), ``half_width`` half their
+        distance, ``n`` = count.
+    """
+    if count < 1 or not 0 <= correct <= count:
+        raise InputError(
+            f"pass_rate_interval needs 0 <= correct <= count, count >= 1, got {correct}, {count}"
+        )
+    if not 0.0 < level < 1.0:
+        raise InputError(f"level must be in (0, 1), got {level}")
+    z = NormalDist().inv_cdf(0.5 + level / 2.0)
+    p = correct / count
+    denom = 1.0 + z * z / count
+    centre = (p + z * z / (2 * count)) / denom
+    half = z * math.sqrt(p * (1 - p) / count + z * z / (4 * count * count)) / denom
+    # the bounds at p = 0 and 1 are exactly 0 and 1 (not rounding's 1e-15 off)
+    low = 0.0 if correct == 0 else max(0.0, centre - half)
+    high = 1.0 if correct == count else min(1.0, centre + half)
+    return Interval(100.0 * p, 100.0 * low, 100.0 * high, 50.0 * (high - low), int(count), level)

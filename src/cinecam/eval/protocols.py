@@ -39,6 +39,20 @@ Checks of the camera's motion and of the words (:mod:`cinecam.eval.checks`,
 - ``prompts``: each of :data:`cinecam.eval.prompts.FILMMAKER_PROMPTS`, ``n_prompt_samples``
   samples: the share taken for the named movement and the share that meet every named word.
 
+The film moves (:mod:`cinecam.eval.moves`), on a film-grammar reference set:
+
+- ``moves``: ``n_moves`` random reference sequences' captions, no keyframes; each output is
+  scored with its move's geometric check (:func:`cinecam.eval.moves.check_move`: the movement,
+  its direction and an orbit's amount, from the local frames, the lens and the character's
+  track alone, not the classifier): the pass rate per move class and overall, for the
+  generator and for the reference sequences themselves (the ``real`` row: 100% by the
+  generator's tests). The lens is the one the generator returns (a
+  :class:`cinecam.pipeline.generate_fn.GeneratedCameras`; a bare array: 45 degrees, no
+  roll); the track is the generator's if it returns one, else the reference shot's (the
+  character's walk is part of the scene the caption describes; ``local`` is relative to the
+  current head). Per-move rates carry a 95% Wilson interval on the counts pooled over the
+  replications.
+
 Each protocol is run ``replications`` times with fresh prompts and seeds; every metric is
 reported as a mean with a 95% Student-t interval over the replications.
 """
@@ -76,7 +90,10 @@ class GenerateFn(Protocol):
         guidance: classifier-free guidance scale, or None for the generator's default.
 
     Returns:
-        (N, F, 5) local trajectories, F = the real data's frame count.
+        (N, F, 5) local trajectories, F = the real data's frame count, or a
+        :class:`cinecam.pipeline.generate_fn.GeneratedCameras` with them, their lens
+        (N, F, 2) (fov_deg, roll_deg; None: 45 degrees, no roll) and optionally the
+        character track (N, F, 4) they were made for (the ``moves`` protocol reads both).
     """
 
     def __call__(
@@ -105,6 +122,7 @@ class ProtocolSizes:
     batch: int = 4000  # largest number of prompts handed to one generate call
     n_checks: int = 1000  # sequences of the keyframe_jerk, seams and velocity checks
     n_prompt_samples: int = 32  # samples per filmmaker prompt
+    n_moves: int = 2200  # reference captions of the moves protocol (100 per film move class)
 
 
 #: Small sizes for ``--quick`` runs and tests.
@@ -119,6 +137,7 @@ QUICK_SIZES = ProtocolSizes(
     n_detail_samples=8,
     n_checks=48,
     n_prompt_samples=4,
+    n_moves=88,
 )
 
 
@@ -184,6 +203,11 @@ PROTOCOLS: dict[str, ProtocolSpec] = {
             "Filmmaker prompts: does each sample do what the words say",
             ("movement_pct", "named_pct"),
         ),
+        ProtocolSpec(
+            "moves",
+            "Film moves: the geometric check of each caption's move on the output",
+            ("moves_pct",),
+        ),
     )
 }
 
@@ -203,6 +227,9 @@ class _Context:
     fps: float
     length: np.ndarray  # (N,) real motion lengths, frames
     patch: int | None  # the generator's patch length in frames (None: not a patch model)
+    lens: np.ndarray | None = None  # (N, F, 2) real lens (None: 45 degrees, no roll)
+    track: np.ndarray | None = None  # (N, F, 4) real character tracks (None: standing)
+    grammar: str | None = None  # the real set's generator grammar, when it says
 
     @property
     def n(self) -> int:
@@ -214,8 +241,36 @@ def _seed(rng: np.random.Generator) -> int:
 
 
 def _generate(ctx: _Context, prompts, start_kf, end_kf, rng, guidance=None) -> np.ndarray:
-    """Call the generator in chunks of ``sizes.batch`` and check what comes back."""
-    out = []
+    """Call the generator in chunks of ``sizes.batch`` and check what comes back: (N, F, 5)."""
+    return _generate_cameras(ctx, prompts, start_kf, end_kf, rng, guidance)[0]
+
+
+def _generated_parts(chunk, want: tuple[int, int, int]):
+    """(local, lens or None, track or None) of one generate call's return value, checked."""
+    lens = getattr(chunk, "lens", None)
+    track = getattr(chunk, "track", None)
+    local = np.asarray(getattr(chunk, "local", chunk), dtype=np.float64)
+    if local.shape != want:
+        raise InputError(f"generator returned shape {local.shape}, expected {want}")
+    if not np.all(np.isfinite(local)):
+        raise InputError("generator returned NaN or infinite frames")
+    parts = [local]
+    for name, value, width in (("lens", lens, 2), ("track", track, 4)):
+        if value is not None:
+            value = np.asarray(value, dtype=np.float64)
+            if value.shape != (*want[:2], width) or not np.all(np.isfinite(value)):
+                raise InputError(
+                    f"generator returned a {name} of shape {value.shape} (finite values, "
+                    f"{(*want[:2], width)} expected)"
+                )
+        parts.append(value)
+    return tuple(parts)
+
+
+def _generate_cameras(ctx: _Context, prompts, start_kf, end_kf, rng, guidance=None):
+    """As :func:`_generate`, with the lens and track the generator returns: (local (N, F, 5),
+    lens (N, F, 2) or None, track (N, F, 4) or None); None where a call gave none."""
+    out, lenses, tracks = [], [], []
     n = len(prompts)
     for s in range(0, n, ctx.sizes.batch):
         e = min(n, s + ctx.sizes.batch)
@@ -226,14 +281,15 @@ def _generate(ctx: _Context, prompts, start_kf, end_kf, rng, guidance=None) -> n
             _seed(rng),
             guidance,
         )
-        chunk = np.asarray(chunk, dtype=np.float64)
-        want = (e - s, ctx.local.shape[1], 5)
-        if chunk.shape != want:
-            raise InputError(f"generator returned shape {chunk.shape}, expected {want}")
-        if not np.all(np.isfinite(chunk)):
-            raise InputError("generator returned NaN or infinite frames")
-        out.append(chunk)
-    return np.concatenate(out)
+        local, lens, track = _generated_parts(chunk, (e - s, ctx.local.shape[1], 5))
+        out.append(local)
+        lenses.append(lens)
+        tracks.append(track)
+
+    def joined(parts):
+        return None if any(p is None for p in parts) else np.concatenate(parts)
+
+    return np.concatenate(out), joined(lenses), joined(tracks)
 
 
 def _sample(ctx: _Context, rng: np.random.Generator, k: int) -> np.ndarray:
@@ -526,6 +582,100 @@ def _prompts(ctx: _Context, rng: np.random.Generator) -> dict:
     return rows
 
 
+def _moves_pool(ctx: _Context) -> np.ndarray:
+    """Indices of the reference sequences with a film move (InputError if none, or if the
+    set says it is not of the film grammar)."""
+    from cinecam.eval.moves import split_movement
+
+    hint = "the moves protocol needs a film-grammar reference set (cinecam data generate "
+    hint += "--grammar film, then --data DIR)"
+    if ctx.grammar not in (None, "film"):
+        raise InputError(f"{hint}; this one is of the {ctx.grammar} grammar")
+    pool = []
+    for i, m in enumerate(ctx.meta):
+        try:
+            split_movement(str(m.get("movement")))
+        except InputError:
+            continue
+        pool.append(i)
+    if not pool:
+        raise InputError(f"{hint}; no sequence has a film movement label")
+    return np.asarray(pool)
+
+
+def move_passes(local, lens, track, meta: Sequence[dict], fps: float = 30.0) -> np.ndarray:
+    """(N,) bool: does each sequence pass its own move's check?
+
+    Args:
+        local: (N, F, 5); lens: (N, F, 2) or None (45 degrees, no roll); track: (N, F, 4) or
+            None (a standing character).
+        meta: N dicts with the film ``movement`` (fine name), ``direction`` and ``amount``.
+        fps: frame rate.
+    """
+    from cinecam.eval.moves import check_move
+
+    return np.array(
+        [
+            check_move(
+                local[i],
+                None if lens is None else lens[i],
+                None if track is None else track[i],
+                str(m["movement"]),
+                m.get("direction"),
+                m.get("amount"),
+                fps,
+            )
+            for i, m in enumerate(meta)
+        ],
+        dtype=bool,
+    )
+
+
+def _move_row(passed: np.ndarray, classes: list[str]) -> dict:
+    """A report row: overall ``moves_pct`` and, per film move class (in
+    :data:`FILM_MOVEMENT_CLASSES` order; count 0 where none was drawn), the pass counts."""
+    from cinecam.data.synthetic.film import FILM_MOVEMENT_CLASSES
+
+    attrs = {}
+    for klass in FILM_MOVEMENT_CLASSES:
+        m = np.array([c == klass for c in classes], dtype=bool)
+        attrs[klass] = {
+            "accuracy": float(passed[m].mean()) if m.any() else float("nan"),
+            "correct": int(passed[m].sum()),
+            "count": int(m.sum()),
+        }
+    attrs["all moves"] = {
+        "accuracy": float(passed.mean()),
+        "correct": int(passed.sum()),
+        "count": int(len(passed)),
+    }
+    return {"metrics": {"moves_pct": 100.0 * float(passed.mean())}, "attributes": attrs}
+
+
+def _moves(ctx: _Context, rng: np.random.Generator) -> dict:
+    from cinecam.data.synthetic.film import FILM_MOVEMENT_CLASSES
+    from cinecam.eval.moves import split_movement
+
+    pool = _moves_pool(ctx)
+    k = ctx.sizes.n_moves
+    idx = np.sort(pool[rng.choice(len(pool), size=k, replace=k > len(pool))])
+    meta = [ctx.meta[i] for i in idx]
+    classes = [split_movement(str(m["movement"]))[0] for m in meta]
+    order = {c: j for j, c in enumerate(FILM_MOVEMENT_CLASSES)}
+    ranked = sorted(range(len(idx)), key=lambda j: order[classes[j]])  # rows in class order
+    idx, meta, classes = idx[ranked], [meta[j] for j in ranked], [classes[j] for j in ranked]
+    real_lens = None if ctx.lens is None else ctx.lens[idx]
+    real_track = None if ctx.track is None else ctx.track[idx]
+    gen, lens, track = _generate_cameras(ctx, [ctx.sentences[i] for i in idx], None, None, rng)
+    track = real_track if track is None else track
+    return {
+        "generated": _move_row(move_passes(gen, lens, track, meta, ctx.fps), classes),
+        "real": _move_row(
+            move_passes(ctx.local[idx], real_lens, real_track, meta, ctx.fps), classes
+        ),
+    }
+
+
 _RUNNERS = {
     "script_to_camera": _script_to_camera,
     "near_style_keyframes": lambda ctx, rng: {
@@ -540,7 +690,23 @@ _RUNNERS = {
     "seams": _seams,
     "velocity": _velocity,
     "prompts": _prompts,
+    "moves": _moves,
 }
+
+
+def _real_lens_track(real, shape: tuple[int, ...]):
+    """(lens (N, F, 2) or None, track (N, F, 4) or None) of a real set, checked."""
+    out = []
+    for name, width in (("lens", 2), ("track", 4)):
+        value = getattr(real, name, None)
+        if value is not None:
+            value = np.asarray(value, dtype=np.float64)
+            if value.shape != (*shape[:2], width):
+                raise InputError(
+                    f"real data: {name} is {value.shape}, expected {(*shape[:2], width)}"
+                )
+        out.append(value)
+    return tuple(out)
 
 
 def _real_arrays(real) -> tuple[np.ndarray, list[dict], list[list[str]], float, np.ndarray]:
@@ -563,8 +729,11 @@ def _real_arrays(real) -> tuple[np.ndarray, list[dict], list[list[str]], float, 
     return local, meta, sentences, fps, np.asarray(length, dtype=np.int64)
 
 
-def _aggregate(reps: list[dict], level: float = 0.95) -> dict:
-    """Per row: each metric's values over the replications that have it -> mean, CI, values."""
+def _aggregate(reps: list[dict], level: float = 0.95, pooled: bool = False) -> dict:
+    """Per row: each metric's values over the replications that have it -> mean, CI, values.
+
+    Attribute rates get a Student-t interval over the replications, or with ``pooled`` the
+    Wilson interval of the counts pooled over them (:func:`metrics.pass_rate_interval`)."""
     rows: list[str] = []
     for r in reps:
         rows += [name for name in r if name not in rows]
@@ -579,13 +748,23 @@ def _aggregate(reps: list[dict], level: float = 0.95) -> dict:
             values = [h["metrics"][name] for h in have if name in h["metrics"]]
             m[name] = {**metrics.confidence_interval(values, level).to_dict(), "values": values}
         attrs = {}
-        for prop in have[0]["attributes"]:
+        props: list[str] = []
+        for h in have:
+            props += [p for p in h["attributes"] if p not in props]
+        for prop in props:
             per = [h["attributes"][prop] for h in have if prop in h["attributes"]]
             if sum(p["count"] for p in per) == 0:
                 continue
             values = [100.0 * p["accuracy"] for p in per if p["count"] > 0]
+            correct, count = sum(p["correct"] for p in per), sum(p["count"] for p in per)
+            interval = (
+                metrics.pass_rate_interval(correct, count, level)
+                if pooled
+                else metrics.confidence_interval(values, level)
+            )
             attrs[prop] = {
-                **metrics.confidence_interval(values, level).to_dict(),
+                **interval.to_dict(),
+                **({"interval": "wilson"} if pooled else {}),
                 "values": values,
                 "count": int(sum(p["count"] for p in per)),
                 "correct": int(sum(p["correct"] for p in per)),
@@ -599,12 +778,14 @@ def _aggregate(reps: list[dict], level: float = 0.95) -> dict:
 _LAST_REAL: list = []
 
 
-def _real_features(classifier: MovementClassifier, real, local: np.ndarray) -> np.ndarray:
+def _real_features(
+    classifier: MovementClassifier, real, local: np.ndarray, lens=None, track=None
+) -> np.ndarray:
     if _LAST_REAL and _LAST_REAL[0] is classifier and _LAST_REAL[1] is real:
         feats = _LAST_REAL[2]
         if feats.shape[0] == local.shape[0]:
             return feats
-    feats = features(classifier, local)
+    feats = features(classifier, local, lens=lens, track=track)
     _LAST_REAL[:] = [classifier, real, feats]
     return feats
 
@@ -647,18 +828,25 @@ def run_protocol(
         raise InputError(f"replications must be >= 1, got {replications}")
     sizes = sizes or (QUICK_SIZES if quick else ProtocolSizes())
     local, meta, sentences, fps, length = _real_arrays(real)
+    lens, track = _real_lens_track(real, local.shape)
+    geometric = name == "moves"  # no classifier: no labels or features of the real set
     ctx = _Context(
         generate_fn=generate_fn,
         local=local,
         meta=meta,
         sentences=sentences,
-        labels=labels_from_meta(meta, classifier.classes),
-        feats=_real_features(classifier, real, local),
+        labels=np.empty(0, np.int64) if geometric else labels_from_meta(meta, classifier.classes),
+        feats=np.empty((0, 0))
+        if geometric
+        else _real_features(classifier, real, local, lens, track),
         classifier=classifier,
         sizes=sizes,
         fps=fps,
         length=length,
         patch=getattr(generate_fn, "patch", None),
+        lens=lens,
+        track=track,
+        grammar=getattr(real, "grammar", None),
     )
     reps = [_RUNNERS[name](ctx, rng) for _ in range(replications)]
     return {
@@ -671,7 +859,7 @@ def run_protocol(
         "n_real": ctx.n,
         "sizes": asdict(sizes),
         "classifier": dict(getattr(classifier, "info", {})),
-        "rows": _aggregate(reps),
+        "rows": _aggregate(reps, pooled=geometric),
     }
 
 

@@ -41,6 +41,7 @@ METRIC_HEADERS = {
     "settled_pct": "Still after the move % ↑",
     "movement_pct": "Movement % ↑",
     "named_pct": "Every named word % ↑",
+    "moves_pct": "Moves passed % ↑",
 }
 
 #: The paper's numbers per protocol: {protocol: {method: {metric: value}}}.
@@ -107,6 +108,8 @@ def _fmt(value: float, metric: str) -> str:
 def _cell(stat: dict | None, metric: str) -> str:
     if not stat:
         return ""
+    if stat.get("interval") == "wilson":  # asymmetric near 0 and 100: show the bounds
+        return f"{_fmt(stat['mean'], metric)} [{stat['low']:.1f}, {stat['high']:.1f}]"
     mean, half = stat["mean"], stat.get("half_width", float("nan"))
     if half is None or math.isnan(half):
         return _fmt(mean, metric)
@@ -171,7 +174,11 @@ def protocol_markdown(results: dict) -> str:
         props = []
         for _, attrs in attr_rows:
             props += [p for p in attrs if p not in props]
-        lines += ["", "Attribute accuracy % (geometric; count = sequences that requested it)", ""]
+        if results.get("protocol") == "moves":
+            title = "Pass % per move (geometric check; [95% Wilson interval]; n = sequences)"
+        else:
+            title = "Attribute accuracy % (geometric; count = sequences that requested it)"
+        lines += ["", title, ""]
         if len(attr_rows) <= 4:  # a column per row
             body = []
             for prop in props:

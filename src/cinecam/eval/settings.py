@@ -23,6 +23,7 @@ of an evaluation; every section and key is optional::
       epochs: 4
       batch_size: 128
       lr: 3.0e-4
+      grammar: paper       # or film: the film classifier (22 classes, lens and track input)
 
 Unknown sections or keys, and values of the wrong type, are one-line errors naming the file;
 the ``sampling`` section is read by :meth:`cinecam.pipeline.SamplingConfig.from_dict`, with the
@@ -53,6 +54,9 @@ class ClassifierTraining:
         epochs: passes over the training split (9:1, seeded).
         batch_size: sequences per step.
         lr: peak learning rate.
+        grammar: "paper" (the paper classifier: 6 classes, the 5 local numbers) or "film"
+            (the film classifier: :data:`cinecam.eval.classifier.FILM_CLASSES`, local + lens +
+            track, trained on the film grammar or on a ``--data`` set of that grammar).
     """
 
     synthetic: int = 12000
@@ -60,8 +64,11 @@ class ClassifierTraining:
     epochs: int = 4
     batch_size: int = 128
     lr: float = 3e-4
+    grammar: str = "paper"
 
     def __post_init__(self) -> None:
+        if self.grammar not in ("paper", "film"):
+            raise InputError(f"classifier.grammar must be 'paper' or 'film', got {self.grammar!r}")
         for name in ("synthetic", "frames", "epochs", "batch_size"):
             if getattr(self, name) < 1:
                 raise InputError(f"classifier.{name} must be >= 1, got {getattr(self, name)}")
@@ -88,6 +95,15 @@ class EvalSettings:
     def __post_init__(self) -> None:
         if self.reference_size != 0 and self.reference_size < 4:
             raise InputError(f"reference_size must be 0 or >= 4, got {self.reference_size}")
+
+    def classifier_config(self):
+        """The :class:`cinecam.eval.classifier.ClassifierConfig` ``--train-classifier`` trains:
+        the paper's shape, with the film grammar's input (11) and classes for ``film``."""
+        from cinecam.eval.classifier import FILM_CLASSES, FILM_IN_DIM, ClassifierConfig
+
+        if self.classifier.grammar == "film":
+            return ClassifierConfig(in_dim=FILM_IN_DIM, n_classes=len(FILM_CLASSES))
+        return ClassifierConfig()
 
     def protocol_sizes(self, quick: bool = False) -> ProtocolSizes:
         """The protocols' sample sizes: the paper's (or ``QUICK_SIZES``) with ``sizes`` on top."""
@@ -160,7 +176,7 @@ def settings_from_dict(doc, path: str | os.PathLike = "settings") -> EvalSetting
     sampling = _sampling(path, doc.get("sampling"))
     classifier = _section(path, "classifier", doc.get("classifier"), ClassifierTraining)
     for f in dataclasses.fields(ClassifierTraining):
-        if f.name in classifier:
+        if f.name in classifier and f.name != "grammar":
             kind = float if f.name == "lr" else int
             classifier[f.name] = _number(path, f"classifier.{f.name}", classifier[f.name], kind)
     reference = _number(path, "reference_size", doc.get("reference_size", 2000), int)
