@@ -37,3 +37,12 @@ $E near_style_keyframes far_to_style_keyframes same_keyframes_other_text \
 # the motion and prompt checks
 $E keyframe_jerk seams velocity prompts --settings $S/checks.yaml --replications 1 \
   --out "$O-checks.json" --out "$O-checks.md"
+if [ "$M" = cinecam-60 ]; then
+  # the film moves, on a held-out film-grammar set (600 sequences, seed 12345)
+  [ -f data/film60/dataset.json ] || cinecam data generate --sequences 600 --grammar film --seed 12345 --frames 60 --out data/film60 --no-progress
+  cinecam evaluate --model $M --data data/film60 --threads 1 moves --settings $S/moves.yaml \
+    --replications 1 --out "$O-moves.json" --out "$O-moves.md"
+fi
+# the film classifier (not a report; src/cinecam/assets/classifier/classifier-film.json says how
+# it was made): cinecam evaluate --train-classifier --settings $S/classifier-film.yaml --seed 0 \
+#   --threads 1 --out src/cinecam/assets/classifier/classifier-film.safetensors

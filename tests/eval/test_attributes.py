@@ -171,3 +171,26 @@ def test_turn_direction_of_hand_made_moves():
     assert turn_direction(small, ["orbit"])[0] is None
     with pytest.raises(InputError, match="2 movements for 1 trajectories"):
         turn_direction(orbit, ["orbit", "pan"])
+
+
+def test_shot_scale_reads_the_lens_of_film_shots():
+    from cinecam.eval.attributes import effective_distance
+
+    film = generate_sequences(400, seed=4, frames=60, grammar="film")
+    clean = [i for i, m in enumerate(film.meta) if not m["handheld"]]  # labels: clean geometry
+    local, lens = film.local[clean], film.lens[clean]
+    meta = [film.meta[i] for i in clean]
+    with_lens = attribute_accuracy(local, meta, lens=lens)
+    for prop in ("scale_start", "scale_end"):
+        assert with_lens[prop]["count"] > 0 and with_lens[prop]["accuracy"] == 1.0, prop
+    # without the lens a zoom's end scale (and any long or wide lens) is read wrongly
+    zooms = [j for j, m in enumerate(meta) if m["movement"] in ("zoom_in", "zoom_out")]
+    blind = attribute_accuracy(local[zooms], [meta[j] for j in zooms])
+    assert blind["scale_end"]["count"] > 0 and blind["scale_end"]["accuracy"] < 0.5
+    # at 45 degrees the effective distance is the distance itself, bit for bit
+    paper = generate_sequences(50, seed=5, frames=60)
+    d = np.linalg.norm(paper.local[..., :3].astype(np.float64), axis=-1)
+    assert np.array_equal(effective_distance(paper.local, paper.lens), d)
+    assert attribute_accuracy(paper.local, paper.meta, lens=paper.lens) == attribute_accuracy(
+        paper.local, paper.meta
+    )

@@ -134,3 +134,53 @@ def test_predict_from_features_matches_predict():
     np.testing.assert_array_equal(predict_from_features(model, f), predict(model, local))
     with pytest.raises(InputError, match="features must have shape"):
         predict_from_features(model, f[:, :5])
+
+
+FILM_TINY = ClassifierConfig(
+    in_dim=11, n_classes=22, width=32, layers=1, heads=2, ff=64, dropout=0.0
+)
+
+
+def test_film_classifier_reads_the_lens_and_track_scale_free():
+    from cinecam.eval.classifier import FILM_CLASSES, film_input, scale_free_features
+
+    with torch.random.fork_rng(devices=[]):
+        torch.manual_seed(0)
+        model = MovementClassifier(FILM_TINY).eval()
+    assert model.classes == FILM_CLASSES and len(FILM_CLASSES) == 22
+    data = generate_sequences(12, seed=6, frames=60, grammar="film")
+    f = features(model, data.local, lens=data.lens, track=data.track)
+    assert f.shape == (12, 32)
+    # scale-free: the camera and the walk three times bigger give the same features
+    big_local, big_track = data.local.copy(), data.track.copy()
+    big_local[..., :3] *= 3.0
+    big_track[..., :3] *= 3.0
+    np.testing.assert_allclose(
+        features(model, big_local, lens=data.lens, track=big_track), f, atol=1e-4
+    )
+    # the lens and the track reach the network
+    zoomed = data.lens.copy()
+    zoomed[:, :, 0] *= np.linspace(1.0, 0.5, 60)[None]
+    assert not np.allclose(features(model, data.local, lens=zoomed, track=data.track), f)
+    walked = data.track.copy()
+    walked[:, :, 2] += np.linspace(0.0, 1.0, 60)[None]
+    assert not np.allclose(features(model, data.local, lens=data.lens, track=walked), f)
+    x = torch.from_numpy(film_input(data.local, data.lens, data.track))
+    assert scale_free_features(x).shape == (12, 60, 19)
+    # the paper classifier's input is unchanged: 11 features of the 5 numbers
+    assert scale_free_features(x[..., :5]).shape == (12, 60, 11)
+
+
+def test_film_classifier_trains_saves_and_loads(tmp_path):
+    data = generate_sequences(64, seed=7, frames=60, grammar="film")
+    model, acc = train_classifier(data, FILM_TINY, seed=0, epochs=1, batch_size=16)
+    assert 0.0 <= acc <= 1.0
+    path = tmp_path / "film.safetensors"
+    save_classifier(model, path, {"test_accuracy": acc})
+    back = load_classifier(path)
+    assert back.config.in_dim == 11 and back.classes == model.classes
+    np.testing.assert_array_equal(
+        predict(back, data.local, lens=data.lens, track=data.track).shape, (64,)
+    )
+    with pytest.raises(InputError, match="in_dim"):
+        MovementClassifier(ClassifierConfig(in_dim=7))

@@ -249,6 +249,92 @@ def test_train_classifier(tmp_path, capsys):
     _one_line_error(capsys, code, "protocols apply to --model only")
 
 
+def test_train_the_film_classifier(tmp_path, capsys):
+    out = tmp_path / "film.safetensors"
+    text = "classifier: {grammar: film, synthetic: 30, epochs: 1, batch_size: 16}\n"
+    settings = _settings(tmp_path, text)
+    argv = ["evaluate", "--train-classifier", "--settings", str(settings)]
+    assert main([*argv, "--out", str(out)]) == 0, capsys.readouterr().err
+    meta = json.loads(out.with_suffix(".json").read_text())
+    assert meta["config"]["in_dim"] == 11 and len(meta["classes"]) == 22
+    assert meta["info"]["grammar"] == "film" and meta["classes"][3] == "truck"
+    paper = tmp_path / "paper60"
+    assert (
+        main(
+            [
+                "data",
+                "generate",
+                "--sequences",
+                "20",
+                "--grammar",
+                "paper",
+                "--frames",
+                "60",
+                "--out",
+                str(paper),
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
+    capsys.readouterr()
+    code = main([*argv, "--data", str(paper), "--out", str(tmp_path / "x.safetensors")])
+    _one_line_error(capsys, code, "paper-grammar set; classifier.grammar is film")
+    bad = _settings(tmp_path, "classifier: {grammar: western}\n", "bad.yaml")
+    code = main(["evaluate", "--train-classifier", "--settings", str(bad), "--out", str(out)])
+    _one_line_error(capsys, code, "classifier.grammar must be 'paper' or 'film'")
+
+
+def test_the_moves_protocol_runs_on_a_model(tmp_path, tiny_run, capsys):
+    film = tmp_path / "film60"
+    assert (
+        main(
+            [
+                "data",
+                "generate",
+                "--sequences",
+                "60",
+                "--grammar",
+                "film",
+                "--frames",
+                "60",
+                "--seed",
+                "3",
+                "--out",
+                str(film),
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
+    settings = _settings(tmp_path, "sizes: {n_moves: 12}\nsampling: {steps: 2}\n")
+    out = tmp_path / "moves.json"
+    argv = ["evaluate", "moves", "--model", str(tiny_run), "--data", str(film)]
+    argv += ["--replications", "1", "--settings", str(settings), "--out", str(out)]
+    assert main([*argv, "--out", str(tmp_path / "moves.md")]) == 0, capsys.readouterr().err
+    (res,) = json.loads(out.read_text())["results"]
+    assert res["protocol"] == "moves"
+    assert res["rows"]["real"]["attributes"]["all moves"]["mean"] == 100.0
+    gen = res["rows"]["generated"]["attributes"]["all moves"]
+    assert gen["count"] == 12 and 0.0 <= gen["mean"] <= 100.0
+    assert "Pass % per move" in (tmp_path / "moves.md").read_text()
+    # a paper-grammar reference is refused in one line
+    code = main(
+        [
+            "evaluate",
+            "moves",
+            "--model",
+            str(tiny_run),
+            "--quick",
+            "--settings",
+            str(_settings(tmp_path, "reference_size: 8\n", "r.yaml")),
+            "--out",
+            str(tmp_path / "r.md"),
+        ]
+    )
+    _one_line_error(capsys, code, "film-grammar reference set")
+
+
 def test_a_model_report_records_its_sampling_settings(tmp_path, tiny_run, tiny_classifier):
     from cinecam.pipeline import DEFAULT_STEPS
 

@@ -6,7 +6,9 @@ table of :mod:`cinecam.data.synthetic.properties`, paper appendix A) at the fram
 describes. The quantities:
 
     angle                    polar angle phi
-    scale_start, scale_end   distance d
+    scale_start, scale_end   distance d; with a lens, the effective distance
+                             d tan(fov / 2) / tan(22.5 deg) (the film grammar's labels: a zoom
+                             changes the shot scale; at 45 degrees it is d itself)
     view_start, view_end     azimuth theta
     screen_x, screen_y       px, py
     velocity                 the motion length (:func:`motion_length`): frames of motion before
@@ -34,7 +36,7 @@ import numpy as np
 from cinecam.data.motion import check_batch, motion_length
 from cinecam.data.synthetic import properties as P
 from cinecam.errors import InputError
-from cinecam.geometry.conventions import cartesian_to_spherical
+from cinecam.geometry.conventions import DEFAULT_FOV_DEG, cartesian_to_spherical
 
 
 @dataclass(frozen=True)
@@ -102,10 +104,49 @@ def turn_direction(local, movements: Sequence[str | None]) -> np.ndarray:
     return out
 
 
-def _values(x: np.ndarray, quantity: str) -> np.ndarray:
-    """(N, F) values of a geometric quantity of (N, F, 5) frames."""
+def _lens_factor(x: np.ndarray, lens) -> np.ndarray:
+    """(N, F) tan(fov / 2) / tan(22.5 deg), exactly 1 at 45 degrees."""
+    lens = np.asarray(lens, dtype=np.float64)
+    if lens.shape != (*x.shape[:2], 2):
+        raise InputError(f"lens must have shape {(*x.shape[:2], 2)}, got {lens.shape}")
+    fov = lens[..., 0]
+    factor = np.tan(np.radians(fov) / 2) / math.tan(math.radians(DEFAULT_FOV_DEG) / 2)
+    return np.where(fov == DEFAULT_FOV_DEG, 1.0, factor)
+
+
+def lens_motion_length(local, lens=None, tol: float = 0.01) -> np.ndarray:
+    """(N,) frames of motion of the camera or its lens: :func:`motion_length` of the frames
+    and, with a lens, of the frames whose positions are scaled to the effective distance (a
+    zoom moves as a push-in would), whichever is longer; without a lens (or at 45 degrees
+    throughout) :func:`motion_length` itself."""
+    x = check_batch(local)
+    length = motion_length(x, tol)
+    if lens is None:
+        return length
+    factor = _lens_factor(x, lens)
+    if np.all(factor == 1.0):
+        return length
+    eff = x.copy()
+    eff[..., :3] *= factor[..., None]
+    return np.maximum(length, motion_length(eff, tol))
+
+
+def effective_distance(local, lens=None) -> np.ndarray:
+    """(N, F) the distance a shot scale is read from: ``d`` for (N, F, 5) frames, times
+    ``tan(fov / 2) / tan(22.5 deg)`` with a lens (N, F, 2) (fov_deg, roll_deg); frames at
+    45 degrees keep ``d`` exactly (the paper grammar's scales are unchanged)."""
+    x = check_batch(local)
+    d = np.linalg.norm(x[..., :3], axis=-1)
+    return d if lens is None else d * _lens_factor(x, lens)
+
+
+def _values(x: np.ndarray, quantity: str, lens=None) -> np.ndarray:
+    """(N, F) values of a geometric quantity of (N, F, 5) frames (``d``: effective, with a
+    lens (N, F, 2))."""
     if quantity in ("px", "py"):
         return x[..., 3 if quantity == "px" else 4]
+    if quantity == "d":
+        return effective_distance(x, lens)
     d, phi, theta = cartesian_to_spherical(x[..., :3])
     return {"d": d, "phi": phi, "theta": theta}[quantity]
 
@@ -129,7 +170,7 @@ def _label_mask(label: dict, spec: AttributeSpec, lengths, i: int, frames: int) 
     return _frame_mask(at, lengths[i : i + 1], frames, f"sequence {i} {spec.key}")[0]
 
 
-def _matches(x, labels, rows, spec, lengths, tol) -> np.ndarray:
+def _matches(x, labels, rows, spec, lengths, tol, lens=None) -> np.ndarray:
     """(len(rows),) bool: does each row's geometry match its requested name?"""
     want = np.array([labels[i][spec.key] for i in rows], dtype=object)
     if spec.quantity == "motion_length":
@@ -137,7 +178,7 @@ def _matches(x, labels, rows, spec, lengths, tol) -> np.ndarray:
         return got == want
     if spec.quantity == "direction":
         return turn_direction(x[rows], [labels[i].get("movement") for i in rows]) == want
-    values = _values(x[rows], spec.quantity)  # (R, F)
+    values = _values(x[rows], spec.quantity, None if lens is None else lens[rows])  # (R, F)
     got = np.asarray(spec.classify(values, tol=tol), dtype=object).reshape(values.shape)
     ok = np.empty(len(rows), bool)
     for r, i in enumerate(rows):
@@ -147,7 +188,11 @@ def _matches(x, labels, rows, spec, lengths, tol) -> np.ndarray:
 
 
 def attribute_matches(
-    local, labels: Sequence[dict | None], tol: float = 1e-6, motion_tol: float = 0.01
+    local,
+    labels: Sequence[dict | None],
+    tol: float = 1e-6,
+    motion_tol: float = 0.01,
+    lens=None,
 ) -> dict[str, np.ndarray]:
     """Per property: whether each sequence that requested it matches the requested word.
 
@@ -157,6 +202,9 @@ def attribute_matches(
             missing key = not requested), or None for a sequence without labels.
         tol: slack on the range boundaries (radians, character heights, screen units).
         motion_tol: ``tol`` of :func:`motion_length` for the velocity check.
+        lens: (N, F, 2) (fov_deg, roll_deg) or None (45 degrees): shot scales are read from
+            the :func:`effective_distance`, the end of the motion from
+            :func:`lens_motion_length` (a zoom's end is where its lens stops).
 
     Returns:
         ``{property: (N,) object array}`` for every property of :data:`ATTRIBUTES`: True /
@@ -166,19 +214,26 @@ def attribute_matches(
     labels = list(labels)
     if len(labels) != x.shape[0]:
         raise InputError(f"{len(labels)} label rows for {x.shape[0]} trajectories")
-    lengths = motion_length(x, motion_tol)
+    lengths = lens_motion_length(x, lens, motion_tol)  # checks the lens's shape
+    if lens is not None:
+        lens = np.asarray(lens, dtype=np.float64)
     out = {}
     for prop, spec in ATTRIBUTES.items():
         rows = [i for i, lab in enumerate(labels) if lab and lab.get(spec.key) is not None]
         got = np.full(x.shape[0], None, dtype=object)
         if rows:
-            got[rows] = [bool(v) for v in _matches(x, labels, rows, spec, lengths, tol)]
+            ok = _matches(x, labels, rows, spec, lengths, tol, lens)
+            got[rows] = [bool(v) for v in ok]
         out[prop] = got
     return out
 
 
 def attribute_accuracy(
-    local, labels: Sequence[dict | None], tol: float = 1e-6, motion_tol: float = 0.01
+    local,
+    labels: Sequence[dict | None],
+    tol: float = 1e-6,
+    motion_tol: float = 0.01,
+    lens=None,
 ) -> dict[str, dict]:
     """Per property: the share of sequences whose geometry matches the requested word.
 
@@ -189,7 +244,7 @@ def attribute_accuracy(
         "count": int}}`` for every property of :data:`ATTRIBUTES`.
     """
     out = {}
-    for prop, got in attribute_matches(local, labels, tol, motion_tol).items():
+    for prop, got in attribute_matches(local, labels, tol, motion_tol, lens).items():
         asked = [v for v in got if v is not None]
         correct, count = int(sum(asked)), len(asked)
         out[prop] = {
@@ -201,7 +256,11 @@ def attribute_accuracy(
 
 
 def scale_overshoot(
-    local, labels: Sequence[dict | None], key: str = "scale_start", motion_tol: float = 0.01
+    local,
+    labels: Sequence[dict | None],
+    key: str = "scale_start",
+    motion_tol: float = 0.01,
+    lens=None,
 ) -> np.ndarray:
     """How far each sequence's camera distance leaves the range of its requested shot scale.
 
@@ -215,6 +274,7 @@ def scale_overshoot(
         labels: N label dicts (or None).
         key: ``"scale_start"`` or ``"scale_end"``.
         motion_tol: ``tol`` of :func:`motion_length` (the frames of ``"end"``).
+        lens: (N, F, 2) or None: the distance is the :func:`effective_distance`.
 
     Returns:
         (N,) float64; NaN for sequences that did not request ``key``.
@@ -226,8 +286,8 @@ def scale_overshoot(
     if len(labels) != x.shape[0]:
         raise InputError(f"{len(labels)} label rows for {x.shape[0]} trajectories")
     spec = ATTRIBUTES[key]
-    lengths = motion_length(x, motion_tol)
-    d = _values(x, "d")  # (N, F)
+    lengths = lens_motion_length(x, lens, motion_tol)
+    d = _values(x, "d", lens)  # (N, F)
     out = np.full(x.shape[0], np.nan)
     for i, lab in enumerate(labels):
         if not lab or lab.get(key) is None:

@@ -301,9 +301,12 @@ def _real_reference(ctx: _Context, rng: np.random.Generator, k: int) -> np.ndarr
     return ctx.feats[_sample(ctx, rng, k)]
 
 
-def _quality_row(ctx, gen, idx, rng, start_kf=None, end_kf=None, with_attributes=True) -> dict:
+def _quality_row(
+    ctx, gen, idx, rng, start_kf=None, end_kf=None, with_attributes=True, lens=None
+) -> dict:
     """FID, R Prec, Div, jerk (and KF dist, attribute accuracy) of generated sequences ``gen``
-    made from the prompts of real sequences ``idx``."""
+    made from the prompts of real sequences ``idx``; ``lens`` (N, F, 2): the generated lens
+    the shot scales are read with (None: 45 degrees)."""
     f = features(ctx.classifier, gen)
     row = {
         "fid": metrics.frechet_distance(f, _real_reference(ctx, rng, len(idx))),
@@ -314,7 +317,8 @@ def _quality_row(ctx, gen, idx, rng, start_kf=None, end_kf=None, with_attributes
     }
     if start_kf is not None or end_kf is not None:
         row["kf_dist"] = metrics.kf_dist(gen, start_kf, end_kf)
-    attrs = attribute_accuracy(gen, [ctx.meta[i] for i in idx]) if with_attributes else {}
+    meta = [ctx.meta[i] for i in idx]
+    attrs = attribute_accuracy(gen, meta, lens=lens) if with_attributes else {}
     return {"metrics": row, "attributes": attrs}
 
 
@@ -384,8 +388,8 @@ def onto_keyframes(local: np.ndarray, start_kf, end_kf, window: int | None = Non
 def _script_to_camera(ctx: _Context, rng: np.random.Generator) -> dict:
     s = ctx.sizes
     idx = _sample(ctx, rng, s.n_fid)
-    gen = _generate(ctx, [ctx.sentences[i] for i in idx], None, None, rng)
-    generated = _quality_row(ctx, gen, idx, rng)
+    gen, lens, _ = _generate_cameras(ctx, [ctx.sentences[i] for i in idx], None, None, rng)
+    generated = _quality_row(ctx, gen, idx, rng, lens=lens)
     mm_idx = _sample(ctx, rng, s.n_mm_prompts)
     mm_prompts = [ctx.sentences[i] for i in mm_idx for _ in range(s.n_mm_samples)]
     mm_gen = _generate(ctx, mm_prompts, None, None, rng)
@@ -420,15 +424,19 @@ def _real_row(ctx: _Context, rng: np.random.Generator, keyframes: bool = False) 
         row["kf_dist"] = metrics.kf_dist(ctx.local[a], ctx.local[a, 0], ctx.local[a, -1])
     return {
         "metrics": row,
-        "attributes": attribute_accuracy(ctx.local[a], [ctx.meta[i] for i in a]),
+        "attributes": attribute_accuracy(
+            ctx.local[a], [ctx.meta[i] for i in a], lens=None if ctx.lens is None else ctx.lens[a]
+        ),
     }
 
 
 def _near_style(ctx: _Context, rng: np.random.Generator, guidance=None) -> dict:
     idx = _sample(ctx, rng, ctx.sizes.n_fid)
     start, end = ctx.local[idx, 0], ctx.local[idx, -1]
-    gen = _generate(ctx, [ctx.sentences[i] for i in idx], start, end, rng, guidance)
-    return _quality_row(ctx, gen, idx, rng, start, end)
+    gen, lens, _ = _generate_cameras(
+        ctx, [ctx.sentences[i] for i in idx], start, end, rng, guidance
+    )
+    return _quality_row(ctx, gen, idx, rng, start, end, lens=lens)
 
 
 def _far_to_style(ctx: _Context, rng: np.random.Generator) -> dict:
@@ -858,7 +866,7 @@ def run_protocol(
         "frames": int(local.shape[1]),
         "n_real": ctx.n,
         "sizes": asdict(sizes),
-        "classifier": dict(getattr(classifier, "info", {})),
+        "classifier": {} if geometric else dict(getattr(classifier, "info", {})),
         "rows": _aggregate(reps, pooled=geometric),
     }
 

@@ -187,7 +187,8 @@ def protocol_markdown(results: dict) -> str:
                     a = attrs.get(prop)
                     cells.append(f"{_cell(a, 'acc')} (n={a['count']})" if a else "")
                 body.append(cells)
-            lines += _table(["Property"] + [_row_label(results, r) for r, _ in attr_rows], body)
+            first = "Move" if results.get("protocol") == "moves" else "Property"
+            lines += _table([first] + [_row_label(results, r) for r, _ in attr_rows], body)
         else:  # a row per row
             body = [
                 [_row_label(results, r)]
