@@ -306,8 +306,10 @@ def _quality_row(
 ) -> dict:
     """FID, R Prec, Div, jerk (and KF dist, attribute accuracy) of generated sequences ``gen``
     made from the prompts of real sequences ``idx``; ``lens`` (N, F, 2): the generated lens
-    the shot scales are read with (None: 45 degrees)."""
-    f = features(ctx.classifier, gen)
+    the shot scales are read with (None: 45 degrees). A film classifier reads that lens and the
+    reference shots' character tracks (the paper classifier ignores both)."""
+    track = None if ctx.track is None else ctx.track[idx]
+    f = features(ctx.classifier, gen, lens=lens, track=track)
     row = {
         "fid": metrics.frechet_distance(f, _real_reference(ctx, rng, len(idx))),
         "r_precision": 100.0
