@@ -184,3 +184,17 @@ def test_film_classifier_trains_saves_and_loads(tmp_path):
     )
     with pytest.raises(InputError, match="in_dim"):
         MovementClassifier(ClassifierConfig(in_dim=7))
+
+
+def test_shipped_film_classifier_on_fresh_film_data():
+    from cinecam.eval.classifier import FILM_CLASSES, FILM_CLASSIFIER_PATH
+
+    model = load_classifier(FILM_CLASSIFIER_PATH)
+    assert model.classes == FILM_CLASSES and model.config.in_dim == 11
+    assert model.info["grammar"] == "film" and "training_command" in model.info
+    assert model.info["test_accuracy"] >= 0.94
+    assert FILM_CLASSIFIER_PATH.stat().st_size < 10 * 2**20
+    data = generate_sequences(600, seed=987_654, frames=60, grammar="film")
+    pred = predict(model, data.local, lens=data.lens, track=data.track)
+    acc = float(np.mean(pred == labels_from_meta(data.meta, model.classes)))
+    assert acc >= 0.93  # 94.8% when it was trained; truck_push_in (43%) and truck (71%) lag
