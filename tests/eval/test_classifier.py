@@ -197,4 +197,4 @@ def test_shipped_film_classifier_on_fresh_film_data():
     data = generate_sequences(600, seed=987_654, frames=60, grammar="film")
     pred = predict(model, data.local, lens=data.lens, track=data.track)
     acc = float(np.mean(pred == labels_from_meta(data.meta, model.classes)))
-    assert acc >= 0.93  # 94.8% when it was trained; truck_push_in (43%) and truck (71%) lag
+    assert acc >= 0.93  # 94.8% when it was trained

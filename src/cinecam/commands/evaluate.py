@@ -12,6 +12,9 @@ The movement classifier behind FID and R Prec (paper appendix B)::
 
     cinecam evaluate --train-classifier [--data DIR] --out classifier.safetensors
 
+(``classifier: {grammar: film}`` in ``--settings`` trains the film classifier instead: the film
+grammar's 22 classes from the local numbers, lens and track.)
+
 Sample sizes, sampling overrides (steps, guidance, keyframe mode, ...), the synthetic
 reference's size and the classifier's training settings come from ``--settings FILE``
 (:mod:`cinecam.eval.settings`). The real reference set is ``--data DIR`` (ideally held-out
