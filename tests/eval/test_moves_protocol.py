@@ -164,3 +164,24 @@ def test_wilson_interval():
     assert abs(half.low - 40.4) < 0.1 and abs(half.high - 59.6) < 0.1  # the textbook values
     with pytest.raises(InputError):
         pass_rate_interval(3, 2)
+
+
+def test_the_film_classifier_scores_a_film_set(film):
+    from cinecam.eval.classifier import FILM_CLASSIFIER_PATH, load_classifier
+    from cinecam.eval.protocols import QUICK_SIZES
+
+    film_classifier = load_classifier(FILM_CLASSIFIER_PATH)
+    res = run_protocol(
+        "script_to_camera",
+        References(film),
+        film,
+        film_classifier,
+        np.random.default_rng(3),
+        sizes=QUICK_SIZES,
+        replications=1,
+    )
+    rows = res["rows"]
+    # the references themselves, with their lens and tracks: classified as the real shots are
+    assert rows["generated"]["metrics"]["r_precision"]["mean"] >= 85.0
+    assert rows["real"]["metrics"]["r_precision"]["mean"] >= 85.0
+    assert rows["generated"]["attributes"]["scale_start"]["count"] > 0
