@@ -12,6 +12,9 @@ The movement classifier behind FID and R Prec (paper appendix B)::
 
     cinecam evaluate --train-classifier [--data DIR] --out classifier.safetensors
 
+(``classifier: {grammar: film}`` in ``--settings`` trains the film classifier instead: the film
+grammar's 22 classes from the local numbers, lens and track.)
+
 Sample sizes, sampling overrides (steps, guidance, keyframe mode, ...), the synthetic
 reference's size and the classifier's training settings come from ``--settings FILE``
 (:mod:`cinecam.eval.settings`). The real reference set is ``--data DIR`` (ideally held-out
@@ -267,7 +270,7 @@ def _training_command(args) -> str:
 
 def _train_classifier(args, settings) -> int:
     from cinecam.atomic import check_output_path
-    from cinecam.eval.classifier import ClassifierConfig, save_classifier, train_classifier
+    from cinecam.eval.classifier import save_classifier, train_classifier
 
     if len(args.out) != 1:
         raise InputError("--train-classifier writes one checkpoint: give --out once")
@@ -282,11 +285,17 @@ def _train_classifier(args, settings) -> int:
         from cinecam.data.dataset import load_dataset
 
         data = load_dataset(args.data)
+        if data.grammar != c.grammar:
+            raise InputError(
+                f"--data {args.data}: a {data.grammar}-grammar set; classifier.grammar is {c.grammar}"
+            )
     else:
         from cinecam.data.synthetic.generator import generate_sequences
 
         # the data seed is offset so that the classifier never trains on a default set's shots
-        data = generate_sequences(c.synthetic, seed=args.seed + 1_000_003, frames=c.frames)
+        data = generate_sequences(
+            c.synthetic, seed=args.seed + 1_000_003, frames=c.frames, grammar=c.grammar
+        )
     info = {
         "seed": args.seed,
         "epochs": c.epochs,
@@ -296,6 +305,7 @@ def _train_classifier(args, settings) -> int:
         "n_sequences": int(len(data.meta)),
         "frames": int(data.local.shape[1]),
         "data": args.data or f"synthetic {c.synthetic} sequences, {c.frames} frames",
+        "grammar": c.grammar,
         "training_command": _training_command(args),
     }
 
@@ -309,7 +319,7 @@ def _train_classifier(args, settings) -> int:
 
     model, acc = train_classifier(
         data,
-        ClassifierConfig(),
+        settings.classifier_config(),
         seed=args.seed,
         epochs=c.epochs,
         batch_size=c.batch_size,
