@@ -21,7 +21,6 @@ from cinecam.eval.protocols import (
     score_set,
 )
 from cinecam.eval.report import to_json, to_markdown
-from cinecam.text.clauses import split_clauses
 
 SIZES = ProtocolSizes(
     n_fid=48,
@@ -56,7 +55,10 @@ class RealLookup:
         self.by_first = {}
         for i, m in enumerate(real.meta):
             self.by_first.setdefault(m["sentences"][0], []).append(i)
-        self.hand = {tuple(split_clauses(t)): labels for t, labels in FILMMAKER_PROMPTS}
+        from cinecam.text.reader import read_prompt
+
+        # the prompts protocol hands each prompt over as the reader's caption sentences
+        self.hand = {tuple(read_prompt(t).clauses): labels for t, labels in FILMMAKER_PROMPTS}
 
     def _named(self, labels: dict, rng) -> int:
         items = [("movement", labels["movement"])] + [

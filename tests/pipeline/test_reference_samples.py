@@ -2,7 +2,9 @@
 
 ``data/reference_samples.npz`` was made by ``data/make_reference_samples.py`` with the API of
 that commit and ``generator=torch.Generator().manual_seed(seed)``; here each case runs through
-today's API with ``seed=seed`` and no generator. Only float32 round-off may differ.
+today's API with ``seed=seed`` and no generator, and with the clauses that commit's text front
+end made of the prompt (``prompt_clauses`` without a grammar: split on punctuation; today a
+string goes through the prompt reader instead). Only float32 round-off may differ.
 """
 
 import json
@@ -12,6 +14,7 @@ import numpy as np
 import pytest
 
 from cinecam.pipeline import ASSETS, SHIPPED_MODELS, CameraPipeline
+from cinecam.pipeline.inputs import prompt_clauses
 
 DATA = Path(__file__).parent / "data"
 CASES = json.loads((DATA / "reference_samples.json").read_text())["cases"]
@@ -34,7 +37,8 @@ def call(pipe, case):
     sampling = {k: kw.pop(k) for k in SAMPLING_KEYS if k in kw}
     if sampling:
         kw["sampling"] = pipe.sampling.replace(**sampling)
-    return pipe(case["prompt"], seed=case["seed"], **kw)
+    clauses = prompt_clauses(case["prompt"], pipe.config.text_clauses)  # the old front end
+    return pipe(clauses, seed=case["seed"], **kw)
 
 
 @pytest.mark.parametrize("case", CASES, ids=[c["name"] for c in CASES])

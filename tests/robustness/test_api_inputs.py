@@ -132,21 +132,21 @@ def test_clauses_beyond_the_slots_warn_and_read_as_lists_what_the_model_reads(
 ):
     slots = pipe.clause_slots
     clauses = [f"The camera pushes in {i}." for i in range(slots + 2)]
-    out, caught = prompt_warnings(pipe, " ".join(clauses), steps=2, seed=1)
+    out, caught = prompt_warnings(pipe, clauses, steps=2, seed=1)  # a list: its own clauses
     assert len(caught) == 1 and f"first {slots}" in caught[0] and "dropped 2" in caught[0]
     assert out[0].extra["clauses"] == clauses[:slots]
     assert out[0].extra["dropped_clauses"] == clauses[slots:]
-    kept = pipe(" ".join(clauses[:slots]), steps=2, seed=1)  # the model reads only those
+    kept = pipe(clauses[:slots], steps=2, seed=1)  # the model reads only those
     np.testing.assert_array_equal(out[0].local, kept[0].local)
+    # typed as one string, the prompt reader reads it: one move, nothing dropped, no warning
     code = cli_main(
         ["generate", " ".join(clauses), "--model", str(pipe.source), "--steps", "1"]
         + ["-o", str(tmp_path / "o.json")]
     )
     cap = capsys.readouterr()
     read_as = [line for line in cap.out.splitlines() if line.startswith("conditioned on:")]
-    assert code == 0 and read_as == ["conditioned on: " + " | ".join(clauses[:slots])]
-    err = [line for line in cap.err.splitlines() if line.strip()]
-    assert len(err) == 1 and "warning" in err[0] and "dropped 2" in err[0], err
+    assert code == 0 and read_as == ["conditioned on: The camera pushes in on the character."]
+    assert not [line for line in cap.err.splitlines() if "warning" in line]
 
 
 @pytest.mark.parametrize("prompt", ["\u200b\u200b", "\u200b. \u2060\ufeff", ["\u200b"], "🎥 🎬"])

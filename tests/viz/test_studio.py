@@ -82,7 +82,8 @@ def test_prompt_reading_lists_the_clauses_and_the_pipelines_warnings(tiny_run, e
 
     pipe = CameraPipeline.from_pretrained(tiny_run, cache=embedding_cache)
     slots = pipe.clause_slots
-    prompt = " ".join(f"Bananas number {k} [click](javascript:x)." for k in range(slots + 2))
+    # clauses as a list are the model's own (a typed string goes through the prompt reader)
+    prompt = [f"Bananas number {k} [click](javascript:x)." for k in range(slots + 2)]
     with recorded_prompt_warnings() as messages:
         (traj,) = pipe(prompt, num_samples=1, seed=0, steps=2)
     reading = PromptReading.of(traj, messages)
@@ -100,8 +101,8 @@ def test_prompt_reading_lists_the_clauses_and_the_pipelines_warnings(tiny_run, e
     reading = PromptReading.of(traj, messages)
     assert reading.warnings == () and "No warnings." in reading.markdown()
     assert reading.clauses == (
-        "The camera pushes in.",
-        "The character is at the right of the screen.",
+        "The camera pushes in on the character.",
+        "The character is on the right of the frame.",
     )
     assert markdown_text("a <b>*x*</b>") == "a \\<b\\>\\*x\\*\\</b\\>"
     # the prompt reader's lines come first: the reading and what the model cannot make

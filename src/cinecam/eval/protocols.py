@@ -38,6 +38,8 @@ Checks of the camera's motion and of the words (:mod:`cinecam.eval.checks`,
   relative to the true motion length, and whether it holds still afterwards.
 - ``prompts``: each of :data:`cinecam.eval.prompts.FILMMAKER_PROMPTS`, ``n_prompt_samples``
   samples: the share taken for the named movement and the share that meet every named word.
+  Each prompt is handed over as the prompt reader's caption sentences
+  (:func:`cinecam.text.reader.read_prompt`), which is what ``cinecam generate`` conditions on.
 
 The film moves (:mod:`cinecam.eval.moves`), on a film-grammar reference set:
 
@@ -573,10 +575,11 @@ def _velocity(ctx: _Context, rng: np.random.Generator) -> dict:
 
 def _prompts(ctx: _Context, rng: np.random.Generator) -> dict:
     from cinecam.eval.prompts import FILMMAKER_PROMPTS, score_prompt
-    from cinecam.text.clauses import split_clauses
+    from cinecam.text.reader import read_prompt
 
     k = ctx.sizes.n_prompt_samples
-    clauses = [split_clauses(text) for text, _ in FILMMAKER_PROMPTS]
+    # what `cinecam generate` conditions on: the prompt reader's caption sentences
+    clauses = [list(read_prompt(text).clauses) for text, _ in FILMMAKER_PROMPTS]
     gen = _generate(ctx, [c for c in clauses for _ in range(k)], None, None, rng)
     gen = gen.reshape(len(clauses), k, *gen.shape[1:])
     rows = {}

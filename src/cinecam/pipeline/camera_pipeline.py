@@ -266,7 +266,7 @@ class CameraPipeline:
         shot = check_shot(
             prompt, num_samples, start_keyframe, end_keyframe, frames, fps, character_height,
             self.output_frames, self.config.text_clauses, self.clause_slots, self.min_fps,
-            warn=text_embeddings is None, lens=lens,
+            warn=text_embeddings is None, lens=lens, grammar=self.grammar,
         )  # fmt: skip
         sampling = self.resolve_sampling(sampling, steps, guidance)
         generator, seed = make_generator(seed, generator)
@@ -283,7 +283,7 @@ class CameraPipeline:
     def prompt_clauses(self, prompt: str | list[str]) -> list[str]:
         """The condition clauses of ``prompt`` for this model
         (:func:`cinecam.pipeline.inputs.prompt_clauses`)."""
-        return prompt_clauses(prompt, self.config.text_clauses)
+        return prompt_clauses(prompt, self.config.text_clauses, self.grammar)
 
     def condition(self, shot: Shot, text_embeddings: torch.Tensor | None = None) -> Conditioning:
         """The conditioning of ``shot``'s N samples: its clauses (or ``text_embeddings`` (k, E)

@@ -213,10 +213,21 @@ def lens_over_shot(start, end, length: int, frames: int) -> np.ndarray | None:
     return (1.0 - w) * a[None] + w * b[None]
 
 
-def prompt_clauses(prompt: str | list[str], mode: str) -> list[str]:
-    """The condition clauses of a prompt: split into clauses (a list is taken as its clauses),
-    each ending with a full stop like the training sentences, then cut as the model's
-    ``text_clauses`` ``mode`` says (:func:`cinecam.text.clauses.condition_clauses`)."""
+#: What a prompt that names nothing the model can make is read as: a still camera.
+STILL_PROMPT = "the camera stays still"
+
+
+def prompt_clauses(prompt: str | list[str], mode: str, grammar: str | None = None) -> list[str]:
+    """The condition clauses of a prompt.
+
+    A list is taken as its clauses (each ending with a full stop like the training sentences,
+    then cut as the model's ``text_clauses`` ``mode`` says,
+    :func:`cinecam.text.clauses.condition_clauses`). A string is read by the prompt reader
+    (:func:`cinecam.text.reader.read_prompt` for the model's ``grammar``) and rewritten into the
+    captions' sentences, cut the same way; a string that names nothing the model can make reads
+    as a still camera. With ``grammar=None`` a string is only split on its punctuation (the
+    route before the reader, kept for comparisons).
+    """
     from cinecam.text.clauses import condition_clauses, split_clauses
 
     if isinstance(prompt, (list, tuple)):
@@ -244,15 +255,22 @@ def prompt_clauses(prompt: str | list[str], mode: str) -> list[str]:
             f"prompt has no letters or digits, nothing to read (got {shown}): describe the "
             "shot, e.g. 'The camera pushes in.'"
         )
+    if isinstance(prompt, str) and grammar is not None:
+        from cinecam.text.reader import read_prompt
+
+        clauses = list(read_prompt(prompt, grammar=grammar).model_clauses(mode))
+        clauses = clauses or list(read_prompt(STILL_PROMPT, grammar=grammar).model_clauses(mode))
     # training sentences end with a full stop; give clauses the same punctuation
     clauses = [c if c[-1] in ".!?" else c + "." for c in clauses]
     return condition_clauses(clauses, mode)
 
 
-def read_clauses(clauses: list[str], slots: int, warn: bool = True) -> tuple[list[str], list[str]]:
+def read_clauses(
+    clauses: list[str], slots: int, warn: bool = True, typed: list[str] | None = None
+) -> tuple[list[str], list[str]]:
     """(the clauses the model reads, the ones it drops): a model has ``slots`` clause tokens.
     With ``warn``, a :class:`PromptWarning` says what is dropped, and another when no clause
-    holds a word of the captions' camera language
+    of what was ``typed`` (default: ``clauses``) holds a word of the captions' camera language
     (:func:`cinecam.text.clauses.reads_as_camera_language`)."""
     from cinecam.text.clauses import reads_as_camera_language
 
@@ -267,7 +285,7 @@ def read_clauses(clauses: list[str], slots: int, warn: bool = True) -> tuple[lis
             PromptWarning,
             stacklevel=4,
         )
-    if not reads_as_camera_language(kept):
+    if not reads_as_camera_language(kept if typed is None else typed):
         warnings.warn(
             "prompt has no word of the English camera language the model was trained on (e.g. "
             "'The camera pushes in. Low angle. A close-up.'); the shot may not follow it",
@@ -384,12 +402,13 @@ class Shot:
 def check_shot(
     prompt, num_samples, start_keyframe, end_keyframe, frames, fps, character_height, full_at,
     text_mode: str, slots: int = MIN_CLAUSE_SLOTS, lowest_fps: float = 1e-3, warn: bool = True,
-    lens=None,
+    lens=None, grammar: str | None = None,
 ) -> Shot:  # fmt: skip
     """A :class:`Shot`, or a one-line InputError for the first bad argument; ``full_at(fps)`` is
     the model's duration in frames at ``fps``, ``slots`` its clause tokens and ``lowest_fps``
     its :func:`min_fps`; ``warn``: the prompt's :class:`PromptWarning` (not when it is only
-    recorded); ``lens``: (fov_deg, roll_deg) for frames no keyframe pins the lens of."""
+    recorded); ``lens``: (fov_deg, roll_deg) for frames no keyframe pins the lens of;
+    ``grammar``: the model's, for the prompt reader (:func:`prompt_clauses`)."""
     samples = f"an integer in [1, {MAX_SAMPLES}]"
     num_samples = integer(num_samples, "num_samples", samples)
     if not 1 <= num_samples <= MAX_SAMPLES:
@@ -410,7 +429,8 @@ def check_shot(
     frames = full if frames is None else integer(frames, "frames", length)
     if not 2 <= frames <= full:
         raise InputError(f"frames must be {length}, got {frames}")
-    clauses, dropped = read_clauses(prompt_clauses(prompt, text_mode), slots, warn)
+    typed = prompt_clauses(prompt, text_mode) if isinstance(prompt, str) else None
+    clauses, dropped = read_clauses(prompt_clauses(prompt, text_mode, grammar), slots, warn, typed)
     skf = None if start_keyframe is None else check_keyframe(start_keyframe, "start keyframe")
     ekf = None if end_keyframe is None else check_keyframe(end_keyframe, "end keyframe")
     lens_pins = [None if k is None or k.size == 5 else k[5:7] for k in (skf, ekf)]

@@ -182,7 +182,7 @@ def normalise(text: str) -> list[str]:
 
     Hyphens between words are spaces ("close-up" -> "close up"), "85mm" is "85 mm", "4s" /
     "4 sec" is "4 seconds", "360°" is "360 degrees", every counter-clockwise spelling is
-    "counterclockwise".
+    "counterclockwise", "pan right to left" is "pan from right to left".
     """
     return re.findall(_TOKEN, normalise_text(text))
 
@@ -196,6 +196,10 @@ def normalise_text(text: str) -> str:
     t = re.sub(r"(\d)\s*(?:s|sec|secs|seconds?)\b", r"\1 seconds", t)
     t = re.sub(r"\b(?:counter|anti)\s*clockwise\b", "counterclockwise", t)
     t = re.sub(r"\bminus\s+(?=\d)", " -", t)
+    # "pan right to left": the side it goes to (the same as "from right to left")
+    t = re.sub(r"\b(pans?|panning|swings?|truck(?:s|ing)?|crab(?:s|bing)?|tilts?|tilting)\s+"
+               r"(left|right|up|down)\s+to\s+(?:the\s+)?(left|right|up|down)\b",
+               r"\1 from \2 to \3", t)  # fmt: skip
     return re.sub(r"\bi\s*'\s*d\b", "i'd", t)
 
 
