@@ -1,4 +1,4 @@
-"""Benchmark: does conditioning on the prompt reader's clauses beat today's route, with a model?
+"""Benchmark: does conditioning on the prompt reader's clauses beat the route before it, with a model?
 
     python -m benchmarks.reader_model [--samples 16] [--model cinecam-60] [--seed 0]
                                       [--limit N] [--batch 512] [--prompts FILE] [--out FILE]
@@ -8,10 +8,11 @@ express (:func:`paper_labels`), ``--samples`` K samples of the model (the model 
 by two routes, scored with :func:`cinecam.eval.prompts.score_prompt` (movement by the shipped
 classifier, each property by the geometric checks of :mod:`cinecam.eval.attributes`):
 
-* route A, ``raw_prompt``: the prompt string as typed, today's route
-  (``pipe.prompt_clauses(text)``: ``split_clauses`` + ``condition_clauses``);
+* route A, ``raw_prompt``: the prompt string as typed, split on its punctuation, the route before
+  the reader (``prompt_clauses(text, mode)`` without a grammar: ``split_clauses`` +
+  ``condition_clauses``);
 * route B, ``reader``: ``read_prompt(text).model_clauses(pipe.config.text_clauses)``, handed to
-  the pipeline as a list of ready clauses.
+  the pipeline as a list of ready clauses: what ``pipe(text)`` conditions on today.
 
 Both routes draw the same noise (one ``torch.Generator().manual_seed(seed)`` per route, the
 same batch layout), so the comparison is paired. Reported per route: the movement % and the
@@ -130,10 +131,12 @@ def _figure(values) -> dict:
 
 def route_clauses(pipe, text: str) -> dict[str, list[str]]:
     """The clauses the model embeds for ``text`` by each route (the pipeline's own cutting)."""
+    from cinecam.pipeline.inputs import prompt_clauses
     from cinecam.text.reader import read_prompt
 
-    reader = read_prompt(text).model_clauses(pipe.config.text_clauses)
-    return {"raw_prompt": pipe.prompt_clauses(text), "reader": pipe.prompt_clauses(list(reader))}
+    mode = pipe.config.text_clauses
+    reader = read_prompt(text).model_clauses(mode)
+    return {"raw_prompt": prompt_clauses(text, mode), "reader": pipe.prompt_clauses(list(reader))}
 
 
 def generate(pipe, clause_lists: list[list[str]], k: int, seed: int, batch: int) -> np.ndarray:
