@@ -29,7 +29,7 @@ def test_shot_list_example_parses_with_its_durations_and_keyframe():
 
 def test_every_examples_path_the_readme_names_exists():
     readme = (REPO / "README.md").read_text()
-    named = set(re.findall(r"examples/[\w./-]+\.\w+", readme))
+    named = set(re.findall(r"(?<![\w/])examples/[\w./-]+\.\w+", readme))
     assert {"examples/keyframes.yaml", "examples/shots.yaml"} <= named
     missing = sorted(p for p in named if not (REPO / p).is_file())
     assert not missing, f"README names files that examples/ lacks: {missing}"

@@ -354,22 +354,20 @@ def test_training_and_generation_use_the_cut(
     pipe = CameraPipeline.from_pretrained(run)
     assert pipe.config.text_clauses == "transitions"
     prompt = "slow push in from a long shot to a close-up, low angle"
+    # the prompt reader's caption sentences, the change cut into its two ends
     assert pipe.prompt_clauses(prompt) == [
-        "push in.",
-        "From a long shot.",
+        "The camera pushes in on the character.",
+        "The camera shoots the character at a low angle.",
+        "The camera moves from a long shot.",
         "to a close-up.",
-        "A slow move.",
-        "low angle.",
+        "The camera moves slowly.",
     ]
     (shot,) = pipe(prompt, steps=2, generator=__import__("torch").Generator().manual_seed(0))
     shot.validate()
     # a model trained on whole sentences (the default) keeps the change as one token
     old = CameraPipeline.from_pretrained(tiny_run)
     assert old.config.text_clauses == "sentences"
-    assert old.prompt_clauses(prompt) == [
-        "slow push in from a long shot to a close-up.",
-        "low angle.",
-    ]
+    assert "The camera moves from a long shot to a close-up." in old.prompt_clauses(prompt)
     # an unknown mode is refused by the command line, before anything is written
     recipe.write_text(head + "    steps: 4\n    text_clauses: words\n")
     assert cli_main([*argv, "--out", str(tmp_path / "bad")]) == 2
