@@ -205,9 +205,9 @@ def _run_protocols(args, settings, names: list[str]) -> int:
     import numpy as np
 
     from cinecam.commands.progress import Progress
-    from cinecam.eval.classifier import load_classifier
+    from cinecam.eval.classifier import FILM_CLASSIFIER_PATH, load_classifier
     from cinecam.eval.generator import pipeline_generate_fn
-    from cinecam.eval.protocols import run_protocol
+    from cinecam.eval.protocols import check_classes, run_protocol
 
     outs = _report_paths(args)
     sizes = settings.protocol_sizes(args.quick)
@@ -217,6 +217,12 @@ def _run_protocols(args, settings, names: list[str]) -> int:
     real = _reference(args, settings, generate_fn.frames, args.seed + 7919)
     if real is None:
         raise InputError("protocols need real data: pass --data DIR or a reference_size > 0")
+    for name in names:  # before anything is generated (an imported set has no classes)
+        check_classes(name, real.meta)
+    # captions scores in the film classifier's feature space (unless --classifier names one)
+    film = None
+    if "captions" in names and args.classifier is None:
+        film = load_classifier(FILM_CLASSIFIER_PATH)
     rng = np.random.default_rng(args.seed)
     results = []
     for name in names:
@@ -228,7 +234,7 @@ def _run_protocols(args, settings, names: list[str]) -> int:
                     name,
                     _CountingGenerateFn(generate_fn, bar),
                     real,
-                    classifier,
+                    film if name == "captions" and film is not None else classifier,
                     rng,
                     quick=args.quick,
                     replications=args.replications,

@@ -44,7 +44,8 @@ def pipeline_generate_fn(
     Each call seeds its own ``torch.Generator`` from its ``seed``; prompts are sampled ``batch``
     at a time; it returns a :class:`cinecam.pipeline.generate_fn.GeneratedCameras` (the local
     frames and the lens the pipeline gives them: 45 degrees, no roll for the shipped models). The function carries ``frames`` (the model's length), ``patch`` (frames per
-    denoiser patch), ``name`` (the method, for the report) and ``sampling`` (the
+    denoiser patch), ``name`` (the method, for the report), ``grammar`` (the model's camera grammar, which
+    ``cinecam generate`` reads a typed prompt in) and ``sampling`` (the
     SamplingConfig in effect, resolved for the model: its projection window and seam filter in
     model frames; the report records its ``to_dict()``).
 
@@ -74,4 +75,5 @@ def pipeline_generate_fn(
     generate.patch = int(pipe.config.denoiser.patch)
     generate.sampling = sampling
     generate.name = method_name(overrides, sampling.keyframe_mode)
+    generate.grammar = pipe.grammar  # how `cinecam generate` reads a typed prompt
     return generate

@@ -55,6 +55,21 @@ The film moves (:mod:`cinecam.eval.moves`), on a film-grammar reference set:
   current head). Per-move rates carry a 95% Wilson interval on the counts pooled over the
   replications.
 
+Free-text captions (an imported E.T. / DataDoP set, or any set), :mod:`cinecam.eval.captions`:
+
+- ``captions``: up to ``n_captions`` reference clips; each clip's caption (an imported set's
+  first sentence, its movement caption; else the clip's sentences joined) is read in the film
+  grammar and generated from (a generator that says its ``grammar``, as cinecam's does, gets
+  the reader's clauses for that grammar, which is what ``cinecam generate CAPTION`` conditions
+  on; any other gets ``[caption]``). The generated cameras and the clips themselves (the
+  ``real`` row: how often real shots agree with their own captions under cinecam's checks)
+  are scored with the caption's move check (``moves_pct`` over the clips whose reading names
+  one move the checks know; ``unreadable_pct``: the rest), each property the reading names
+  (attribute checks), and FID / Diversity in the film classifier's feature space and jerk
+  (generated against the same clips; the real row: one half of the clips against the other).
+  Rates carry a 95% Wilson interval on the counts pooled over the replications. It needs no
+  movement classes; on a set without them (an imported one) the protocols that do are refused.
+
 Each protocol is run ``replications`` times with fresh prompts and seeds; every metric is
 reported as a mean with a 95% Student-t interval over the replications.
 """
@@ -73,6 +88,7 @@ from cinecam.eval import metrics
 from cinecam.eval.attributes import attribute_accuracy
 from cinecam.eval.checks import VELOCITY_WORDS, jerk_profile, seam_jerk, velocity_check
 from cinecam.eval.classifier import (
+    FILM_CLASSES,
     MovementClassifier,
     features,
     labels_from_meta,
@@ -125,6 +141,7 @@ class ProtocolSizes:
     n_checks: int = 1000  # sequences of the keyframe_jerk, seams and velocity checks
     n_prompt_samples: int = 32  # samples per filmmaker prompt
     n_moves: int = 2200  # reference captions of the moves protocol (100 per film move class)
+    n_captions: int = 1000  # most reference clips of the captions protocol
 
 
 #: Small sizes for ``--quick`` runs and tests.
@@ -140,6 +157,7 @@ QUICK_SIZES = ProtocolSizes(
     n_checks=48,
     n_prompt_samples=4,
     n_moves=88,
+    n_captions=48,
 )
 
 
@@ -210,8 +228,23 @@ PROTOCOLS: dict[str, ProtocolSpec] = {
             "Film moves: the geometric check of each caption's move on the output",
             ("moves_pct",),
         ),
+        ProtocolSpec(
+            "captions",
+            "Free-text captions: the checks each caption allows, on the output and the clips",
+            ("moves_pct", "unreadable_pct", "fid", "diversity", "jerk"),
+        ),
     )
 }
+
+#: Protocols that score against the real set's movement classes (R Prec, or the film moves).
+NEEDS_CLASSES = (
+    "script_to_camera",
+    "near_style_keyframes",
+    "far_to_style_keyframes",
+    "same_keyframes_other_text",
+    "guidance_sweep",
+    "moves",
+)
 
 
 @dataclass
@@ -689,6 +722,104 @@ def _moves(ctx: _Context, rng: np.random.Generator) -> dict:
     }
 
 
+def caption_text(meta: dict, sentences: Sequence[str]) -> str:
+    """The caption a clip is checked against: an imported clip's first sentence (E.T.'s one
+    caption, DataDoP's movement caption), any other clip's sentences joined by spaces."""
+    if not sentences:
+        return ""
+    return str(sentences[0]) if meta.get("source") else " ".join(map(str, sentences))
+
+
+def _caption_prompt(generate_fn, caption: str) -> list[str]:
+    """The prompt a generator is handed for ``caption``: the reader's clauses for the
+    generator's ``grammar`` when it says one (what ``cinecam generate CAPTION`` conditions on:
+    a string is read by the reader, a list is taken as clauses), else ``[caption]``."""
+    from cinecam.text.reader import read_prompt
+
+    grammar = getattr(generate_fn, "grammar", None)
+    if grammar is None:
+        return [caption]
+    try:
+        clauses = list(read_prompt(caption, grammar=grammar).clauses)
+    except InputError:
+        clauses = []
+    return clauses or list(read_prompt("the camera stays still", grammar=grammar).clauses)
+
+
+def _caption_row(ctx, x, lens, track, checks, feats, rng, reference=None) -> dict:
+    """One report row of the captions protocol for cameras ``x`` (N, F, 5) with ``lens``
+    (N, F, 2) or None and ``track`` (N, F, 4) or None, scored against ``checks`` (N
+    :class:`cinecam.eval.captions.CaptionCheck`); ``feats`` (N, D) their film features;
+    ``reference`` (M, D) the features FID is taken against (None: one half of ``feats``
+    against the other)."""
+    from cinecam.eval.moves import check_move
+
+    readable = [j for j, c in enumerate(checks) if c.movement is not None]
+    passed = np.array(
+        [
+            check_move(
+                x[j],
+                None if lens is None else lens[j],
+                None if track is None else track[j],
+                checks[j].movement,
+                checks[j].direction,
+                checks[j].amount,
+                ctx.fps,
+            )
+            for j in readable
+        ],
+        dtype=bool,
+    )
+    row = _move_row(passed, [checks[j].move_class for j in readable])
+    if not readable:
+        row["metrics"].pop("moves_pct")
+    n = len(checks)
+    row["attributes"]["unreadable caption"] = {
+        "accuracy": (n - len(readable)) / n,
+        "correct": n - len(readable),
+        "count": n,
+    }
+    row["metrics"]["unreadable_pct"] = 100.0 * (n - len(readable)) / n
+    attrs = attribute_accuracy(x, [c.labels for c in checks], lens=lens)
+    row["attributes"].update({k: v for k, v in attrs.items() if v["count"] > 0})
+    if reference is None:
+        perm = rng.permutation(n)
+        a, b = feats[perm[: n // 2]], feats[perm[n // 2 : 2 * (n // 2)]]
+    else:
+        a, b = feats, reference
+    if len(a) >= 2 and len(b) >= 2:
+        row["metrics"]["fid"] = metrics.frechet_distance(a, b)
+    if n >= 2:
+        row["metrics"]["diversity"] = metrics.diversity(feats, rng, ctx.sizes.div_pairs)
+    row["metrics"]["jerk"] = metrics.jerk(x, ctx.fps)
+    return row
+
+
+def _captions(ctx: _Context, rng: np.random.Generator) -> dict:
+    from cinecam.eval.captions import caption_check
+
+    pool = np.array([i for i, s in enumerate(ctx.sentences) if s])
+    if len(pool) == 0:
+        raise InputError("the captions protocol needs reference clips with captions (sentences)")
+    k = min(ctx.sizes.n_captions, len(pool))
+    idx = np.sort(pool[rng.choice(len(pool), size=k, replace=False)])
+    captions = [caption_text(ctx.meta[i], ctx.sentences[i]) for i in idx]
+    checks = [caption_check(c) for c in captions]
+    real_lens = None if ctx.lens is None else ctx.lens[idx]
+    real_track = None if ctx.track is None else ctx.track[idx]
+    prompts = [_caption_prompt(ctx.generate_fn, c) for c in captions]
+    gen, lens, track = _generate_cameras(ctx, prompts, None, None, rng)
+    track = real_track if track is None else track
+    gen_feats = features(ctx.classifier, gen, lens=lens, track=track)
+    real_feats = ctx.feats[idx]
+    return {
+        "generated": _caption_row(
+            ctx, gen, lens, track, checks, gen_feats, rng, reference=real_feats
+        ),
+        "real": _caption_row(ctx, ctx.local[idx], real_lens, real_track, checks, real_feats, rng),
+    }
+
+
 _RUNNERS = {
     "script_to_camera": _script_to_camera,
     "near_style_keyframes": lambda ctx, rng: {
@@ -704,6 +835,7 @@ _RUNNERS = {
     "velocity": _velocity,
     "prompts": _prompts,
     "moves": _moves,
+    "captions": _captions,
 }
 
 
@@ -803,6 +935,21 @@ def _real_features(
     return feats
 
 
+def check_classes(name: str, meta: Sequence[dict]) -> None:
+    """InputError (one line) when protocol ``name`` needs movement classes (:data:`NEEDS_CLASSES`)
+    and the real set has none: an imported set, whose clips carry captions only."""
+    if name not in NEEDS_CLASSES:
+        return
+    if all(m.get("movement_class") is not None or m.get("movement") is not None for m in meta):
+        return
+    sources = sorted({str(m["source"]) for m in meta if m.get("source")})
+    what = f"an imported set ({', '.join(sources)})" if sources else "this set"
+    kind = "film movement labels" if name == "moves" else "movement classes"
+    raise InputError(
+        f"the {name} protocol needs {kind}, which {what} does not have: use the captions protocol"
+    )
+
+
 def run_protocol(
     name: str,
     generate_fn: GenerateFn,
@@ -842,13 +989,21 @@ def run_protocol(
     sizes = sizes or (QUICK_SIZES if quick else ProtocolSizes())
     local, meta, sentences, fps, length = _real_arrays(real)
     lens, track = _real_lens_track(real, local.shape)
+    check_classes(name, meta)
+    if name == "captions" and tuple(classifier.classes) != FILM_CLASSES:
+        raise InputError(
+            "the captions protocol scores in the film classifier's feature space: pass the film "
+            "classifier (cinecam/assets/classifier/classifier-film.safetensors)"
+        )
     geometric = name == "moves"  # no classifier: no labels or features of the real set
     ctx = _Context(
         generate_fn=generate_fn,
         local=local,
         meta=meta,
         sentences=sentences,
-        labels=np.empty(0, np.int64) if geometric else labels_from_meta(meta, classifier.classes),
+        labels=labels_from_meta(meta, classifier.classes)
+        if name in NEEDS_CLASSES and not geometric
+        else np.empty(0, np.int64),
         feats=np.empty((0, 0))
         if geometric
         else _real_features(classifier, real, local, lens, track),
@@ -872,7 +1027,7 @@ def run_protocol(
         "n_real": ctx.n,
         "sizes": asdict(sizes),
         "classifier": {} if geometric else dict(getattr(classifier, "info", {})),
-        "rows": _aggregate(reps, pooled=geometric),
+        "rows": _aggregate(reps, pooled=geometric or name == "captions"),
     }
 
 
