@@ -18,10 +18,10 @@ import pytest
 from cinecam.cli import main
 from cinecam.data.dataset import load_dataset
 from cinecam.data.importers import import_dataset
+from cinecam.errors import InputError
 from cinecam.eval.captions import caption_check
 from cinecam.eval.classifier import FILM_CLASSIFIER_PATH, load_classifier
 from cinecam.eval.protocols import QUICK_SIZES, run_protocol
-from cinecam.errors import InputError
 from cinecam.text.reader import read_prompt
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -144,7 +144,12 @@ def test_the_clips_pass_their_own_captions_and_the_model_is_scored(
 
     Swapped.meta = meta
     swapped = run_protocol(
-        "captions", fn, Swapped, film_classifier, np.random.default_rng(0), sizes=QUICK_SIZES,
+        "captions",
+        fn,
+        Swapped,
+        film_classifier,
+        np.random.default_rng(0),
+        sizes=QUICK_SIZES,
         replications=1,
     )
     assert swapped["rows"]["real"]["attributes"]["orbit"]["correct"] == 1
