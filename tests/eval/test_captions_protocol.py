@@ -160,9 +160,8 @@ def test_class_protocols_are_refused_on_an_imported_set(imported, film_classifie
     real = load_dataset(imported)
     with pytest.raises(InputError, match="the moves protocol .*use the captions protocol"):
         run_protocol("moves", None, real, film_classifier, np.random.default_rng(0))
-    paper = load_classifier()
-    with pytest.raises(InputError, match="film classifier"):
-        run_protocol("captions", None, real, paper, np.random.default_rng(0))
+    with pytest.raises(InputError, match="the guidance_sweep protocol .*use the captions"):
+        run_protocol("guidance_sweep", None, real, film_classifier, np.random.default_rng(0))
 
 
 def test_evaluate_captions_end_to_end_and_a_bad_protocol_is_one_line(

@@ -65,8 +65,10 @@ Free-text captions (an imported E.T. / DataDoP set, or any set), :mod:`cinecam.e
   ``real`` row: how often real shots agree with their own captions under cinecam's checks)
   are scored with the caption's move check (``moves_pct`` over the clips whose reading names
   one move the checks know; ``unreadable_pct``: the rest), each property the reading names
-  (attribute checks), and FID / Diversity in the film classifier's feature space and jerk
-  (generated against the same clips; the real row: one half of the clips against the other).
+  (attribute checks), and FID / Diversity in the classifier's feature space (``cinecam
+  evaluate`` hands this protocol the film classifier, which reads the lens and the track) and
+  jerk (generated against the same clips; the real row: one half of the clips against the
+  other).
   Rates carry a 95% Wilson interval on the counts pooled over the replications. It needs no
   movement classes; on a set without them (an imported one) the protocols that do are refused.
 
@@ -88,7 +90,6 @@ from cinecam.eval import metrics
 from cinecam.eval.attributes import attribute_accuracy
 from cinecam.eval.checks import VELOCITY_WORDS, jerk_profile, seam_jerk, velocity_check
 from cinecam.eval.classifier import (
-    FILM_CLASSES,
     MovementClassifier,
     features,
     labels_from_meta,
@@ -722,23 +723,30 @@ def _moves(ctx: _Context, rng: np.random.Generator) -> dict:
     }
 
 
+def _imported(meta: dict) -> bool:
+    """True for a clip of an imported set (``meta["source"]`` "et", "datadop", ...; a mix tags
+    generated sequences "synthetic")."""
+    return meta.get("source") not in (None, "synthetic")
+
+
 def caption_text(meta: dict, sentences: Sequence[str]) -> str:
     """The caption a clip is checked against: an imported clip's first sentence (E.T.'s one
     caption, DataDoP's movement caption), any other clip's sentences joined by spaces."""
     if not sentences:
         return ""
-    return str(sentences[0]) if meta.get("source") else " ".join(map(str, sentences))
+    return str(sentences[0]) if _imported(meta) else " ".join(map(str, sentences))
 
 
-def _caption_prompt(generate_fn, caption: str) -> list[str]:
-    """The prompt a generator is handed for ``caption``: the reader's clauses for the
+def _caption_prompt(generate_fn, caption: str, meta: dict, sentences: Sequence[str]) -> list[str]:
+    """The prompt a generator is handed for a clip's ``caption``: the reader's clauses for the
     generator's ``grammar`` when it says one (what ``cinecam generate CAPTION`` conditions on:
-    a string is read by the reader, a list is taken as clauses), else ``[caption]``."""
+    a string is read by the reader, a list is taken as clauses), else ``[caption]`` for an
+    imported clip and the clip's own ``sentences`` (the caption, unjoined) for any other."""
     from cinecam.text.reader import read_prompt
 
     grammar = getattr(generate_fn, "grammar", None)
     if grammar is None:
-        return [caption]
+        return [caption] if _imported(meta) else list(sentences)
     try:
         clauses = list(read_prompt(caption, grammar=grammar).clauses)
     except InputError:
@@ -807,11 +815,14 @@ def _captions(ctx: _Context, rng: np.random.Generator) -> dict:
     checks = [caption_check(c) for c in captions]
     real_lens = None if ctx.lens is None else ctx.lens[idx]
     real_track = None if ctx.track is None else ctx.track[idx]
-    prompts = [_caption_prompt(ctx.generate_fn, c) for c in captions]
+    prompts = [
+        _caption_prompt(ctx.generate_fn, c, ctx.meta[i], ctx.sentences[i])
+        for c, i in zip(captions, idx, strict=True)
+    ]
     gen, lens, track = _generate_cameras(ctx, prompts, None, None, rng)
     track = real_track if track is None else track
     gen_feats = features(ctx.classifier, gen, lens=lens, track=track)
-    real_feats = ctx.feats[idx]
+    real_feats = features(ctx.classifier, ctx.local[idx], lens=real_lens, track=real_track)
     return {
         "generated": _caption_row(
             ctx, gen, lens, track, checks, gen_feats, rng, reference=real_feats
@@ -990,11 +1001,6 @@ def run_protocol(
     local, meta, sentences, fps, length = _real_arrays(real)
     lens, track = _real_lens_track(real, local.shape)
     check_classes(name, meta)
-    if name == "captions" and tuple(classifier.classes) != FILM_CLASSES:
-        raise InputError(
-            "the captions protocol scores in the film classifier's feature space: pass the film "
-            "classifier (cinecam/assets/classifier/classifier-film.safetensors)"
-        )
     geometric = name == "moves"  # no classifier: no labels or features of the real set
     ctx = _Context(
         generate_fn=generate_fn,
@@ -1005,7 +1011,7 @@ def run_protocol(
         if name in NEEDS_CLASSES and not geometric
         else np.empty(0, np.int64),
         feats=np.empty((0, 0))
-        if geometric
+        if geometric or name == "captions"  # captions: the sampled clips' features only
         else _real_features(classifier, real, local, lens, track),
         classifier=classifier,
         sizes=sizes,

@@ -42,6 +42,7 @@ METRIC_HEADERS = {
     "movement_pct": "Movement % ↑",
     "named_pct": "Every named word % ↑",
     "moves_pct": "Moves passed % ↑",
+    "unreadable_pct": "Captions with no checkable move %",
 }
 
 #: The paper's numbers per protocol: {protocol: {method: {metric: value}}}.
