@@ -571,3 +571,22 @@ def test_model_clauses_are_cut_as_the_models_captions_were():
         "The camera moves from a long shot.",
         "to a close-up.",
     ]
+
+
+@pytest.mark.parametrize(
+    "prompt, move",
+    [
+        ("As the character moves right, the camera trucks left to maintain a consistent framing.", "truck_left"),
+        ("while she walks forward the camera follows her from behind", "follow"),
+        ("push in as he walks toward the camera", "push_in"),
+    ],
+)  # fmt: skip
+def test_the_characters_own_motion_is_not_a_camera_move(prompt, move):
+    """E.T.'s captions open with the character's motion: the camera's move is read from the rest,
+    and the character's motion is reported (cinecam takes it from a track, not from words)."""
+    r = read_prompt(prompt, grammar="film")
+    assert r.movement == (move,)
+    # a film model reads it with a walking move; otherwise it is reported
+    assert any("character's own motion" in u for u in r.unsupported) == (move != "follow")
+    paper = read_prompt(prompt, grammar="paper")
+    assert any("character's own motion" in u for u in paper.unsupported), paper.unsupported

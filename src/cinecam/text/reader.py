@@ -491,6 +491,17 @@ def _fov(focal_mm: float) -> float:
     return math.degrees(2.0 * math.atan(_SENSOR_HEIGHT_MM / (2.0 * focal_mm)))
 
 
+#: "as the character moves right", "while she walks forward": the character's own motion (E.T.'s
+#: captions start so), which the camera's move words around it must not be read from.
+_CHARACTER_MOTION = re.compile(
+    r"\b(?:as|while|when|whilst)\s+(?:the\s+)?(?:character|actor|actress|man|woman|hero|"
+    r"subject|figure|person|boy|girl|he|she|they)\s+(?:moves?|walks?|runs?|steps?|goes|"
+    r"turns?|heads?|strides?|strolls?|walking|moving|running)"
+    r"(?:\s+(?:to\s+(?:the\s+|his\s+|her\s+|their\s+)?)?(?:left|right|forwards?|backwards?|"
+    r"away|back|ahead|around|towards?\s+(?:the\s+)?camera))?"
+)
+
+
 def read_prompt(text: str, grammar: str = "paper") -> Reading:
     """The structured reading of prompt ``text`` for the models of ``grammar`` (:data:`GRAMMARS`).
 
@@ -510,7 +521,11 @@ def read_prompt(text: str, grammar: str = "paper") -> Reading:
         raise InputError(f"prompt: expected text, got {type(text).__name__}")
     if grammar not in GRAMMARS:
         raise InputError(f"grammar {grammar!r}: expected one of {', '.join(GRAMMARS)}")
-    tokens = normalise(text)
+    walking = [m.group(0).strip() for m in _CHARACTER_MOTION.finditer(normalise_text(text))]
+    tokens = normalise(_CHARACTER_MOTION.sub(" , ", normalise_text(text)))
+    if not any(t not in _BOUNDARY for t in tokens):
+        tokens = normalise(text)  # the prompt is only the character's motion: read it as typed
+        walking = []
     if not any(t not in _BOUNDARY for t in tokens):
         raise InputError(f"prompt {text[:40]!r}: is empty; describe the shot in words")
     tk = _Tokens(tokens)
@@ -696,6 +711,14 @@ def read_prompt(text: str, grammar: str = "paper") -> Reading:
         phrase = " ".join(tk.tokens[f.start : f.end])
         if phrase not in unsupported:
             unsupported.append(phrase)
+    # the character's motion is not a camera move: a film model reads it with a walking move
+    # (follow, lead, alongside, walk past) and takes the walk from a track; otherwise it is said
+    walks_with = any(m.startswith(("follow", "lead", "track_alongside", "walk_past")) for m in moves)
+    for phrase in walking:
+        if grammar == "paper":
+            unsupported.append(NOT_BY_MODEL + f"the character's own motion ('{phrase}')")
+        elif not walks_with:
+            unsupported.append(f"the character's own motion from the text ('{phrase}'; give a track)")
     ignored = _ignored(tk) + extra_ignored + _symbols(text)
 
     reading = dict(
