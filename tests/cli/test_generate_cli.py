@@ -196,3 +196,25 @@ def test_progress_counts_steps_and_honours_the_environment(monkeypatch):
     monkeypatch.setenv("CINECAM_PROGRESS", "0")
     with Progress("job", total=5) as bar:
         assert bar.bar is None and list(bar.steps(range(2))) == [0, 1]
+
+
+def test_a_kitti_companion_file_is_checked_and_written_with_the_poses(folder, tiny_run, capsys):
+    """KITTI writes NAME.intrinsics.txt beside the poses: an existing one is refused before
+    anything is generated (nothing written), and a run writes both."""
+    (folder / "shot.intrinsics.txt").write_text("mine\n")
+    argv = [
+        "generate",
+        "The camera pushes in.",
+        "-o",
+        "shot.kitti",
+        "--model",
+        str(tiny_run),
+        *STEPS,
+    ]
+    code, _, err = run_cli(argv, capsys)
+    assert code == 2 and len(err) == 1 and "shot.intrinsics.txt: already exists" in err[0]
+    assert sorted(p.name for p in folder.iterdir()) == ["shot.intrinsics.txt"]
+    assert (folder / "shot.intrinsics.txt").read_text() == "mine\n"
+    code, _, _ = run_cli([*argv, "--overwrite"], capsys)
+    assert code == 0 and (folder / "shot.kitti").is_file()
+    assert (folder / "shot.intrinsics.txt").read_text() != "mine\n"

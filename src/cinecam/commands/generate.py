@@ -252,7 +252,7 @@ def output_paths(outputs: list[str], n: int, overwrite: bool) -> list[list[Path]
     """Per output argument, the files to write: one, or one per sample for single-shot formats
     (``NAME-001.ext`` for sample 1, ...)."""
     from cinecam.atomic import check_output_path
-    from cinecam.export import BATCH_EXPORTERS, exporter_for
+    from cinecam.export import BATCH_EXPORTERS, exporter_for, output_files
 
     plan = []
     for out in outputs:
@@ -263,7 +263,8 @@ def output_paths(outputs: list[str], n: int, overwrite: bool) -> list[list[Path]
         else:
             files = [path.with_name(f"{path.stem}-{i:03d}{path.suffix}") for i in range(1, n + 1)]
         for f in files:
-            check_output_path(f, overwrite)
+            for companion in output_files(f):  # with a format's companions (KITTI's K file)
+                check_output_path(companion, overwrite)
         plan.append(files)
     return plan
 
@@ -428,9 +429,11 @@ def run(args: argparse.Namespace) -> int:
     from cinecam.atomic import OutputSet
     from cinecam.commands.character import track_from_args
     from cinecam.commands.progress import Progress
+    from cinecam.export import output_files
     from cinecam.pipeline import CameraPipeline
 
-    with OutputSet([f for files in plan for f in files], overwrite=args.overwrite):
+    every = [c for files in plan for f in files for c in output_files(f)]
+    with OutputSet(every, overwrite=args.overwrite):
         pipe = CameraPipeline.from_pretrained(
             args.model, text_encoder_path=args.text_encoder_path, cache=cli_cache()
         )
