@@ -29,49 +29,23 @@ import numpy as np
 
 from cinecam.atomic import atomic_write_text
 from cinecam.data.trajectory import Trajectory
-from cinecam.geometry.rotations import rot_x, rot_y
+from cinecam.geometry.rotations import matrix_to_yaw_pitch_roll, yaw_pitch_roll_to_matrix
 
 #: Frame number written for cinecam frame 0.
 FIRST_FRAME = 1
 
 
-def rot_z(angle) -> np.ndarray:
-    """Rotation about +Z by ``angle`` radians; shape (...,) -> (..., 3, 3)."""
-    a = np.asarray(angle, np.float64)
-    c, s = np.cos(a), np.sin(a)
-    one, zero = np.ones_like(a), np.zeros_like(a)
-    return np.stack(
-        [
-            np.stack([c, -s, zero], -1),
-            np.stack([s, c, zero], -1),
-            np.stack([zero, zero, one], -1),
-        ],
-        -2,
-    )
-
-
 def euler_zxy_to_matrix(rx, ry, rz) -> np.ndarray:
-    """``R_y(ry) @ R_x(rx) @ R_z(rz)`` from radians; (...,) each -> (..., 3, 3)."""
-    rx, ry, rz = np.broadcast_arrays(*(np.asarray(a, np.float64) for a in (rx, ry, rz)))
-    return rot_y(ry) @ rot_x(rx) @ rot_z(rz)
+    """``R_y(ry) @ R_x(rx) @ R_z(rz)`` from radians; (...,) each -> (..., 3, 3): cinecam's own
+    yaw, pitch, roll (:func:`cinecam.geometry.rotations.yaw_pitch_roll_to_matrix`)."""
+    return yaw_pitch_roll_to_matrix(ry, rx, rz)
 
 
 def matrix_to_euler_zxy(R) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Inverse of :func:`euler_zxy_to_matrix`: (rx, ry, rz) in radians, each (...,).
-
-    ``R = R_y R_x R_z`` has row 1 = ``(cos rx sin rz, cos rx cos rz, -sin rx)``, column 2 =
-    ``(sin ry cos rx, -sin rx, cos ry cos rx)``. rx is in [-pi/2, pi/2]. At the gimbal lock
-    (``cos rx = 0``, the camera looking straight up or down) rz is set to 0 and ry read from
-    row 0 / row 2 of column 0.
-    """
-    R = np.asarray(R, np.float64)
-    cx = np.hypot(R[..., 1, 0], R[..., 1, 1])
-    rx = np.arctan2(-R[..., 1, 2], cx)
-    locked = cx < 1e-12
-    rz = np.where(locked, 0.0, np.arctan2(R[..., 1, 0], R[..., 1, 1]))
-    ry = np.where(
-        locked, np.arctan2(-R[..., 2, 0], R[..., 0, 0]), np.arctan2(R[..., 0, 2], R[..., 2, 2])
-    )
+    """Inverse of :func:`euler_zxy_to_matrix`: (rx, ry, rz) in radians, each (...,); rx is in
+    [-pi/2, pi/2], and at the gimbal lock (the camera looking straight up or down) rz is 0
+    (:func:`cinecam.geometry.rotations.matrix_to_yaw_pitch_roll`)."""
+    ry, rx, rz = matrix_to_yaw_pitch_roll(R)
     return rx, ry, rz
 
 

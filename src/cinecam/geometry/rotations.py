@@ -92,7 +92,7 @@ def matrix_to_yaw_pitch_roll(R) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     # R[1] = (cos p sin r, cos p cos r, -sin p); R[0, 2] = sin y cos p; R[2, 2] = cos y cos p.
     cos_p = np.hypot(R[..., 1, 0], R[..., 1, 1])
     pitch = np.arctan2(-R[..., 1, 2], cos_p)
-    locked = cos_p < 1e-9
+    locked = cos_p < 1e-12
     roll = np.where(locked, 0.0, np.arctan2(R[..., 1, 0], R[..., 1, 1]))
     yaw = np.where(
         locked, np.arctan2(-R[..., 2, 0], R[..., 0, 0]), np.arctan2(R[..., 0, 2], R[..., 2, 2])

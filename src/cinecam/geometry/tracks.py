@@ -51,7 +51,7 @@ import numpy as np
 
 from cinecam.errors import InputError
 from cinecam.geometry.character import CharacterTrack
-from cinecam.geometry.rotations import rot_x, rot_y
+from cinecam.geometry.rotations import rot_x, rot_y, rot_z
 from cinecam.structured_files import MAX_DATA_BYTES, MAX_DEPTH, excerpt, parse_json, read_text
 
 #: Metres per BVH length unit unless told otherwise (most BVH exporters write centimetres).
@@ -235,16 +235,7 @@ class _Joint:
 _CHANNELS = {"xposition", "yposition", "zposition", "xrotation", "yrotation", "zrotation"}
 
 
-def _rot_z(a) -> np.ndarray:
-    c, s = np.cos(a), np.sin(a)
-    one, zero = np.ones_like(a), np.zeros_like(a)
-    return np.stack(
-        [np.stack([c, -s, zero], -1), np.stack([s, c, zero], -1), np.stack([zero, zero, one], -1)],
-        -2,
-    )
-
-
-_ROTATIONS = {"xrotation": rot_x, "yrotation": rot_y, "zrotation": _rot_z}
+_ROTATIONS = {"xrotation": rot_x, "yrotation": rot_y, "zrotation": rot_z}
 
 
 class _BvhTokens:
