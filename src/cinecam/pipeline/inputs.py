@@ -429,7 +429,8 @@ def check_shot(
     frames = full if frames is None else integer(frames, "frames", length)
     if not 2 <= frames <= full:
         raise InputError(f"frames must be {length}, got {frames}")
-    typed = prompt_clauses(prompt, text_mode) if isinstance(prompt, str) else None
+    # what was typed, split as before the reader, for the camera-language warning only
+    typed = prompt_clauses(prompt, text_mode) if warn and isinstance(prompt, str) else None
     clauses, dropped = read_clauses(prompt_clauses(prompt, text_mode, grammar), slots, warn, typed)
     skf = None if start_keyframe is None else check_keyframe(start_keyframe, "start keyframe")
     ekf = None if end_keyframe is None else check_keyframe(end_keyframe, "end keyframe")
