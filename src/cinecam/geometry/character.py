@@ -239,10 +239,6 @@ class WorldPoses:
     def n_frames(self) -> int:
         return len(self.position)
 
-    @property
-    def lens(self) -> np.ndarray:
-        """(N, 2) float64 (fov_deg, roll_deg) per frame."""
-        return np.stack([self.fov_deg, self.roll_deg], -1)
 
     @property
     def rotation(self) -> np.ndarray:
